@@ -1,0 +1,39 @@
+"""Shared CLI plumbing: store option, one-line errors with a non-zero exit."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from insight.storage import Store
+
+StoreOpt = Annotated[
+    Optional[Path],
+    typer.Option("--store", help="Store root (default: $INSIGHT_HOME or <project>/.insight/store)."),
+]
+
+#: exceptions that are the user's to fix: printed as one line, exit code 2
+USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, FileNotFoundError, PermissionError)
+
+
+def get_store(store: Path | None) -> Store:
+    return Store(store)
+
+
+def user_errors(fn):
+    """Turn expected errors into `error: ...` on stderr and exit code 2 (no traceback)."""
+    from insight.storage import StoreError
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except (StoreError, *USER_ERRORS) as e:
+            msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+            typer.echo(f"error: {msg}", err=True)
+            raise typer.Exit(2) from None
+
+    return wrapper

@@ -1,0 +1,24 @@
+"""Entry point: `insight --help`. Each stage registers its commands here."""
+
+from __future__ import annotations
+
+import typer
+
+from insight.cli import store as store_cli
+
+app = typer.Typer(
+    name="insight",
+    help="InSight: self-guided skill acquisition via steerable VLAs.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+)
+app.add_typer(store_cli.app, name="store")
+app.command("lineage")(store_cli.lineage)
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

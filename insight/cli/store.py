@@ -1,0 +1,64 @@
+"""`insight store ...` and `insight lineage`: inspect the versioned store."""
+
+from __future__ import annotations
+
+import typer
+from rich.console import Console
+from rich.table import Table
+from rich.tree import Tree
+
+from insight.cli.common import StoreOpt, get_store, user_errors
+
+app = typer.Typer(help="Inspect and maintain the versioned dataset/checkpoint store.", no_args_is_help=True)
+console = Console()
+
+
+@app.command("ls")
+@user_errors
+def ls(kind: str = typer.Option(None, help="dataset | checkpoint | report"), store: StoreOpt = None) -> None:
+    """List every published version."""
+    s = get_store(store)
+    table = Table("version", "kind", "stage", "episodes", "frames", "parents", "created")
+    for r in s.list(kind):
+        table.add_row(str(r.ref), r.kind, r.stage, str(r.num_episodes), str(r.num_frames),
+                      ", ".join(map(str, r.parents)) or "-", r.created.strftime("%Y-%m-%d %H:%M:%S"))
+    console.print(table)
+
+
+@app.command("show")
+@user_errors
+def show(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: StoreOpt = None) -> None:
+    """Show one version's lineage record and location."""
+    s = get_store(store)
+    rec = s.lineage(ref)
+    console.print(f"[bold]{rec.ref}[/bold] ({rec.kind}) at {s.path(rec.ref)}")
+    console.print_json(rec.model_dump_json(exclude={"ref"}))
+
+
+@app.command("gc")
+@user_errors
+def gc(store: StoreOpt = None) -> None:
+    """Remove staging left by crashed writers and uncatalogued version dirs."""
+    removed = get_store(store).gc()
+    console.print(f"removed {len(removed)} item(s)")
+    for p in removed:
+        console.print(f"  {p}")
+
+
+@user_errors
+def lineage(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: StoreOpt = None) -> None:
+    """Print the ancestry tree of a version, down to its source files."""
+    s = get_store(store)
+
+    def add(node: Tree, tree: dict) -> None:
+        rec = tree["record"]
+        branch = node.add(f"[bold]{rec.ref}[/bold] {rec.kind} by {rec.stage} "
+                          f"({rec.num_episodes} ep, {rec.num_frames} fr, {rec.code_version})")
+        for src in rec.sources:
+            branch.add(f"[dim]{src.path} sha256:{src.sha256[:12]}[/dim]")
+        for p in tree["parents"]:
+            add(branch, p)
+
+    root = Tree("lineage")
+    add(root, s.ancestry(ref))
+    console.print(root)

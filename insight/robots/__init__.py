@@ -1,0 +1,1 @@
+"""Robot backends behind one environment interface (sim by default, xArm for hardware)."""

@@ -1,0 +1,75 @@
+"""The environment interface every robot backend implements.
+
+Everything above this module (policy runner, acquisition executor, flywheel) talks only to
+`RobotEnv`; switching `robot.type` from `sim` to `xarm` must change nothing else.
+
+Conventions (all backends):
+- state vector (`Observation.state`, 7 floats): x, y, z [m, base frame], roll, pitch, yaw
+  [rad, extrinsic xyz], gripper opening in [0, 1] (0 = open, 1 = closed).
+- action vector (7 floats): dx, dy, dz [m per control step, base frame], drx, dry, drz
+  [rad per control step, gripper-local frame], gripper command in [0, 1] (absolute, 1 = close).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from insight.schemas import GapMotion, TaskSpec
+
+STATE_NAMES = ("x", "y", "z", "roll", "pitch", "yaw", "gripper")
+ACTION_NAMES = ("dx", "dy", "dz", "drx", "dry", "drz", "gripper_cmd")
+CAMERAS = ("scene", "wrist")
+
+
+@dataclass
+class Observation:
+    """What a policy may see. Privileged simulator state is never stored here."""
+
+    state: np.ndarray  # (7,) float32, see module docstring
+    images: dict[str, np.ndarray]  # camera name -> HxWx3 uint8
+    time_s: float = 0.0
+
+
+@dataclass
+class StepResult:
+    observation: Observation
+    clipped: bool = False  # the safety layer changed the command
+    info: dict = field(default_factory=dict)
+
+
+@runtime_checkable
+class RobotEnv(Protocol):
+    """A robot (simulated or real) controlled with end-effector deltas at a fixed rate."""
+
+    control_hz: float
+
+    def reset(self, seed: int | None = None) -> Observation: ...
+
+    def step(self, action: np.ndarray) -> StepResult: ...
+
+    def observe(self) -> Observation: ...
+
+    def home(self) -> Observation:
+        """Move to the canonical home pose (gripper open) and return the observation there."""
+        ...
+
+    def close(self) -> None: ...
+
+
+@runtime_checkable
+class GroundingSource(Protocol):
+    """Privileged task knowledge a simulated robot exposes to the offline `sim` VLM backend.
+
+    Never handed to a policy. Real robots do not implement it.
+    """
+
+    def task_spec(self) -> TaskSpec: ...
+
+    def is_success(self) -> bool: ...
+
+    def is_primitive_done(self, label: str) -> bool: ...
+
+    def gap_motion(self, label: str) -> GapMotion: ...

@@ -1,0 +1,34 @@
+"""Pydantic contracts passed between stages."""
+
+from insight.schemas.dataset import DatasetRef, EpisodeRef, LineageRecord, SourceFile
+from insight.schemas.primitive import (
+    AXES,
+    Axis,
+    GapProposal,
+    GripperEvent,
+    MotionTag,
+    OracleVerdict,
+    Plan,
+    Primitive,
+    PrimitiveDone,
+)
+from insight.schemas.task import GapMotion, PrimitiveSpec, TaskSpec
+
+__all__ = [
+    "AXES",
+    "Axis",
+    "DatasetRef",
+    "EpisodeRef",
+    "GapMotion",
+    "GapProposal",
+    "GripperEvent",
+    "LineageRecord",
+    "MotionTag",
+    "OracleVerdict",
+    "Plan",
+    "Primitive",
+    "PrimitiveDone",
+    "PrimitiveSpec",
+    "SourceFile",
+    "TaskSpec",
+]

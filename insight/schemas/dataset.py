@@ -1,0 +1,75 @@
+"""References to dataset versions and their lineage."""
+
+from __future__ import annotations
+
+import re
+from datetime import datetime
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+
+NAME_RE = re.compile(r"^[a-z0-9][a-z0-9_\-]{0,63}$")
+REF_RE = re.compile(r"^(?P<name>[^@\s]+)(?:@v?(?P<version>\d+))?$")
+
+
+class DatasetRef(BaseModel):
+    """`name@vN`; version None means "latest" until resolved by the store."""
+
+    model_config = ConfigDict(frozen=True)
+
+    name: str
+    version: int | None = None
+
+    @field_validator("name")
+    @classmethod
+    def _name_ok(cls, v: str) -> str:
+        if not NAME_RE.match(v):
+            raise ValueError(
+                f"malformed dataset name {v!r}: expected lowercase letters, digits, '_' or '-' "
+                "(1-64 chars, starting with a letter or digit)"
+            )
+        return v
+
+    @classmethod
+    def parse(cls, text: str) -> DatasetRef:
+        m = REF_RE.match(text.strip())
+        if not m:
+            raise ValueError(f"malformed dataset reference {text!r}: expected NAME or NAME@vN")
+        version = m.group("version")
+        return cls(name=m.group("name"), version=int(version) if version else None)
+
+    def __str__(self) -> str:
+        return self.name if self.version is None else f"{self.name}@v{self.version}"
+
+
+class EpisodeRef(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    dataset: DatasetRef
+    episode_index: int
+
+
+class SourceFile(BaseModel):
+    """A raw input (e.g. an MCAP file) that a version was built from."""
+
+    model_config = ConfigDict(frozen=True)
+
+    path: str
+    sha256: str
+
+
+class LineageRecord(BaseModel):
+    """Everything needed to say where a dataset or checkpoint version came from."""
+
+    ref: DatasetRef
+    kind: str = "dataset"  # "dataset" | "checkpoint" | "report"
+    parents: list[DatasetRef] = Field(default_factory=list)
+    sources: list[SourceFile] = Field(default_factory=list)
+    stage: str
+    flow_run_id: str | None = None
+    code_version: str
+    config_hash: str
+    content_hash: str
+    created: datetime
+    num_episodes: int = 0
+    num_frames: int = 0
+    extra: dict = Field(default_factory=dict)

@@ -1,0 +1,1 @@
+"""Prefect task shells around the plain-function stages, with shared options."""

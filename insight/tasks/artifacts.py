@@ -1,0 +1,50 @@
+"""Lineage as Prefect artifacts: one key per dataset so the UI shows each dataset's history."""
+
+from __future__ import annotations
+
+import re
+
+from insight.schemas import LineageRecord
+
+
+def artifact_key(prefix: str, name: str) -> str:
+    """Prefect keys allow lowercase letters, digits and dashes only."""
+    return re.sub(r"[^a-z0-9-]+", "-", f"{prefix}-{name}".lower()).strip("-")
+
+
+def lineage_row(rec: LineageRecord) -> dict[str, str]:
+    return {
+        "version": str(rec.ref),
+        "kind": rec.kind,
+        "stage": rec.stage,
+        "parents": ", ".join(str(p) for p in rec.parents) or "-",
+        "sources": str(len(rec.sources)),
+        "episodes": str(rec.num_episodes),
+        "frames": str(rec.num_frames),
+        "code": rec.code_version,
+        "config": rec.config_hash,
+        "content": rec.content_hash[:16],
+        "flow_run": rec.flow_run_id or "-",
+        "created": rec.created.isoformat(timespec="seconds"),
+    }
+
+
+def publish_lineage_artifact(rec: LineageRecord) -> str | None:
+    """Write the lineage of a version as a table artifact keyed `dataset-<name>`.
+
+    Outside a Prefect run this is a no-op that returns None.
+    """
+    from prefect.artifacts import create_table_artifact
+    from prefect.context import get_run_context
+
+    try:
+        get_run_context()
+    except Exception:  # noqa: BLE001 - no active flow/task run
+        return None
+    key = artifact_key(rec.kind, rec.ref.name)
+    create_table_artifact(
+        key=key,
+        table=[lineage_row(rec)],
+        description=f"Lineage of {rec.kind} {rec.ref}",
+    )
+    return key
