@@ -11,6 +11,11 @@ _os.environ.setdefault("DO_NOT_TRACK", "1")
 _os.environ.setdefault("PREFECT_SERVER_ANALYTICS_ENABLED", "false")
 _os.environ.setdefault("PREFECT_SERVER_UI_SHOW_PROMOTIONAL_CONTENT", "false")
 _os.environ.setdefault("MUJOCO_GL", "egl")
-_os.environ.setdefault("PREFECT_HOME", str(PROJECT_ROOT / ".insight" / "prefect"))
+if "PREFECT_HOME" not in _os.environ:
+    _os.environ["PREFECT_HOME"] = str(PROJECT_ROOT / ".insight" / "prefect")
+    try:
+        _Path(_os.environ["PREFECT_HOME"]).mkdir(parents=True, exist_ok=True)
+    except OSError:
+        pass  # read-only checkout: Prefect reports it if it matters
 
 __version__ = "0.1.0"

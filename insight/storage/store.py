@@ -252,6 +252,7 @@ class Store:
 
     def gc(self, min_age_s: float = 0.0) -> list[Path]:
         """Remove staging dirs whose writer is gone, and version dirs the catalog never recorded."""
+        self._ensure()
         removed: list[Path] = []
         staging = self.root / "staging"
         if staging.is_dir():

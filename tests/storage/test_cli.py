@@ -1,0 +1,51 @@
+"""`insight store` / `insight lineage` on a store built by the test, and their errors."""
+
+from __future__ import annotations
+
+import json
+
+from typer.testing import CliRunner
+
+from insight.cli.main import app
+from insight.schemas import SourceFile
+
+runner = CliRunner()
+
+
+def _build(store):
+    with store.publish("raw", stage="ingest") as a:
+        (a.path / "meta").mkdir()
+        (a.path / "meta" / "info.json").write_text(json.dumps({"total_episodes": 3, "total_frames": 30}))
+        a.sources.append(SourceFile(path="demo_000.mcap", sha256="f" * 64))
+    with store.publish("prims", stage="segment", parents=[a.ref]) as b:
+        (b.path / "x").write_text("1")
+
+
+def test_ls_show_lineage(tmp_store):
+    _build(tmp_store)
+    r = runner.invoke(app, ["store", "ls", "--store", str(tmp_store.root)])
+    assert r.exit_code == 0, r.output
+    assert "raw@v1" in r.output and "prims@v1" in r.output
+    r = runner.invoke(app, ["store", "show", "raw@v1"])
+    assert r.exit_code == 0 and '"stage": "ingest"' in r.output
+    r = runner.invoke(app, ["lineage", "prims"])
+    assert r.exit_code == 0
+    assert "prims@v1" in r.output and "raw@v1" in r.output and "demo_000.mcap" in r.output
+
+
+def test_errors_are_one_line_and_nonzero(tmp_store, tmp_path):
+    _build(tmp_store)
+    for args, needle in [
+        (["store", "show", "nope"], "unknown dataset"),
+        (["store", "show", "raw@v7"], "unknown version"),
+        (["lineage", "Bad Name"], "malformed"),
+    ]:
+        r = runner.invoke(app, args)
+        assert r.exit_code == 2, (args, r.output)
+        assert r.output.strip().startswith("error:") and needle in r.output
+        assert len(r.output.strip().splitlines()) == 1
+    blocker = tmp_path / "f"
+    blocker.write_text("x")
+    r = runner.invoke(app, ["store", "gc", "--store", str(blocker / "s")])
+    assert r.exit_code != 0
+    assert not (blocker.parent / "s").exists()
