@@ -5,6 +5,7 @@ from __future__ import annotations
 import typer
 
 from insight.cli import store as store_cli
+from insight.cli.up import up
 
 app = typer.Typer(
     name="insight",
@@ -14,6 +15,7 @@ app = typer.Typer(
 )
 app.add_typer(store_cli.app, name="store")
 app.command("lineage")(store_cli.lineage)
+app.command("up")(up)
 
 
 def main() -> None:

@@ -1,0 +1,76 @@
+"""The project's deployments: one per flywheel skill plus each stage flow on its own.
+
+`insight up` serves these; `prefect deployment run 'flywheel/flip'` then starts a run.
+Stage flows are imported lazily so a stage that fails to import names itself in the error.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class DeploymentSpec:
+    flow: str  # "module:flow-name" (the @flow(name=...) defined in that module)
+    name: str
+    parameters: dict = field(default_factory=dict)
+    description: str = ""
+    cron: str | None = None
+
+
+def _flywheel_skills() -> list[str]:
+    from insight.config import list_presets
+
+    return list_presets("skills")
+
+
+def deployment_specs() -> list[DeploymentSpec]:
+    specs = [
+        DeploymentSpec("insight.flows.ingest:ingest", "default", description="MCAP files -> dataset version"),
+        DeploymentSpec("insight.flows.segment:segment", "default", description="demos -> primitive episodes"),
+        DeploymentSpec("insight.flows.train:train", "default", description="train a steerable policy"),
+    ]
+    for skill in _flywheel_skills():
+        specs.append(DeploymentSpec("insight.flows.flywheel:flywheel", skill, {"skill": skill},
+                                    f"acquire, merge, retrain and evaluate the {skill} skill"))
+    for stage in ("acquire", "merge", "evaluate"):
+        specs.append(DeploymentSpec(f"insight.flows.flywheel:{stage}", "default",
+                                    description=f"flywheel stage '{stage}' on its own"))
+    return specs
+
+
+def load_flow(ref: str):
+    """The Prefect flow named `name` in `module` (by flow name, not attribute name)."""
+    from prefect import Flow
+
+    module, name = ref.split(":")
+    try:
+        mod = importlib.import_module(module)
+    except ImportError as e:
+        raise RuntimeError(f"deployment flow {ref} cannot be loaded: {e}") from e
+    for obj in vars(mod).values():
+        if isinstance(obj, Flow) and obj.name == name:
+            return obj
+    raise RuntimeError(f"deployment flow {ref}: module {module} defines no flow named {name!r}")
+
+
+def build_deployments(skip_missing: bool = True) -> list:
+    """RunnerDeployments for `prefect.serve`; flows that do not import are skipped (and listed)."""
+    out, missing = [], []
+    for spec in deployment_specs():
+        try:
+            fl = load_flow(spec.flow)
+        except RuntimeError as e:
+            if not skip_missing:
+                raise
+            missing.append(str(e))
+            continue
+        out.append(fl.to_deployment(name=spec.name, parameters=spec.parameters,
+                                    description=spec.description, cron=spec.cron,
+                                    tags=["insight"]))
+    for m in missing:
+        import logging
+
+        logging.getLogger(__name__).warning(m)
+    return out
