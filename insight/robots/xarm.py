@@ -1,0 +1,392 @@
+"""UFactory xArm backend behind `RobotEnv` (xarm-python-sdk `XArmAPI`).
+
+The SDK speaks mm and degrees; everything else here speaks SI. `to_sdk_pose`/`from_sdk_pose` and
+`to_gripper_pulse`/`from_gripper_pulse` are the only unit conversions.
+
+Motion: mode 7 (cartesian online trajectory planning) with `set_position(wait=False)` once per
+control step. Each command is clipped by `safety.clip_action` (workspace box, TCP speed and
+per-step rotation caps) and sent with `speed` = the TCP speed cap, so the controller enforces
+it too. Any error inside a call (SDK code, Ctrl-C, bug) stops motion, then disconnects.
+"""
+
+from __future__ import annotations
+
+import logging
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
+from typing import Any, Literal
+
+import cv2
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from insight.robots.base import CAMERAS, Observation, StepResult
+from insight.robots.cameras import Camera, CameraConfig, CaptureFactory, open_cameras
+from insight.robots.rotations import apply_local_delta
+from insight.robots.safety import SafetyLimits, clip_action
+
+log = logging.getLogger(__name__)
+
+GRIPPER_OPEN_PULSE = 850.0  # xArm gripper: 850 = fully open, 0 = closed
+MODE_POSITION, MODE_SERVO, MODE_TEACH, MODE_ONLINE_CARTESIAN = 0, 1, 2, 7
+STATE_READY, STATE_STOP = 0, 4
+BOX_TOLERANCE_M = 0.005  # measured pose may sit this far outside the box (tracking overshoot)
+_GRIPPER_DEADBAND_PULSE = 8.0
+
+#: SDK API return codes (xarm/x3/code.py APIState; meanings from the SDK's xarm_api_code.md)
+API_CODES: dict[int, str] = {
+    -1: "not connected", -2: "not ready (motion not enabled or state not set)",
+    -3: "API exception (bad parameter?)", -4: "command does not exist", -6: "cartesian (TCP) limit",
+    -7: "joint limit", -8: "out of range", -9: "emergency stop", -10: "servo does not exist",
+    1: "uncleared controller error", 2: "uncleared controller warning", 3: "reply timeout",
+    4: "TCP reply length error", 5: "TCP reply sequence error", 6: "TCP protocol flag error",
+    7: "reply does not match the command", 8: "send error", 9: "state not ready to move",
+    10: "result invalid or execution failed", 11: "other error", 12: "parameter error",
+    51: "mode is not correct", 100: "wait-for-finish timeout", 102: "end effector has a fault",
+    103: "end effector not enabled",
+}
+
+
+class XArmError(RuntimeError):
+    """An SDK call returned a non-zero code (or the arm could not be reached)."""
+
+    def __init__(self, call: str, code: int, detail: str = "") -> None:
+        self.call, self.code = call, code
+        meaning = API_CODES.get(code, "unknown code")
+        super().__init__(f"xArm {call} returned code {code} ({meaning}){'; ' + detail if detail else ''}")
+
+
+class SafetyError(RuntimeError):
+    """The arm is somewhere the safety limits do not allow commanding from."""
+
+
+def controller_error_text(error_code: int) -> str:
+    """English title of a controller error code, from the SDK's own table when it knows it."""
+    try:
+        from xarm.core.config.x_code import ControllerErrorCodeMap
+
+        return ControllerErrorCodeMap[error_code]["en"]["title"]
+    except (ImportError, KeyError):
+        return "see the xArm controller error table"
+
+
+# ---- unit conversion: the only place mm/deg/pulses meet SI -------------------------------------
+
+def from_sdk_pose(pose_mm_deg: Any) -> tuple[np.ndarray, np.ndarray]:
+    """[x, y, z mm, roll, pitch, yaw deg] -> (position m, rpy rad)."""
+    p = np.asarray(pose_mm_deg, dtype=np.float64)[:6]
+    return p[:3] / 1000.0, np.deg2rad(p[3:6])
+
+
+def to_sdk_pose(position_m: np.ndarray, rpy_rad: np.ndarray) -> list[float]:
+    """(position m, rpy rad) -> [x, y, z mm, roll, pitch, yaw deg]."""
+    return [*(np.asarray(position_m, dtype=np.float64) * 1000.0).tolist(), *np.rad2deg(rpy_rad).tolist()]
+
+
+def from_gripper_pulse(pulse: float) -> float:
+    """Gripper pulse (850 open .. 0 closed) -> closure in [0, 1] (1 = closed)."""
+    return float(np.clip(1.0 - float(pulse) / GRIPPER_OPEN_PULSE, 0.0, 1.0))
+
+
+def to_gripper_pulse(closure: float) -> float:
+    return float(np.clip(1.0 - closure, 0.0, 1.0) * GRIPPER_OPEN_PULSE)
+
+
+# ---- config ------------------------------------------------------------------------------------
+
+Vec3 = tuple[float, float, float]
+
+
+class Workspace(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    min: Vec3
+    max: Vec3
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Workspace:
+        if any(lo >= hi for lo, hi in zip(self.min, self.max)):
+            raise ValueError(f"workspace_mm.min {self.min} must be below max {self.max} on every axis")
+        return self
+
+
+class XArmConfig(BaseModel):
+    """`robot:` section for `type: xarm`. Safety limits and home have no defaults on purpose."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    type: Literal["xarm"] = "xarm"
+    ip: str
+    control_hz: float = Field(20.0, gt=0, le=100)
+    workspace_mm: Workspace
+    max_tcp_speed_mm_s: float = Field(gt=0, le=1000)
+    max_rot_speed_deg_s: float = Field(gt=0, le=180)
+    tcp_acc_mm_s2: float = Field(1000.0, gt=0, le=50000)
+    home_mm_deg: tuple[float, float, float, float, float, float]
+    gripper_speed_rpm: float = Field(2000.0, ge=1000, le=5000)
+    cameras: dict[str, CameraConfig]
+
+    @model_validator(mode="after")
+    def _check(self) -> XArmConfig:
+        missing = [c for c in CAMERAS if c not in self.cameras]
+        if missing:
+            raise ValueError(f"cameras must define {', '.join(CAMERAS)} (missing: {', '.join(missing)})")
+        lo, hi, home = self.workspace_mm.min, self.workspace_mm.max, self.home_mm_deg[:3]
+        if not all(a <= h <= b for a, h, b in zip(lo, home, hi)):
+            raise ValueError(f"home_mm_deg position {list(home)} is outside workspace_mm {list(lo)}..{list(hi)}")
+        return self
+
+    @classmethod
+    def parse(cls, raw: Mapping[str, Any]) -> XArmConfig:
+        """Validate a mapping; errors become one line naming every bad or missing key."""
+        try:
+            return cls.model_validate(dict(raw))
+        except ValidationError as e:
+            problems = "; ".join(f"{'.'.join(map(str, err['loc'])) or 'config'}: {err['msg']}"
+                                 for err in e.errors())
+            raise ValueError(f"xarm robot config: {problems} (see configs/robot/xarm.yaml)") from None
+
+    def limits(self) -> SafetyLimits:
+        return SafetyLimits(
+            box_min=tuple(v / 1000.0 for v in self.workspace_mm.min),
+            box_max=tuple(v / 1000.0 for v in self.workspace_mm.max),
+            max_speed_m_s=self.max_tcp_speed_mm_s / 1000.0,
+            max_rot_speed_rad_s=float(np.deg2rad(self.max_rot_speed_deg_s)),
+        )
+
+
+# ---- the environment ---------------------------------------------------------------------------
+
+def _default_api(ip: str, **kwargs: Any) -> Any:
+    from xarm.wrapper import XArmAPI
+
+    return XArmAPI(ip, **kwargs)
+
+
+class XArmEnv:
+    """`RobotEnv` on a real xArm. Use as a context manager (or call `close()`).
+
+    `api_factory(ip, is_radian=False)` builds the SDK object (`XArmAPI` by default, a fake in
+    tests); `camera_factory(source)` builds OpenCV captures. With `enable_motion=False` the arm is
+    only read (for `insight robot check`): no mode/state changes, no commands.
+    """
+
+    def __init__(self, config: XArmConfig | Mapping[str, Any], *,
+                 api_factory: Callable[..., Any] = _default_api,
+                 camera_factory: CaptureFactory = cv2.VideoCapture,
+                 clock: Callable[[], float] = time.monotonic,
+                 sleep: Callable[[float], None] = time.sleep,
+                 enable_motion: bool = True) -> None:
+        self.config = config if isinstance(config, XArmConfig) else XArmConfig.parse(config)
+        self.limits = self.config.limits()
+        self.control_hz = self.config.control_hz
+        self._clock, self._sleep = clock, sleep
+        self._motion = enable_motion
+        self._arm: Any = None
+        self._last_gripper_pulse: float | None = None
+        self._next_tick: float | None = None
+        self._saved_handlers: dict[int, Any] = {}
+        self.frame_times: dict[str, float] = {}
+        # cameras first: a missing camera must fail before the arm is touched
+        self.cameras: dict[str, Camera] = open_cameras(self.config.cameras, factory=camera_factory, clock=clock)
+        with self._failsafe():
+            self._connect(api_factory)
+
+    # -- lifecycle --
+
+    def _connect(self, api_factory: Callable[..., Any]) -> None:
+        arm = api_factory(self.config.ip, is_radian=False)
+        if not getattr(arm, "connected", False):
+            raise XArmError("connect", -1, f"no xArm reachable at {self.config.ip}")
+        self._arm = arm
+        if not self._motion:
+            return
+        self._call("clean_error")
+        self._call("clean_warn")
+        self._call("motion_enable", enable=True)
+        self._call("set_tcp_maxacc", self.config.tcp_acc_mm_s2)
+        self._set_mode(MODE_ONLINE_CARTESIAN)
+        self._call("set_gripper_mode", 0)
+        self._call("set_gripper_enable", True)
+        self._call("set_gripper_speed", self.config.gripper_speed_rpm)
+
+    def _set_mode(self, mode: int) -> None:
+        self._call("set_mode", mode)
+        self._call("set_state", STATE_READY)
+
+    def close(self) -> None:
+        """Stop motion, then disconnect, then release cameras. Safe to call twice."""
+        arm, self._arm = self._arm, None
+        try:
+            if arm is not None and self._motion:
+                _stop(arm)
+        finally:
+            try:
+                if arm is not None:
+                    arm.disconnect()
+                    log.info("xArm: disconnected")
+            finally:
+                self._close_cameras()
+
+    def _close_cameras(self) -> None:
+        for cam in self.cameras.values():
+            cam.close()
+        self.cameras = {}
+
+    def __enter__(self) -> XArmEnv:
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._saved_handlers[sig] = signal.signal(sig, _raise_interrupt)
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        try:
+            self.close()
+        finally:
+            for sig, handler in self._saved_handlers.items():
+                signal.signal(sig, handler)
+            self._saved_handlers = {}
+
+    @contextmanager
+    def _failsafe(self) -> Iterator[None]:
+        try:
+            yield
+        except BaseException as e:
+            log.error("xArm: %s: %s; stopping and disconnecting", type(e).__name__, e)
+            self.close()
+            raise
+
+    # -- SDK boundary --
+
+    def _call(self, name: str, *args: Any, **kwargs: Any) -> Any:
+        """Call an SDK method; raise `XArmError` on a non-zero code; return the value if any."""
+        if self._arm is None:
+            raise XArmError(name, -1, "the connection was closed")
+        ret = getattr(self._arm, name)(*args, **kwargs)
+        code, value = (ret[0], ret[1]) if isinstance(ret, tuple) else (ret, None)
+        if code != 0:
+            detail = ""
+            err = int(getattr(self._arm, "error_code", 0) or 0)
+            if err:
+                detail = f"controller error {err}: {controller_error_text(err)}"
+            raise XArmError(name, int(code), detail)
+        return value
+
+    def _require_motion(self) -> None:
+        if not self._motion:
+            raise RuntimeError("this XArmEnv was opened read-only (enable_motion=False)")
+
+    def _move_to(self, position_m: np.ndarray, rpy_rad: np.ndarray, *, wait: bool = False) -> None:
+        box_lo, box_hi = np.asarray(self.limits.box_min), np.asarray(self.limits.box_max)
+        inside = np.clip(position_m, box_lo, box_hi)  # last line of defence, normally a no-op
+        if not np.allclose(inside, position_m, atol=1e-9):
+            log.warning("safety clip: move target %s outside workspace box", np.round(position_m, 4).tolist())
+        x, y, z, roll, pitch, yaw = to_sdk_pose(inside, rpy_rad)
+        self._call("set_position", x=x, y=y, z=z, roll=roll, pitch=pitch, yaw=yaw,
+                   speed=self.config.max_tcp_speed_mm_s, mvacc=self.config.tcp_acc_mm_s2,
+                   is_radian=False, wait=wait)
+
+    def _command_gripper(self, closure: float, *, wait: bool = False) -> None:
+        pulse = to_gripper_pulse(closure)
+        if self._last_gripper_pulse is None or abs(pulse - self._last_gripper_pulse) >= _GRIPPER_DEADBAND_PULSE:
+            self._call("set_gripper_position", pulse, wait=wait)
+            self._last_gripper_pulse = pulse
+
+    def read_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """(position m, rpy rad) of the TCP in the base frame."""
+        return from_sdk_pose(self._call("get_position", is_radian=False))
+
+    def read_gripper(self) -> float:
+        return from_gripper_pulse(self._call("get_gripper_position"))
+
+    # -- RobotEnv --
+
+    def observe(self) -> Observation:
+        with self._failsafe():
+            pos, rpy = self.read_pose()
+            grip = self.read_gripper()
+            t = self._clock()
+            images = {}
+            for name, cam in self.cameras.items():
+                frame = cam.read()
+                images[name], self.frame_times[name] = frame.image, frame.time_s
+        state = np.array([*pos, *rpy, grip], dtype=np.float32)
+        return Observation(state=state, images=images, time_s=t)
+
+    def step(self, action: np.ndarray) -> StepResult:
+        """Clip, send one EE-delta command, wait for the next control tick, observe."""
+        self._require_motion()
+        with self._failsafe():
+            pos, rpy = self.read_pose()
+            self._require_inside(pos)
+            safe, reasons = clip_action(action, pos, self.limits, self.control_hz)
+            self._move_to(pos + safe[:3].astype(np.float64), apply_local_delta(rpy, safe[3:6]))
+            self._command_gripper(float(safe[6]))
+            self.wait_tick()
+            obs = self.observe()
+        return StepResult(obs, clipped=bool(reasons),
+                          info={"clip_reasons": reasons, "frame_time_s": dict(self.frame_times)})
+
+    def home(self) -> Observation:
+        """Straight line to `home_mm_deg` at the speed cap (blocking), gripper open."""
+        self._require_motion()
+        with self._failsafe():
+            pos, rpy = from_sdk_pose(self.config.home_mm_deg)
+            self._move_to(pos, rpy, wait=True)
+            self._command_gripper(0.0, wait=True)
+            self._next_tick = None
+        return self.observe()
+
+    def reset(self, seed: int | None = None) -> Observation:
+        """Real scenes are reset by the operator (see `robots.operator`); the arm goes home."""
+        return self.home()
+
+    # -- helpers for teach-mode recording --
+
+    def wait_tick(self) -> None:
+        """Sleep until the next control tick (drops missed ticks instead of bursting)."""
+        dt = 1.0 / self.control_hz
+        now = self._clock()
+        self._next_tick = now + dt if self._next_tick is None else self._next_tick + dt
+        if self._next_tick > now:
+            self._sleep(self._next_tick - now)
+        else:
+            self._next_tick = now
+
+    def manual_mode(self) -> None:
+        """Hand-guiding (teach) mode: the operator moves the arm, nothing is commanded."""
+        self._require_motion()
+        with self._failsafe():
+            self._set_mode(MODE_TEACH)
+
+    def hold_mode(self) -> None:
+        """Leave teach mode: the arm holds its pose under position control."""
+        self._require_motion()
+        with self._failsafe():
+            self._set_mode(MODE_ONLINE_CARTESIAN)
+
+    def _require_inside(self, pos: np.ndarray) -> None:
+        lo = np.asarray(self.limits.box_min) - BOX_TOLERANCE_M
+        hi = np.asarray(self.limits.box_max) + BOX_TOLERANCE_M
+        if np.any(pos < lo) or np.any(pos > hi):
+            raise SafetyError(f"TCP at {np.round(pos * 1000, 1).tolist()} mm is outside workspace_mm "
+                              f"{list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}; "
+                              "hand-guide it inside or call home()")
+
+
+def _stop(arm: Any) -> None:
+    """Stop state (halts motion, drops queued commands); emergency stop if that fails."""
+    try:
+        code = arm.set_state(STATE_STOP)
+        if code != 0:
+            raise XArmError("set_state", code)
+        log.info("xArm: motion stopped")
+    except BaseException as e:  # the stop must go out even when the normal one fails
+        log.error("xArm: stop failed (%s); sending emergency_stop", e)
+        arm.emergency_stop()
+
+
+def _raise_interrupt(signum: int, _frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
