@@ -17,6 +17,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from insight.robots.safety import SafetyLimits
 from insight.schemas import GapMotion, TaskSpec
 
 STATE_NAMES = ("x", "y", "z", "roll", "pitch", "yaw", "gripper")
@@ -45,6 +46,7 @@ class RobotEnv(Protocol):
     """A robot (simulated or real) controlled with end-effector deltas at a fixed rate."""
 
     control_hz: float
+    limits: SafetyLimits  # workspace box + speed caps every command is clipped to
 
     def reset(self, seed: int | None = None) -> Observation: ...
 
