@@ -216,6 +216,10 @@ class XArmEnv:
         self._call("set_mode", mode)
         self._call("set_state", STATE_READY)
 
+    @property
+    def connected(self) -> bool:
+        return self._arm is not None
+
     def close(self) -> None:
         """Stop motion, then disconnect, then release cameras. Safe to call twice."""
         arm, self._arm = self._arm, None
