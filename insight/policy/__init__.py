@@ -1,0 +1,1 @@
+"""The steerable policy: train on primitive-labelled data, run primitives with learned termination."""

@@ -1,0 +1,132 @@
+"""Training data: a segmented LeRobot dataset with the progress channel appended to the action.
+
+The policy predicts an 8-D action: the dataset's 7-D `action` followed by its `progress` column.
+Chunks are cut at primitive boundaries (the label changes or progress restarts): entries after a
+boundary are marked as padding, so a chunk never teaches the next primitive's motion.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from lerobot.configs import FeatureType, PolicyFeature
+from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
+from lerobot.utils.feature_utils import dataset_to_policy_features
+
+ACTION, PROGRESS, STATE = "action", "progress", "observation.state"
+ACTION_DIM = 8  # 7 robot action dims + progress
+
+
+def open_meta(root: Path) -> LeRobotDatasetMetadata:
+    meta = LeRobotDatasetMetadata(repo_id=f"insight/{Path(root).name}", root=root)
+    missing = {ACTION, PROGRESS, STATE} - set(meta.features)
+    if missing:
+        raise ValueError(
+            f"dataset {root} lacks {sorted(missing)}: train on a segmented dataset (with progress)"
+        )
+    return meta
+
+
+def vocabulary(meta: LeRobotDatasetMetadata) -> list[str]:
+    """The primitive labels (task strings) the dataset holds."""
+    return sorted(str(t) for t in meta.tasks.index)
+
+
+def policy_features(
+    meta: LeRobotDatasetMetadata, image_size: int | None
+) -> tuple[dict[str, PolicyFeature], dict[str, PolicyFeature]]:
+    """(input features, output features) of the policy: cameras + state in, 8-D action out."""
+    feats = dataset_to_policy_features(meta.features)
+    inputs = {}
+    for key, ft in feats.items():
+        if ft.type is FeatureType.VISUAL:
+            shape = (3, image_size, image_size) if image_size else ft.shape
+            inputs[key] = PolicyFeature(type=ft.type, shape=shape)
+        elif key == STATE:
+            inputs[key] = ft
+    return inputs, {ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(ACTION_DIM,))}
+
+
+def action_progress_stats(stats: dict) -> dict:
+    """Dataset stats with `action` extended by the `progress` stats (same keys, concatenated)."""
+    out = {k: v for k, v in stats.items() if k not in (ACTION, PROGRESS)}
+    a, p = stats[ACTION], stats[PROGRESS]
+    out[ACTION] = {
+        k: np.concatenate([np.asarray(a[k], dtype=np.float64).reshape(-1),
+                           np.asarray(p[k], dtype=np.float64).reshape(-1)])
+        for k in a if k in p and k != "count"
+    }
+    return out
+
+
+def resize_images(img: torch.Tensor, size: int | None) -> torch.Tensor:
+    """(..., 3, H, W) float in [0,1] -> (..., 3, size, size); no-op when size is None or equal."""
+    if size is None or img.shape[-2:] == (size, size):
+        return img
+    lead = img.shape[:-3]
+    out = F.interpolate(img.reshape(-1, *img.shape[-3:]), size=(size, size), mode="bilinear",
+                        antialias=True, align_corners=False)
+    return out.reshape(*lead, 3, size, size)
+
+
+def segment_ends(episode: np.ndarray, task: np.ndarray, progress: np.ndarray) -> np.ndarray:
+    """For each row, the first row index of the next primitive segment (rows in dataset order).
+
+    A segment starts where the episode or the label changes, or where progress restarts.
+    """
+    n = len(task)
+    start = np.ones(n, dtype=bool)
+    start[1:] = (episode[1:] != episode[:-1]) | (task[1:] != task[:-1]) | (progress[1:] < progress[:-1] - 1e-6)
+    starts = np.flatnonzero(start)
+    nxt = np.append(starts[1:], n)
+    return np.repeat(nxt, np.diff(np.append(starts, n)))
+
+
+class ProgressChunks(torch.utils.data.Dataset):
+    """LeRobot frames with 8-D action chunks; decoded frames are cached (uint8) after first use."""
+
+    def __init__(self, root: Path, chunk_size: int, image_size: int | None) -> None:
+        self.meta = open_meta(root)
+        dt = [i / self.meta.fps for i in range(chunk_size)]
+        self.ds = LeRobotDataset(
+            repo_id=self.meta.repo_id, root=root,
+            delta_timestamps={ACTION: dt, PROGRESS: dt},
+        )
+        cols = self.ds.hf_dataset.with_format("numpy")[:]
+        self._seg_end = segment_ends(
+            np.asarray(cols["episode_index"]), np.asarray(cols["task_index"]),
+            np.asarray(cols[PROGRESS], dtype=np.float64).reshape(-1),
+        )
+        self._offsets = torch.arange(chunk_size)
+        self.image_size = image_size
+        self.camera_keys = list(self.meta.camera_keys)
+        self._cache: dict[int, dict] = {}
+
+    def __len__(self) -> int:
+        return len(self.ds)
+
+    def _load(self, idx: int) -> dict:
+        item = self.ds[idx]
+        pad = item[f"{ACTION}_is_pad"] | (idx + self._offsets >= int(self._seg_end[idx]))
+        out = {
+            STATE: item[STATE].float(),
+            ACTION: torch.cat([item[ACTION], item[PROGRESS].reshape(-1, 1)], dim=-1).float(),
+            f"{ACTION}_is_pad": pad,
+            "task": item["task"],
+        }
+        for key in self.camera_keys:
+            img = resize_images(item[key].float(), self.image_size)
+            out[key] = (img * 255).round().to(torch.uint8)
+        return out
+
+    def __getitem__(self, idx: int) -> dict:
+        if idx not in self._cache:
+            self._cache[idx] = self._load(idx)
+        item = dict(self._cache[idx])
+        for key in self.camera_keys:
+            item[key] = item[key].float() / 255.0
+        return item

@@ -1,0 +1,200 @@
+"""Train a steerable policy with LeRobot's policy, processor, optimizer and checkpoint utilities.
+
+Written here only what LeRobot lacks: the progress channel as the 8th action dimension and
+primitive-label prompts (the dataset's task string is the label). Runs live in
+`<store>/runs/<out>-<key>/` (LeRobot's `checkpoints/<step>/` layout) so a crashed run resumes;
+the final weights are published as a `checkpoint` version.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import torch
+
+from lerobot.common.train_utils import (
+    get_step_checkpoint_dir,
+    load_training_state,
+    save_checkpoint,
+    update_last_checkpoint,
+)
+from lerobot.configs.default import DatasetConfig, PeftConfig
+from lerobot.configs.train import TrainPipelineConfig
+from lerobot.datasets import EpisodeAwareSampler, compute_sampler_state
+from lerobot.optim.factory import make_optimizer_and_scheduler
+from lerobot.policies.factory import make_pre_post_processors
+from lerobot.utils.constants import CHECKPOINTS_DIR, LAST_CHECKPOINT_LINK
+from lerobot.utils.random_utils import set_seed
+from lerobot.utils.utils import cycle
+
+from insight.config import config_hash
+from insight.policy import build
+from insight.policy.data import ProgressChunks, action_progress_stats, policy_features, vocabulary
+from insight.policy.presets import PolicyPreset, load_policy_preset
+from insight.schemas import DatasetRef
+from insight.storage import Store
+
+log = logging.getLogger(__name__)
+
+META_FILE = "insight_policy.json"  # what the runner needs beside LeRobot's files
+StepHook = Callable[[int, float], None]
+
+
+def train(
+    dataset: str | Path,
+    preset: str | PolicyPreset = "cpu-small",
+    *,
+    steps: int | None = None,
+    resume: bool = False,
+    init_from: str | Path | None = None,
+    out: str | None = None,
+    store: Store | None = None,
+    on_step: StepHook | None = None,
+) -> Path:
+    """Train `preset` on a segmented dataset (`NAME@vN` in the store, or a dataset dir).
+
+    `init_from` (a checkpoint ref or dir) starts from those weights (its LoRA adapter for LoRA
+    presets) instead of the preset's init; `resume` continues this run's last checkpoint.
+    `on_step(step, loss)` is called after every update. Returns the published checkpoint dir.
+    """
+    store = store or Store()
+    preset = load_policy_preset(preset) if isinstance(preset, str) else preset
+    steps = steps or preset.train.steps
+    root, parents, data_name = _resolve_dataset(store, dataset)
+    init_dir = _resolve_checkpoint(store, init_from) if init_from else None
+    out = out or f"{data_name}-policy"
+    run_key = config_hash({"data": [str(p) for p in parents] or str(root), "preset": preset,
+                           "steps": steps, "init": str(init_dir)})
+    run_dir = store.root / "runs" / f"{out}-{run_key}"
+    last = run_dir / CHECKPOINTS_DIR / LAST_CHECKPOINT_LINK
+    if not resume and run_dir.exists():
+        shutil.rmtree(run_dir)
+    resuming = resume and last.is_dir()
+
+    set_seed(preset.train.seed)
+    data = ProgressChunks(root, preset.policy.get("chunk_size", 50), preset.train.image_size)
+    inputs, outputs = policy_features(data.meta, preset.train.image_size)
+    stats = action_progress_stats(data.meta.stats)
+    start_dir = last / build.PRETRAINED_DIR if resuming else init_dir
+    if start_dir is not None:
+        policy, cfg = build.load_checkpoint_policy(start_dir, trainable=True, device=preset.train.device)
+        _check_features(cfg, inputs, outputs, start_dir)
+        if preset.peft and not getattr(cfg, "use_peft", False):  # LoRA on top of full weights
+            cfg.pretrained_path = str(start_dir)
+            policy = policy.wrap_with_peft(peft_cli_overrides=dict(preset.peft))
+    else:
+        cfg = build.policy_config(preset, inputs, outputs, store.root / "cache")
+        policy = build.build_policy(preset, cfg)
+    pre, post = make_pre_post_processors(cfg, dataset_stats=stats)
+
+    tcfg = _pipeline_config(preset, cfg, root, run_dir, steps)
+    optimizer, scheduler = make_optimizer_and_scheduler(tcfg, policy)
+    step = 0
+    if resuming:
+        step, optimizer, scheduler = load_training_state(last.resolve(), optimizer, scheduler)
+        log.info("resuming %s at step %d", run_dir.name, step)
+
+    sampler = EpisodeAwareSampler(
+        data.meta.episodes["dataset_from_index"], data.meta.episodes["dataset_to_index"],
+        shuffle=True, seed=preset.train.seed,
+    )
+    if step:
+        sampler.load_state_dict(compute_sampler_state(step, len(sampler), tcfg.batch_size, 1))
+    loader = torch.utils.data.DataLoader(data, batch_size=tcfg.batch_size, sampler=sampler, num_workers=0)
+    batches = cycle(loader)
+    grad_clip = tcfg.optimizer.grad_clip_norm
+    policy.train()
+    loss_value, t0, start_step = float("nan"), time.perf_counter(), step
+    while step < steps:
+        batch = pre(next(batches))
+        loss, _ = policy.forward(batch)
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(policy.parameters(), grad_clip)
+        optimizer.step()
+        optimizer.zero_grad()
+        if scheduler is not None:
+            scheduler.step()
+        step += 1
+        loss_value = float(loss.item())
+        if step % preset.train.save_freq == 0 or step == steps:
+            _save(run_dir, tcfg, step, steps, policy, optimizer, scheduler, pre, post, cfg)
+        if on_step is not None:
+            on_step(step, loss_value)
+    step_s = (time.perf_counter() - t0) / max(step - start_step, 1)
+
+    with store.publish(out, kind="checkpoint", stage="train", parents=parents,
+                       config=preset.model_dump(mode="json")) as pub:
+        shutil.copytree(last.resolve() / build.PRETRAINED_DIR, pub.path / build.PRETRAINED_DIR)
+        meta = {
+            "preset": preset.name, "steps": step, "final_loss": loss_value, "step_s": step_s,
+            "dataset": [str(p) for p in parents] or str(root), "vocabulary": vocabulary(data.meta),
+            "image_size": preset.train.image_size, "init_from": str(init_dir) if init_dir else None,
+        }
+        (pub.path / META_FILE).write_text(json.dumps(meta, indent=2))
+        pub.extra.update(meta)
+    return store.path(pub.ref)
+
+
+def _save(run_dir, tcfg, step, steps, policy, optimizer, scheduler, pre, post, cfg) -> None:
+    ckpt = get_step_checkpoint_dir(run_dir, steps, step)
+    save_checkpoint(ckpt, step, tcfg, policy, optimizer, scheduler, pre, post, num_processes=1,
+                    batch_size=tcfg.batch_size)
+    build.save_backbone(cfg, ckpt / build.PRETRAINED_DIR)
+    update_last_checkpoint(ckpt)
+
+
+def _pipeline_config(preset: PolicyPreset, cfg, root: Path, run_dir: Path, steps: int) -> TrainPipelineConfig:
+    """LeRobot's train config for this run (optimizer/scheduler from the policy's own presets)."""
+    peft = None
+    if preset.peft:
+        known = {f.name for f in dataclasses.fields(PeftConfig)}
+        peft = PeftConfig(**{k: v for k, v in preset.peft.items() if k in known})
+    return TrainPipelineConfig(
+        dataset=DatasetConfig(repo_id=f"insight/{root.name}", root=str(root)),
+        policy=cfg, output_dir=run_dir, steps=steps, batch_size=preset.train.batch_size,
+        seed=preset.train.seed, num_workers=0, save_freq=preset.train.save_freq,
+        optimizer=cfg.get_optimizer_preset(), scheduler=cfg.get_scheduler_preset(), peft=peft,
+    )
+
+
+def _check_features(cfg, inputs, outputs, where: Path) -> None:
+    theirs = {k: tuple(v.shape) for k, v in {**cfg.input_features, **cfg.output_features}.items()}
+    ours = {k: tuple(v.shape) for k, v in {**inputs, **outputs}.items()}
+    if theirs != ours:
+        raise ValueError(f"checkpoint {where} was trained on features {theirs}, this dataset has {ours}")
+
+
+def _resolve_dataset(store: Store, dataset: str | Path) -> tuple[Path, list[DatasetRef], str]:
+    path = Path(dataset)
+    if (path / "meta" / "info.json").is_file():
+        return path.resolve(), [], _safe_name(path.name)
+    rec = store.lineage(str(dataset))
+    if rec.kind != "dataset":
+        raise ValueError(f"{rec.ref} is a {rec.kind}, not a dataset")
+    return store.path(rec.ref), [rec.ref], rec.ref.name
+
+
+def _resolve_checkpoint(store: Store, ckpt: str | Path) -> Path:
+    """A checkpoint ref or dir -> its LeRobot `pretrained_model` dir."""
+    path = Path(ckpt)
+    if not path.exists():
+        rec = store.lineage(str(ckpt))
+        if rec.kind != "checkpoint":
+            raise ValueError(f"{rec.ref} is a {rec.kind}, not a checkpoint")
+        path = store.path(rec.ref)
+    model = path / build.PRETRAINED_DIR if (path / build.PRETRAINED_DIR).is_dir() else path
+    if not (model / "config.json").is_file():
+        raise FileNotFoundError(f"no policy checkpoint (config.json) under {path}")
+    return model
+
+
+def _safe_name(text: str) -> str:
+    import re
+
+    return (re.sub(r"[^a-z0-9_\-]+", "-", text.lower()).strip("-") or "dataset")[:50]
