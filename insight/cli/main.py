@@ -16,6 +16,8 @@ app = typer.Typer(
 app.add_typer(store_cli.app, name="store")
 app.command("lineage")(store_cli.lineage)
 app.command("up")(up)
+from insight.cli.robot import app as robot_app  # noqa: E402
+app.add_typer(robot_app, name="robot")
 
 
 def main() -> None:

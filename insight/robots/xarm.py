@@ -302,6 +302,10 @@ class XArmEnv:
         """(position m, rpy rad) of the TCP in the base frame."""
         return from_sdk_pose(self._call("get_position", is_radian=False))
 
+    def controller_status(self) -> dict[str, int]:
+        """Controller state, mode, error and warn codes as the SDK reports them."""
+        return {k: int(getattr(self._arm, k, -1)) for k in ("state", "mode", "error_code", "warn_code")}
+
     def read_gripper(self) -> float:
         return from_gripper_pulse(self._call("get_gripper_position"))
 
