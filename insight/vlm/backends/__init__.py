@@ -1,0 +1,1 @@
+"""VLM backends; each registers itself with `insight.vlm.registry` on import."""

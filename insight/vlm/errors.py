@@ -1,0 +1,17 @@
+"""Errors raised by the VLM layer: always name the role and a one-line reason."""
+
+from __future__ import annotations
+
+from insight.tasks.options import TransientError
+
+
+class VLMError(RuntimeError):
+    """A VLM call failed for a reason worth reporting (bad reply, refused request, misconfig)."""
+
+    def __init__(self, role: str, reason: str) -> None:
+        self.role, self.reason = role, reason
+        super().__init__(f"VLM {role}: {reason}")
+
+
+class VLMUnavailable(VLMError, TransientError):
+    """Retries on 429/5xx/timeouts were exhausted; a Prefect task may retry it later."""
