@@ -1,0 +1,256 @@
+"""`SimEnv`: the MuJoCo tabletop behind the `RobotEnv` and `GroundingSource` interfaces.
+
+Control: each 20 Hz action moves a commanded target pose; over the 25 physics substeps the
+mocap body is walked towards it, never more than a few cm / a fraction of a radian from the
+hand, so a blocked hand pushes with bounded force instead of winding up. Rotations are
+applied in the gripper frame. The finger actuator target is rate limited so fingers cannot
+tunnel through thin parts.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from insight.robots.base import CAMERAS, Observation, StepResult
+from insight.robots.safety import SafetyLimits, clip_action
+from insight.schemas import GapMotion, TaskSpec
+from insight.sim import geometry as geo
+from insight.sim.objects import BUILDERS, ObjectPart
+from insight.sim.scene import FINGER_TRAVEL, HOME_POS, HOME_QUAT, TIMESTEP, build_mjcf
+from insight.sim.tasks.config import TaskConfig
+
+DEFAULT_LIMITS = SafetyLimits(box_min=(-0.3, -0.35, 0.004), box_max=(0.3, 0.3, 0.4),
+                              max_speed_m_s=0.3, max_rot_speed_rad_s=2.5)
+MOCAP_LEASH_M = 0.02
+MOCAP_LEASH_RAD = 0.3
+FINGER_SPEED = 0.15  # m/s per finger
+
+
+class SimEnv:
+    """One task's scene. `privileged()` and the GroundingSource methods are for scoring only."""
+
+    def __init__(self, task: TaskConfig, *, width: int = 64, height: int = 64,
+                 cameras: tuple[str, ...] = CAMERAS, limits: SafetyLimits | None = DEFAULT_LIMITS,
+                 control_hz: float = 20.0) -> None:
+        if limits is None:
+            raise ValueError("safety limits are mandatory in SimEnv; widen the box instead of disabling it")
+        unknown = set(cameras) - set(CAMERAS)
+        if unknown:
+            raise ValueError(f"unknown camera(s) {sorted(unknown)}; available: {list(CAMERAS)}")
+        self.task = task
+        self.limits = limits
+        self.control_hz = float(control_hz)
+        self.substeps = max(1, round(1.0 / (self.control_hz * TIMESTEP)))
+        self.cameras = tuple(cameras)
+        self.width, self.height = int(width), int(height)
+        self.parts: dict[str, ObjectPart] = {
+            name: BUILDERS[o.builder](name, **o.params) for name, o in task.objects.items()
+        }
+        self.model = mujoco.MjModel.from_xml_string(build_mjcf(self.parts, self.width, self.height))
+        self.data = mujoco.MjData(self.model)
+        self._hand = self.model.body("hand").id
+        self._mocap = self.model.body("mocap").mocapid[0]
+        self._finger_qadr = self.model.joint("finger_l").qposadr[0]
+        self._renderer: mujoco.Renderer | None = None
+        self._target_pos = HOME_POS.copy()
+        self._target_quat = HOME_QUAT.copy()
+        self._finger_goal = FINGER_TRAVEL
+        self.seed: int | None = None
+        self.reset(0)
+
+    # ----------------------------------------------------------------- RobotEnv
+    def reset(self, seed: int | None = None) -> Observation:
+        from insight.sim.tasks.placement import place_objects
+
+        self.seed = seed
+        rng = np.random.default_rng(seed)
+        mujoco.mj_resetData(self.model, self.data)
+        self._set_hand_pose(HOME_POS, HOME_QUAT)
+        self._set_fingers(FINGER_TRAVEL)
+        place_objects(self, rng)
+        for joint, (lo, hi) in self.task.joints.items():
+            self.data.qpos[self.model.joint(joint).qposadr[0]] = rng.uniform(lo, hi)
+        mujoco.mj_forward(self.model, self.data)
+        for _ in range(5):  # let objects settle onto the table before the first frame
+            self._physics_step()
+        return self.observe()
+
+    def step(self, action: np.ndarray) -> StepResult:
+        a, reasons = clip_action(np.asarray(action, dtype=np.float64), self._target_pos, self.limits, self.control_hz)
+        a = a.astype(np.float64)
+        self._target_pos = self._target_pos + a[:3]
+        self._target_quat = geo.quat_mul(self._target_quat, geo.quat_from_rotvec(a[3:6]))
+        self._finger_goal = (1.0 - float(a[6])) * FINGER_TRAVEL
+        self._physics_step()
+        return StepResult(observation=self.observe(), clipped=bool(reasons), info={"clip_reasons": reasons})
+
+    def observe(self) -> Observation:
+        pos, quat = self.tcp_pose()
+        state = np.concatenate([pos, geo.euler_xyz(quat), [self.gripper_state()]]).astype(np.float32)
+        return Observation(state=state, images=self.render(), time_s=float(self.data.time))
+
+    def home(self, max_steps: int = 120) -> Observation:
+        """Drive (not teleport) back to the home pose with the gripper open."""
+        for _ in range(max_steps):
+            pos, quat = self.tcp_pose()
+            dp = HOME_POS - pos
+            dr = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(quat), HOME_QUAT))
+            if np.linalg.norm(dp) < 0.003 and np.linalg.norm(dr) < 0.02 and self.gripper_state() < 0.05:
+                break
+            self.step(np.concatenate([dp, dr, [0.0]]))
+        return self.observe()
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # ---------------------------------------------------------- GroundingSource
+    def task_spec(self) -> TaskSpec:
+        return self.task.task_spec()
+
+    def is_success(self) -> bool:
+        from insight.sim.tasks.predicates import evaluate
+
+        return evaluate(self.task.success, self)
+
+    def is_primitive_done(self, label: str) -> bool:
+        from insight.sim.tasks.predicates import evaluate
+
+        step = self.task.step(label)
+        if step.done is None:
+            raise ValueError(f"task {self.task.name!r}: primitive {label!r} has no done predicate")
+        return evaluate(step.done, self)
+
+    def gap_motion(self, label: str) -> GapMotion:
+        from insight.sim.tasks.gaps import gap_motion
+
+        step = self.task.step(label)
+        if step.gap is None:
+            raise ValueError(f"task {self.task.name!r}: primitive {label!r} has no gap motion defined")
+        return gap_motion(step.gap, self)
+
+    # ---------------------------------------------------------------- privileged
+    def privileged(self) -> dict:
+        """Object poses and joint positions: for success checks and the offline VLM only."""
+        m, d = self.model, self.data
+        objects = {}
+        for name in self.parts:
+            b = m.body(name).id
+            objects[name] = {"pos": d.xpos[b].tolist(), "quat": d.xquat[b].tolist()}
+        joints = {m.joint(j).name: float(d.qpos[m.jnt_qposadr[j]]) for j in range(m.njnt)
+                  if m.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+                  and not m.joint(j).name.startswith("finger")}
+        pos, quat = self.tcp_pose()
+        return {"objects": objects, "joints": joints, "tcp": {"pos": pos.tolist(), "quat": quat.tolist()},
+                "gripper": self.gripper_state(), "time_s": float(d.time)}
+
+    def tcp_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.data.xpos[self._hand].copy(), self.data.xquat[self._hand].copy()
+
+    def gripper_state(self) -> float:
+        """0 = fully open, 1 = fingers touching."""
+        q = float(self.data.qpos[self._finger_qadr])
+        return float(np.clip(1.0 - q / FINGER_TRAVEL, 0.0, 1.0))
+
+    def finger_speed(self) -> float:
+        return abs(float(self.data.qvel[self.model.joint("finger_l").dofadr[0]]))
+
+    def site_pos(self, name: str) -> np.ndarray:
+        return self.data.site(name).xpos.copy()
+
+    def body_pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        b = self.data.body(name)
+        return b.xpos.copy(), b.xquat.copy()
+
+    def joint_q(self, name: str) -> float:
+        return float(self.data.qpos[self.model.joint(name).qposadr[0]])
+
+    def touching(self, body: str) -> set[str]:
+        """Names of gripper bodies (finger_l, finger_r, hand) in contact with `body` or its children."""
+        m, d = self.model, self.data
+        root = m.body(body).id
+        grip = {m.body(n).id: n for n in ("finger_l", "finger_r", "hand")}
+        out: set[str] = set()
+        for i in range(d.ncon):
+            b1, b2 = m.geom_bodyid[d.contact[i].geom1], m.geom_bodyid[d.contact[i].geom2]
+            for g, o in ((b1, b2), (b2, b1)):
+                if g in grip and self._descends(o, root):
+                    out.add(grip[g])
+        return out
+
+    def _descends(self, b: int, root: int) -> bool:
+        while b > 0:
+            if b == root:
+                return True
+            b = self.model.body_parentid[b]
+        return False
+
+    # ------------------------------------------------------------------ internals
+    def _set_hand_pose(self, pos: np.ndarray, quat: np.ndarray) -> None:
+        adr = self.model.joint("hand_free").qposadr[0]
+        self.data.qpos[adr:adr + 3] = pos
+        self.data.qpos[adr + 3:adr + 7] = quat
+        self.data.mocap_pos[self._mocap] = pos
+        self.data.mocap_quat[self._mocap] = quat
+        self._target_pos, self._target_quat = np.array(pos, float), np.array(quat, float)
+
+    def _set_fingers(self, q: float) -> None:
+        for j in ("finger_l", "finger_r"):
+            self.data.qpos[self.model.joint(j).qposadr[0]] = q
+        self.data.ctrl[0] = q
+        self._finger_goal = q
+
+    def _physics_step(self) -> None:
+        m, d = self.model, self.data
+        start_pos = d.mocap_pos[self._mocap].copy()
+        start_quat = d.mocap_quat[self._mocap].copy()
+        dpos = self._target_pos - start_pos
+        drot = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(start_quat), self._target_quat))
+        max_dq = FINGER_SPEED * TIMESTEP
+        for k in range(1, self.substeps + 1):
+            frac = k / self.substeps
+            hand_pos, hand_quat = d.xpos[self._hand], d.xquat[self._hand]
+            want = start_pos + frac * dpos
+            off = want - hand_pos
+            n = float(np.linalg.norm(off))
+            if n > MOCAP_LEASH_M:
+                want = hand_pos + off * (MOCAP_LEASH_M / n)
+            qwant = geo.quat_mul(start_quat, geo.quat_from_rotvec(frac * drot))
+            rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(hand_quat), qwant))
+            ang = float(np.linalg.norm(rel))
+            if ang > MOCAP_LEASH_RAD:
+                qwant = geo.quat_mul(hand_quat, geo.quat_from_rotvec(rel * (MOCAP_LEASH_RAD / ang)))
+            d.mocap_pos[self._mocap] = want
+            d.mocap_quat[self._mocap] = qwant
+            d.ctrl[0] += float(np.clip(self._finger_goal - d.ctrl[0], -max_dq, max_dq))
+            mujoco.mj_step(m, d)
+        # anti wind-up: the commanded target never runs away from a blocked hand
+        hand_pos, hand_quat = d.xpos[self._hand], d.xquat[self._hand]
+        off = self._target_pos - hand_pos
+        n = float(np.linalg.norm(off))
+        if n > MOCAP_LEASH_M:
+            self._target_pos = hand_pos + off * (MOCAP_LEASH_M / n)
+        rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(hand_quat), self._target_quat))
+        ang = float(np.linalg.norm(rel))
+        if ang > MOCAP_LEASH_RAD:
+            self._target_quat = geo.quat_mul(hand_quat, geo.quat_from_rotvec(rel * (MOCAP_LEASH_RAD / ang)))
+
+    def render(self) -> dict[str, np.ndarray]:
+        if not self.cameras:
+            return {}
+        if self._renderer is None:
+            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+        out = {}
+        for cam in self.cameras:
+            self._renderer.update_scene(self.data, camera=cam)
+            out[cam] = self._renderer.render().copy()
+        return out
+
+    def __enter__(self) -> SimEnv:
+        return self
+
+    def __exit__(self, *_) -> None:
+        self.close()
+

@@ -1,0 +1,1 @@
+"""Task definitions (YAML), their predicate/gap/script libraries and the registry."""

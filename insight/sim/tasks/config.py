@@ -1,0 +1,130 @@
+"""The YAML task schema. A new task is a new `configs/tasks/<name>.yaml`, no code.
+
+Predicates, gap motions and scripts are written as single-key mappings `{name: {params}}`
+naming an entry of the matching library; they are checked when the file is loaded so a typo
+fails with the file and field in the message instead of mid-rollout.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from insight.config import PresetError, load_yaml
+from insight.schemas import GripperEvent, MotionTag, PrimitiveSpec, TaskSpec
+from insight.sim.objects import BUILDERS
+
+
+def split_call(spec: Any, library: dict, what: str) -> tuple[str, dict]:
+    """`{name: params}` -> (name, params), checking the name is in `library`."""
+    if not isinstance(spec, dict) or len(spec) != 1:
+        raise ValueError(f"{what} must be a single-key mapping {{name: {{params}}}}, got {spec!r}")
+    (name, params), = spec.items()
+    if name not in library:
+        raise ValueError(f"unknown {what} {name!r} (known: {', '.join(sorted(library))})")
+    if params is None:
+        params = {}
+    if not isinstance(params, (dict, list)):
+        raise ValueError(f"{what} {name!r} parameters must be a mapping, got {params!r}")
+    return name, params
+
+
+class Placement(BaseModel):
+    """Random placement ranges, sampled uniformly at reset (metres / radians, base frame)."""
+
+    model_config = ConfigDict(extra="forbid")
+    x: tuple[float, float] = (0.0, 0.0)
+    y: tuple[float, float] = (0.0, 0.0)
+    z: float | None = None  # default: the builder's resting height
+    yaw: tuple[float, float] = (0.0, 0.0)
+    side: bool = False  # lay the object on its side (local +z horizontal, then yawed)
+    min_dist: dict[str, float] = Field(default_factory=dict)  # xy clearance to objects placed before
+
+
+class ObjectConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    builder: str
+    params: dict[str, Any] = Field(default_factory=dict)
+    place: Placement = Field(default_factory=Placement)
+
+    @field_validator("builder")
+    @classmethod
+    def _known(cls, v: str) -> str:
+        if v not in BUILDERS:
+            raise ValueError(f"unknown object builder {v!r} (known: {', '.join(sorted(BUILDERS))})")
+        return v
+
+
+class StepConfig(BaseModel):
+    """One primitive of the plan: its label and motion signature plus privileged helpers."""
+
+    model_config = ConfigDict(extra="forbid")
+    label: str
+    dominant_axis: MotionTag | None = None
+    direction: int = 0
+    gripper_event: GripperEvent = GripperEvent.NONE
+    note: str = ""
+    done: dict[str, Any] | None = None  # predicate: is this primitive complete?
+    script: dict[str, Any] | None = None  # scripted demonstrator for a base primitive
+    gap: dict[str, Any] | None = None  # ground-truth single-axis motion (acquisition primitives)
+
+    @model_validator(mode="after")
+    def _libraries(self) -> StepConfig:
+        from insight.sim.tasks.gaps import GAPS
+        from insight.sim.tasks.predicates import check_predicate
+        from insight.sim.tasks.scripts import SCRIPTS
+
+        if self.done is not None:
+            check_predicate(self.done)
+        if self.script is not None:
+            split_call(self.script, SCRIPTS, "script")
+        if self.gap is not None:
+            split_call(self.gap, GAPS, "gap motion")
+        if self.script is None and self.gap is None:
+            raise ValueError(f"step {self.label!r} needs a script or a gap motion")
+        return self
+
+    def primitive(self) -> PrimitiveSpec:
+        return PrimitiveSpec(label=self.label, dominant_axis=self.dominant_axis, direction=self.direction,
+                             gripper_event=self.gripper_event, note=self.note)
+
+
+class TaskConfig(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str
+    instruction: str
+    kind: Literal["base", "acquisition"]
+    objects: dict[str, ObjectConfig]
+    joints: dict[str, tuple[float, float]] = Field(default_factory=dict)  # initial joint ranges
+    success: dict[str, Any]
+    plan: list[StepConfig] = Field(min_length=1)
+    max_steps: int = 400
+
+    @field_validator("success")
+    @classmethod
+    def _success(cls, v: dict) -> dict:
+        from insight.sim.tasks.predicates import check_predicate
+
+        check_predicate(v)
+        return v
+
+    def task_spec(self) -> TaskSpec:
+        return TaskSpec(name=self.name, instruction=self.instruction, plan=[s.primitive() for s in self.plan])
+
+    def step(self, label: str) -> StepConfig:
+        for s in self.plan:
+            if s.label == label:
+                return s
+        raise ValueError(f"task {self.name!r} has no primitive {label!r} (plan: {[s.label for s in self.plan]})")
+
+
+def load_task_file(path: Path) -> TaskConfig:
+    data = load_yaml(path)
+    try:
+        return TaskConfig.model_validate(data)
+    except ValidationError as e:
+        err = e.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"]) or "(top level)"
+        raise PresetError(f"{path}: field {loc}: {err['msg']}") from None

@@ -1,0 +1,57 @@
+"""Ground-truth single-axis motions for acquisition primitives, from the current geometry.
+
+Each returns the `GapMotion` a perfect proposer would give: the axis and the SI magnitude
+(rotations in the gripper frame, translations in the base frame).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from insight.schemas import GapMotion
+from insight.sim import geometry as geo
+from insight.sim.tasks.config import split_call
+
+_ROT_INDEX = {"drx": 0, "dry": 1, "drz": 2}
+
+
+def rotate_upright(env, object: str, about: str = "dry", axis=(0.0, 0.0, 1.0)) -> GapMotion:
+    """Rotation about one gripper axis that turns the held object's `axis` to world up."""
+    rg = geo.quat_to_mat(env.tcp_pose()[1])
+    ro = geo.quat_to_mat(env.body_pose(object)[1])
+    k = np.eye(3)[_ROT_INDEX[about]]
+    p = rg.T @ ro @ np.asarray(axis, float)
+    u = rg.T @ np.array([0.0, 0.0, 1.0])
+    p, u = p - k * (p @ k), u - k * (u @ k)  # project onto the plane of rotation
+    angle = float(np.arctan2(k @ np.cross(p, u), p @ u))
+    return GapMotion(axis=about, magnitude=angle)
+
+
+def joint_travel(env, joint: str, to: float, axis: str, scale: float = 1.0, extra: float = 0.0) -> GapMotion:
+    """Move a joint (drawer slide, cap hinge) to `to`; `scale` maps joint units onto the axis."""
+    mag = scale * (to - env.joint_q(joint))
+    return GapMotion(axis=axis, magnitude=float(mag + np.sign(mag) * extra))
+
+
+def translate_past(env, site: str, axis: str, half_extent: float, extra: float = 0.02) -> GapMotion:
+    """Translate along `axis` until the tcp is past the far edge of a region centred on `site`."""
+    i = "xyz".index(axis[1])
+    tcp = env.tcp_pose()[0][i]
+    centre = env.site_pos(site)[i]
+    sign = 1.0 if tcp <= centre else -1.0
+    return GapMotion(axis=axis, magnitude=float(centre + sign * (half_extent + extra) - tcp))
+
+
+GAPS: dict[str, Callable[..., GapMotion]] = {
+    f.__name__: f for f in (rotate_upright, joint_travel, translate_past)
+}
+
+
+def gap_motion(spec: dict, env) -> GapMotion:
+    name, params = split_call(spec, GAPS, "gap motion")
+    try:
+        return GAPS[name](env, **params)
+    except TypeError as e:
+        raise ValueError(f"gap motion {name!r}: bad parameters {params}: {e}") from None

@@ -1,0 +1,71 @@
+"""Task registry over `configs/tasks/*.yaml`: names, specs, instruction lookup, env factory."""
+
+from __future__ import annotations
+
+import difflib
+import re
+from functools import lru_cache
+from pathlib import Path
+
+from insight.config import CONFIG_ROOT, PresetError
+from insight.schemas import TaskSpec
+from insight.sim.tasks.config import TaskConfig, load_task_file
+
+TASK_DIR = CONFIG_ROOT / "tasks"
+
+
+def list_tasks(task_dir: Path = TASK_DIR) -> list[str]:
+    return sorted(p.stem for p in Path(task_dir).glob("*.yaml"))
+
+
+def task_path(name: str, task_dir: Path = TASK_DIR) -> Path:
+    path = Path(task_dir) / f"{name}.yaml"
+    if not path.is_file():
+        known = list_tasks(task_dir)
+        close = difflib.get_close_matches(name, known, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise PresetError(f"unknown sim task {name!r} (known: {', '.join(known) or 'none'}){hint}")
+    return path
+
+
+@lru_cache(maxsize=64)
+def _load(path: Path, mtime: float) -> TaskConfig:
+    cfg = load_task_file(path)
+    if cfg.name != path.stem:
+        raise PresetError(f"{path}: field name: {cfg.name!r} must match the file name {path.stem!r}")
+    return cfg
+
+
+def load_task_config(name_or_path: str | Path) -> TaskConfig:
+    """A task by registry name, or any YAML file path (for custom tasks outside configs/)."""
+    p = Path(name_or_path)
+    path = p if p.suffix in (".yaml", ".yml") else task_path(str(name_or_path))
+    if not path.is_file():
+        raise FileNotFoundError(f"task file not found: {path}")
+    return _load(path.resolve(), path.stat().st_mtime)
+
+
+def load_task_spec(name: str) -> TaskSpec:
+    return load_task_config(name).task_spec()
+
+
+def _norm(text: str) -> str:
+    return re.sub(r"[^a-z0-9 ]", "", text.lower()).strip()
+
+
+def spec_for_instruction(text: str) -> TaskSpec | None:
+    """The task whose instruction matches `text` (exactly after normalisation, else closely)."""
+    specs = [load_task_spec(n) for n in list_tasks()]
+    by_text = {_norm(s.instruction): s for s in specs}
+    key = _norm(text)
+    if key in by_text:
+        return by_text[key]
+    close = difflib.get_close_matches(key, list(by_text), n=1, cutoff=0.85)
+    return by_text[close[0]] if close else None
+
+
+def make_env(task_name: str | Path, **opts):
+    """`SimEnv` for a task name or YAML path; opts go to SimEnv (width, height, cameras, limits, control_hz)."""
+    from insight.sim.env import SimEnv
+
+    return SimEnv(load_task_config(task_name), **opts)

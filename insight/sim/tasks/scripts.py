@@ -1,0 +1,93 @@
+"""Scripted demonstrator steps: each turns the current sim state into waypoints to follow.
+
+Scripts read privileged state (they play the human teleoperator who can see the scene);
+`Style` adds the per-demo variation a person would show.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from insight.sim import geometry as geo
+from insight.sim.scene import HOME_QUAT
+
+
+@dataclass
+class Waypoint:
+    pos: np.ndarray
+    quat: np.ndarray
+    grip: float  # gripper command, 1 = close
+    settle: int = 0  # extra steps to hold (gripper transitions)
+    tol: float = 0.004
+
+
+@dataclass
+class Style:
+    """Per-demo variation: speed, jitter and the chance of a short pause after a primitive."""
+
+    speed: float = 0.8  # fraction of the safety speed cap
+    jitter_m: float = 0.0
+    noise_m: float = 0.0
+    noise_rad: float = 0.0
+    pause_p: float = 0.0
+
+    @classmethod
+    def human(cls, rng: np.random.Generator) -> Style:
+        return cls(speed=rng.uniform(0.45, 0.9), jitter_m=0.002, noise_m=0.0006, noise_rad=0.004,
+                   pause_p=0.35)
+
+
+def _jit(rng, style: Style, n: int = 2) -> np.ndarray:
+    return np.concatenate([rng.uniform(-style.jitter_m, style.jitter_m, n), np.zeros(3 - n)])
+
+
+def _aligned_quat(env, object: str, perpendicular_to) -> np.ndarray:
+    """Top-down grasp yawed so the closing axis (gripper y) is horizontal and perpendicular to
+    the object's `perpendicular_to` axis (for a block on its side: across the peg)."""
+    a = geo.quat_to_mat(env.body_pose(object)[1]) @ np.asarray(perpendicular_to, float)
+    heading = math.atan2(a[1], a[0])
+    yaw = geo.wrap_angle(2 * heading) / 2  # closing axis is symmetric under a half turn
+    return geo.quat_mul(geo.quat_from_rotvec([0, 0, yaw]), HOME_QUAT)
+
+
+def reach(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), approach: float = 0.06,
+          align: str | None = None, perpendicular_to=(0.0, 0.0, 1.0), grip: float = 0.0) -> list[Waypoint]:
+    """Above the site at the grasp orientation, then straight down onto it."""
+    goal = env.site_pos(site) + np.asarray(offset, float) + _jit(rng, style)
+    quat = _aligned_quat(env, align, perpendicular_to) if align else env.tcp_pose()[1]
+    above = goal + [0.0, 0.0, approach]
+    return [Waypoint(above, quat, grip, tol=0.01), Waypoint(goal, quat, grip, tol=0.003)]
+
+
+def gripper(env, rng, style, close: bool, settle: int = 8) -> list[Waypoint]:
+    pos, quat = env.tcp_pose()
+    return [Waypoint(pos, quat, 1.0 if close else 0.0, settle=settle + int(rng.integers(0, 3)))]
+
+
+def move(env, rng, style, delta, grip: float = 1.0) -> list[Waypoint]:
+    """Relative translation from where the hand is now (lift, lower)."""
+    pos, quat = env.tcp_pose()
+    return [Waypoint(pos + np.asarray(delta, float) + _jit(rng, style), quat, grip, tol=0.005)]
+
+
+def move_to(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), z: float | None = None,
+            grip: float = 1.0) -> list[Waypoint]:
+    """Carry to a site in xy; keep the current height unless `z` is given."""
+    pos, quat = env.tcp_pose()
+    goal = env.site_pos(site) + np.asarray(offset, float) + _jit(rng, style)
+    goal[2] = pos[2] if z is None else z
+    return [Waypoint(goal, quat, grip, tol=0.004)]
+
+
+def lower_to(env, rng, style, z: float, grip: float = 1.0) -> list[Waypoint]:
+    pos, quat = env.tcp_pose()
+    return [Waypoint(np.array([pos[0], pos[1], z]), quat, grip, tol=0.003)]
+
+
+SCRIPTS: dict[str, Callable[..., list[Waypoint]]] = {
+    f.__name__: f for f in (reach, gripper, move, move_to, lower_to)
+}
