@@ -140,7 +140,7 @@ class SimEnv:
             b = m.body(name).id
             objects[name] = {"pos": d.xpos[b].tolist(), "quat": d.xquat[b].tolist()}
         joints = {m.joint(j).name: float(d.qpos[m.jnt_qposadr[j]]) for j in range(m.njnt)
-                  if m.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+                  if int(m.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
                   and not m.joint(j).name.startswith("finger")}
         pos, quat = self.tcp_pose()
         return {"objects": objects, "joints": joints, "tcp": {"pos": pos.tolist(), "quat": quat.tolist()},
