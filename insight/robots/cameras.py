@@ -64,6 +64,7 @@ class OpenCVCamera:
         self.name, self._cfg, self._clock = name, cfg, clock
         self._cap = factory(cfg.source)
         if not self._cap.isOpened():
+            self._cap.release()
             raise CameraError(f"camera {name!r}: cannot open OpenCV source {cfg.source!r}")
         self._cap.set(cv2.CAP_PROP_BUFFERSIZE, 1)
         if cfg.width and cfg.height:

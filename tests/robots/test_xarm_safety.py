@@ -1,0 +1,82 @@
+"""Every command stays in the workspace box and under the speed/rotation caps, and is logged."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pytest
+
+from insight.robots.xarm import SafetyError
+
+CAP_MM_PER_STEP = 100 / 20  # max_tcp_speed_mm_s / control_hz
+ROT_DEG_PER_STEP = 45 / 20
+
+
+def _moves(arm):
+    return [c[2] for c in arm.calls if c[0] == "set_position"]
+
+
+def test_translation_clipped_to_speed_cap_and_logged(make_env, arm, caplog):
+    with make_env() as env, caplog.at_level(logging.WARNING):
+        before = arm.pose.copy()
+        res = env.step(np.array([0.05, 0.0, 0.0, 0, 0, 0, 0], dtype=np.float32))  # 1 m/s asked
+    cmd = _moves(arm)[-1]
+    assert cmd["x"] - before[0] == pytest.approx(CAP_MM_PER_STEP, abs=1e-3)
+    assert res.clipped and any("translation" in r for r in res.info["clip_reasons"])
+    assert "safety clip" in caplog.text
+
+
+def test_rotation_clipped_per_step(make_env, arm):
+    with make_env() as env:
+        res = env.step(np.array([0, 0, 0, 0, 0, 1.0, 0], dtype=np.float32))
+    assert abs(_moves(arm)[-1]["yaw"]) == pytest.approx(ROT_DEG_PER_STEP, abs=1e-4)
+    assert res.clipped
+
+
+def test_box_clip_at_the_wall(make_env, arm):
+    arm.pose[:3] = [548.0, 0.0, 32.0]
+    with make_env() as env:
+        for _ in range(5):
+            res = env.step(np.array([0.004, 0.0, -0.004, 0, 0, 0, 0], dtype=np.float32))
+    xs = [m["x"] for m in _moves(arm)]
+    zs = [m["z"] for m in _moves(arm)]
+    assert max(xs) == pytest.approx(550.0) and min(zs) == pytest.approx(30.0)
+    assert res.clipped and any("workspace box" in r for r in res.info["clip_reasons"])
+
+
+def test_random_actions_never_leave_box_or_cap(make_env, arm):
+    rng = np.random.default_rng(0)
+    with make_env() as env:
+        for _ in range(300):
+            a = rng.normal(0, 0.05, 7) * rng.choice([0.1, 1, 10], 7)
+            a[6] = rng.uniform(-1, 2)
+            before = arm.pose[:3].copy()
+            env.step(a.astype(np.float32))
+            m = _moves(arm)[-1]
+            target = np.array([m["x"], m["y"], m["z"]])
+            assert np.all(target >= [250, -250, 30]) and np.all(target <= [550, 250, 350])
+            assert np.linalg.norm(target - before) <= CAP_MM_PER_STEP + 1e-3
+            assert m["speed"] <= 100
+    grip = [c[1][0] for c in arm.calls if c[0] == "set_gripper_position"]
+    assert min(grip) >= 0 and max(grip) <= 850
+
+
+def test_home_moves_at_cap_inside_box_and_opens_gripper(make_env, arm):
+    arm.pose[:] = [300, 100, 100, 180, 0, 20]
+    arm.gripper = 0
+    with make_env() as env:
+        obs = env.home()
+    m = _moves(arm)[-1]
+    assert [m[k] for k in ("x", "y", "z", "roll", "pitch", "yaw")] == [400, 0, 250, 180, 0, 0]
+    assert m["speed"] == 100 and m["wait"] is True
+    np.testing.assert_allclose(obs.state[:3], [0.4, 0.0, 0.25], atol=1e-6)
+    assert obs.state[6] == pytest.approx(0.0)
+
+
+def test_refuses_to_command_from_outside_box(make_env, arm):
+    arm.pose[:3] = [700, 0, 250]
+    env = make_env()
+    with pytest.raises(SafetyError, match="outside workspace_mm"):
+        env.step(np.zeros(7, dtype=np.float32))
+    assert "set_position" not in arm.names() and not arm.connected
