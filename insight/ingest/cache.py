@@ -1,0 +1,77 @@
+"""Per-file episode cache under `<store>/cache/ingest/`: decode a recording once, reuse it on re-runs.
+
+The key is the content of the recording (and its sidecar), not its path, plus the code version and
+the decoding settings, so a moved file is still a hit and any change to how it is read is a miss.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+import numpy as np
+from pydantic import BaseModel
+
+from insight.ingest.decode import Episode, decode_file
+from insight.ingest.profile import Profile
+from insight.schemas import SourceFile
+from insight.storage.hashing import file_sha256
+from insight.tasks.options import cache_version
+
+
+class FileManifest(BaseModel):
+    """What a decoded file left in the cache (small: safe as a persisted Prefect result)."""
+
+    path: str
+    sources: list[SourceFile]  # the recording first, then its sidecar if any
+    cache_path: str
+    frames: int
+    task: str
+    cameras: dict[str, list[int]]  # name -> [height, width]
+    frame_offset: int
+    start_ns: int
+    decoded: bool  # False when this call found the episode already cached
+
+
+def cache_dir(store_root: Path) -> Path:
+    return Path(store_root) / "cache" / "ingest"
+
+
+def source_files(path: Path, profile: Profile) -> list[SourceFile]:
+    files = [path] + [path.with_name(s.sidecar.format(stem=path.stem)) for s in profile.instruction
+                      if s.sidecar]
+    return [SourceFile(path=str(f.resolve()), sha256=file_sha256(f)) for f in files if f.is_file()]
+
+
+def decode_version(profile: Profile, fps: int, task: str | None) -> str:
+    return cache_version(profile, {"fps": fps, "task": task})
+
+
+def decode_cached(path: Path, profile: Profile, *, fps: int, task: str | None, root: Path,
+                  version: str, sources: list[SourceFile] | None = None) -> FileManifest:
+    """Decode `path` into the cache unless an entry for the same content and settings exists."""
+    sources = sources or source_files(path, profile)
+    key = hashlib.sha256("|".join([*(s.sha256 for s in sources), version]).encode()).hexdigest()[:32]
+    npz, meta = root / f"{key}.npz", root / f"{key}.json"
+    if npz.is_file() and meta.is_file():
+        m = FileManifest.model_validate_json(meta.read_text())
+        return m.model_copy(update={"path": str(path), "sources": sources, "decoded": False})
+    ep = decode_file(path, profile, fps=fps, task=task)
+    root.mkdir(parents=True, exist_ok=True)
+    tmp = npz.with_suffix(f".{os.getpid()}.tmp.npz")
+    np.savez(tmp, state=ep.state, action=ep.action, clock_ns=ep.clock_ns,
+             **{f"image.{n}": im for n, im in ep.images.items()})
+    os.replace(tmp, npz)
+    m = FileManifest(path=str(path), sources=sources, cache_path=str(npz), frames=ep.num_frames,
+                     task=ep.task, cameras={n: list(im.shape[1:3]) for n, im in ep.images.items()},
+                     frame_offset=ep.frame_offset, start_ns=int(ep.clock_ns[0]), decoded=True)
+    meta.write_text(m.model_dump_json())
+    return m
+
+
+def load_episode(m: FileManifest, fps: int) -> Episode:
+    with np.load(m.cache_path) as z:
+        images = {k.split(".", 1)[1]: z[k] for k in z.files if k.startswith("image.")}
+        return Episode(Path(m.path), m.task, fps, z["clock_ns"], m.frame_offset, z["state"], z["action"], images)
+

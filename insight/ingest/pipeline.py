@@ -1,0 +1,165 @@
+"""Ingest as plain functions: decode each file (cached), then publish one dataset version.
+
+The Prefect flow (`insight.flows.ingest`) runs the same two steps as tasks. A bad file is reported
+and left out before anything is written, so a version never holds half a file; `strict` turns any
+bad file into a failed run, and a run with no good file publishes nothing.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections import Counter
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Literal
+
+from pydantic import BaseModel
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+from insight.ingest.cache import FileManifest, cache_dir, decode_cached, decode_version
+from insight.ingest.errors import IngestError, IngestFailed
+from insight.ingest.profile import Profile, load_profile
+from insight.ingest.writer import write_dataset
+from insight.schemas import DatasetRef
+from insight.storage import Store
+from insight.tasks.artifacts import publish_lineage_artifact
+
+STAGE = "ingest"
+
+
+class FileOutcome(BaseModel):
+    path: str
+    status: Literal["decoded", "cached", "failed", "rejected"]
+    frames: int = 0
+    episode_index: int | None = None
+    error: str | None = None
+
+
+class IngestReport(BaseModel):
+    dataset: str
+    ref: str | None = None  # the published version, None when nothing was published
+    profile: str
+    fps: int
+    files: list[FileOutcome]
+
+    def count(self, *status: str) -> int:
+        return sum(f.status in status for f in self.files)
+
+    @property
+    def num_frames(self) -> int:
+        return sum(f.frames for f in self.files if f.episode_index is not None)
+
+    def rows(self) -> list[dict[str, str]]:
+        """Per-file outcome table (CLI and Prefect artifact)."""
+        return [{"file": Path(f.path).name, "outcome": f.status, "frames": str(f.frames),
+                 "episode": "-" if f.episode_index is None else str(f.episode_index),
+                 "error": f.error or ""} for f in self.files]
+
+
+def collect_inputs(inputs: Sequence[str | Path]) -> list[Path]:
+    """Files as given, directories expanded to their *.mcap files (recursively, sorted)."""
+    files: list[Path] = []
+    for item in inputs:
+        p = Path(item).expanduser()
+        if p.is_dir():
+            found = sorted(p.rglob("*.mcap"))
+            if not found:
+                raise FileNotFoundError(f"no .mcap files in directory {p}")
+            files += found
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise FileNotFoundError(f"no such file or directory: {p}")
+    if not files:
+        raise ValueError("no input files given")
+    return list(dict.fromkeys(f.resolve() for f in files))
+
+
+def _camera_groups(manifests: list[FileManifest]) -> tuple[list[FileManifest], dict[str, str]]:
+    """One dataset has one feature set: keep the most common camera layout, reject the others."""
+    sig = [tuple(sorted((n, tuple(hw)) for n, hw in m.cameras.items())) for m in manifests]
+    best = Counter(sig).most_common(1)[0][0]
+    keep = [m for m, s in zip(manifests, sig) if s == best]
+    layout = ", ".join(f"{n} {h}x{w}" for n, (h, w) in best) or "no cameras"
+    rejected = {m.path: f"camera layout {', '.join(f'{n} {h}x{w}' for n, (h, w) in s) or 'no cameras'} "
+                        f"differs from the batch ({layout}); ingest it into another dataset"
+                for m, s in zip(manifests, sig) if s != best}
+    return keep, rejected
+
+
+def publish_results(store: Store, dataset: str, profile: Profile, fps: int, files: list[Path],
+                    results: list[FileManifest | IngestError], *, strict: bool = False,
+                    progress: Progress | None = None) -> IngestReport:
+    """Write the good files as one version; the report lists every file's outcome."""
+    good = [r for r in results if isinstance(r, FileManifest)]
+    keep, rejected = _camera_groups(good) if good else ([], {})
+    outcomes: dict[str, FileOutcome] = {}
+    for f, r in zip(files, results):
+        if isinstance(r, IngestError):
+            outcomes[str(f)] = FileOutcome(path=str(f), status="failed", error=str(r))
+        elif r.path in rejected:
+            outcomes[str(f)] = FileOutcome(path=str(f), status="rejected", frames=r.frames, error=rejected[r.path])
+        else:
+            outcomes[str(f)] = FileOutcome(path=str(f), status="decoded" if r.decoded else "cached", frames=r.frames)
+    report = IngestReport(dataset=dataset, profile=profile.name, fps=fps, files=list(outcomes.values()))
+    bad = report.count("failed", "rejected")
+    if strict and bad:
+        first = next(o for o in report.files if o.error)
+        raise IngestFailed(f"--strict: {bad} of {len(files)} file(s) bad, nothing published; first: {first.error}",
+                           report)
+    if not keep:
+        raise IngestFailed(f"no good file among {len(files)}, nothing published; first error: "
+                           f"{report.files[0].error}", report)
+    task_id = progress.add_task("writing episodes", total=len(keep)) if progress else None
+    config = {"profile": profile.model_dump(mode="json"), "fps": fps}
+    with store.publish(dataset, kind="dataset", stage=STAGE, config=config) as pub:
+        pub.path.rmdir()  # lerobot creates the dataset root itself
+        write_dataset(pub.path, f"insight/{dataset}", fps, keep,
+                      on_episode=(lambda _: progress.advance(task_id)) if progress else None)
+        pub.sources = [s for m in keep for s in m.sources]
+        pub.extra = {
+            "profile": profile.name,
+            "episodes": [{"episode_index": i, "source": m.sources[0].path, "sha256": m.sources[0].sha256,
+                          "frames": m.frames, "frame_offset": m.frame_offset, "start_ns": m.start_ns,
+                          "task": m.task} for i, m in enumerate(keep)],
+            "rejected": [{"path": o.path, "outcome": o.status, "error": o.error} for o in report.files if o.error],
+        }
+    for i, m in enumerate(keep):
+        outcomes[m.path].episode_index = i
+    report.ref = str(pub.ref)
+    publish_lineage_artifact(store.lineage(pub.ref))
+    return report
+
+
+@contextlib.contextmanager
+def progress_bar(enabled: bool) -> Iterator[Progress | None]:
+    if not enabled:
+        yield None
+        return
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  transient=False) as bar:
+        yield bar
+
+
+def ingest_files(inputs: Sequence[str | Path], dataset: str, *, store: Store | str | Path | None = None,
+                 profile: str | Path = "insight", fps: int | None = None, strict: bool = False,
+                 task: str | None = None, show_progress: bool = False) -> IngestReport:
+    """Ingest MCAP files (or directories of them) into a new version of `dataset`."""
+    store = store if isinstance(store, Store) else Store(store)
+    DatasetRef(name=dataset)
+    prof = load_profile(profile)
+    fps = fps or prof.fps
+    files = collect_inputs(inputs)
+    version = decode_version(prof, fps, task)
+    results: list[FileManifest | IngestError] = []
+    with progress_bar(show_progress) as bar:
+        tid = bar.add_task("decoding files", total=len(files)) if bar else None
+        for f in files:
+            try:
+                results.append(decode_cached(f, prof, fps=fps, task=task, root=cache_dir(store.root),
+                                             version=version))
+            except IngestError as e:
+                results.append(e)
+            if bar:
+                bar.advance(tid)
+        return publish_results(store, dataset, prof, fps, files, results, strict=strict, progress=bar)
