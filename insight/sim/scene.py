@@ -17,7 +17,7 @@ TIMESTEP = 0.002
 FINGER_TRAVEL = 0.04  # m per finger, fully open
 HOME_POS = np.array([0.0, -0.05, 0.22])
 HOME_QUAT = np.array([0.0, 1.0, 0.0, 0.0])  # gripper z (approach axis) points down, y along -world y
-SCENE_CAM_POS = np.array([0.55, -0.6, 0.5])
+SCENE_CAM_POS = np.array([0.42, -0.5, 0.38])
 SCENE_CAM_TARGET = np.array([0.0, 0.0, 0.05])
 
 

@@ -64,8 +64,16 @@ def spec_for_instruction(text: str) -> TaskSpec | None:
     return by_text[close[0]] if close else None
 
 
-def make_env(task_name: str | Path, **opts):
-    """`SimEnv` for a task name or YAML path; opts go to SimEnv (width, height, cameras, limits, control_hz)."""
+DEFAULT_TASK = "pick_place"
+
+
+def make_env(task_name: str | Path | None = None, *, task: str | Path | None = None, **opts):
+    """`SimEnv` for a task name or YAML path (`task=` is an alias, for robot configs).
+
+    opts go to SimEnv: width, height, cameras, limits, control_hz.
+    """
     from insight.sim.env import SimEnv
 
-    return SimEnv(load_task_config(task_name), **opts)
+    if task_name is not None and task is not None and str(task_name) != str(task):
+        raise ValueError(f"make_env got two tasks: {task_name!r} and task={task!r}")
+    return SimEnv(load_task_config(task_name or task or DEFAULT_TASK), **opts)

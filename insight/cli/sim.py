@@ -1,0 +1,104 @@
+"""`insight sim record|play|tasks`: scripted demos to MCAP, and rollouts a person can watch."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+from rich.table import Table
+
+from insight.cli.common import user_errors
+
+app = typer.Typer(help="MuJoCo simulation: tasks, scripted demo recording, rollout playback.",
+                  no_args_is_help=True)
+console = Console()
+
+
+@app.command("tasks")
+@user_errors
+def tasks() -> None:
+    """List the YAML-defined sim tasks with their plans."""
+    from insight.sim.tasks.registry import list_tasks, load_task_config
+
+    table = Table("task", "kind", "instruction", "plan")
+    for name in list_tasks():
+        cfg = load_task_config(name)
+        table.add_row(name, cfg.kind, cfg.instruction, " → ".join(s.label for s in cfg.plan))
+    console.print(table)
+
+
+@app.command("record")
+@user_errors
+def record(
+    task: str = typer.Option(..., "--task", help="Task name (see `insight sim tasks`) or a task YAML path."),
+    episodes: int = typer.Option(50, "--episodes", min=1, help="Successful demos to write."),
+    out: Path = typer.Option(..., "--out", help="Directory for the .mcap files."),
+    seed: int = typer.Option(0, "--seed", help="First seed; episode i uses seed + i (+ retries)."),
+    width: int = typer.Option(64, help="Camera width."),
+    height: int = typer.Option(64, help="Camera height."),
+    max_attempts: int = typer.Option(0, help="Give up after this many rollouts (default 2x episodes)."),
+) -> None:
+    """Record scripted demos (oracle rollouts for acquisition tasks) as one MCAP each; failures are dropped."""
+    from insight.robots.recorder import DemoRecorder
+    from insight.sim.scripted import run_scripted
+    from insight.sim.tasks.registry import make_env
+
+    env = make_env(task, width=width, height=height)
+    out.mkdir(parents=True, exist_ok=True)
+    limit = max_attempts or 2 * episodes
+    kept = failed = 0
+    who = "oracle" if env.task.kind == "acquisition" else "demo"
+    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("failed {task.fields[failed]}"), TimeRemainingColumn())
+    with Progress(*columns, console=console) as bar:
+        job = bar.add_task(f"{env.task.name} ({who})", total=episodes, failed=0)
+        s = seed
+        while kept < episodes and kept + failed < limit:
+            path = out / f"{env.task.name}_{s:05d}.mcap"
+            meta = {"task_name": env.task.name, "seed": s, "robot": "sim", "scripted": who}
+            with DemoRecorder(path, task=env.task.instruction, metadata=meta, control_hz=env.control_hz) as rec:
+                rollout = run_scripted(env, s, on_step=rec.write)
+                if rollout.success:
+                    rec.write_ground_truth(rollout.segments)
+            if rollout.success:
+                kept += 1
+            else:
+                path.unlink(missing_ok=True)
+                failed += 1
+            bar.update(job, completed=kept, failed=failed)
+            s += 1
+    env.close()
+    console.print(f"wrote {kept} demo(s) to {out}; {failed} failed rollout(s) discarded")
+    if kept < episodes:
+        raise ValueError(f"only {kept} of {episodes} demos succeeded within {limit} attempts")
+
+
+@app.command("play")
+@user_errors
+def play(
+    task: str = typer.Option(..., "--task", help="Task name or task YAML path."),
+    seed: int = typer.Option(0, "--seed"),
+    out: Path = typer.Option(None, "--out", help=".mp4, .gif or .rrd (default <task>_<seed>.mp4)."),
+    size: int = typer.Option(160, help="Camera resolution for the video (square)."),
+) -> None:
+    """Render one scripted rollout (scene and wrist camera side by side)."""
+    from insight.sim.scripted import run_scripted
+    from insight.sim.tasks.registry import make_env
+    from insight.sim.video import write_rollout
+
+    out = out or Path(f"{Path(task).stem}_{seed}.mp4")
+    if out.suffix not in (".mp4", ".gif", ".rrd"):
+        raise ValueError(f"--out {out}: unsupported format {out.suffix!r} (use .mp4, .gif or .rrd)")
+    env = make_env(task, width=size, height=size)
+    frames: list[tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]] = []
+    rollout = run_scripted(env, seed, on_step=lambda o, a: frames.append((o.state, o.images, a)))
+    labels = [""] * rollout.num_frames
+    for seg in rollout.segments:
+        labels[seg.start_frame:seg.end_frame] = [seg.label] * (seg.end_frame - seg.start_frame)
+    write_rollout(out, frames, labels, fps=env.control_hz, name=env.task.name)
+    env.close()
+    verdict = "[green]success[/green]" if rollout.success else "[red]failure[/red]"
+    console.print(f"{env.task.name} seed {seed}: {verdict}, {rollout.num_frames} steps -> {out}")
