@@ -18,6 +18,8 @@ app.command("lineage")(store_cli.lineage)
 app.command("up")(up)
 from insight.cli.robot import app as robot_app  # noqa: E402
 app.add_typer(robot_app, name="robot")
+from insight.cli import sim as sim_cli  # noqa: E402
+app.add_typer(sim_cli.app, name="sim")
 
 
 def main() -> None:
