@@ -1,0 +1,209 @@
+"""The `aligner` method: dynamic programming of plan primitives onto motion captions.
+
+Gripper transitions are hard boundaries: the demo is cut at every transition and each chunk
+starts with the plan's gripper primitive of that type, followed by the plan's motion primitives
+up to the next gripper primitive. Within a chunk, a DP picks the boundaries that minimise the
+per-frame cost of the frames' dominant-axis tags against each primitive's signature, subject to
+min/max segment lengths.
+
+Documented rules:
+- Retry (regrasp): when the transitions show a gripper event followed by its undo and the same
+  event again where the plan expects it once (close, open, close), the first event's chunk is
+  labeled with that gripper primitive only, and the undo chunk with the opposite gripper
+  primitive followed by the motion primitives that led to the event (the re-approach).
+- Missing motion: with `missing_primitive: merge` a motion primitive whose motion is absent may be
+  absorbed by its neighbours (zero-length, penalty `skip_cost`) and is listed in `merged`;
+  with `error` that raises `SegmentationError`. A chunk that cannot hold its primitives at
+  `min_segment_frames` each is always an error.
+- Idle frames between two motion primitives go to the earlier one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from insight.schemas import GripperEvent, MotionTag, Primitive
+from insight.segmentation.captions import Captions, GripperTransition
+from insight.segmentation.config import AlignerConfig
+from insight.segmentation.models import EpisodeSegmentation, Segment, SegmentationError
+
+_OPPOSITE = {GripperEvent.OPEN: GripperEvent.CLOSE, GripperEvent.CLOSE: GripperEvent.OPEN}
+_DEFAULT_GRIPPER_LABEL = {GripperEvent.OPEN: "open gripper", GripperEvent.CLOSE: "close gripper"}
+
+
+def frame_costs(p: Primitive, captions: Captions, cfg: AlignerConfig, order: int = 0) -> np.ndarray:
+    """Cost of labeling each frame with primitive p (0 = its signature's motion)."""
+    tags = np.array([t.value for t in captions.tags])
+    idle = tags == MotionTag.IDLE.value
+    if p.gripper_event is not GripperEvent.NONE or p.dominant_axis is None:
+        return np.where(idle, 0.0, cfg.mismatch_cost)
+    match = tags == p.dominant_axis.value
+    if p.direction:
+        match &= captions.signs == p.direction
+    # later primitives pay a hair more for idle frames: pauses go to the earlier primitive
+    idle_cost = cfg.idle_cost + 1e-3 * order
+    return np.where(match, 0.0, np.where(idle, idle_cost, cfg.mismatch_cost))
+
+
+@dataclass(frozen=True)
+class _Chunk:
+    start: int
+    end: int
+    primitives: list[Primitive]  # first is the gripper primitive when the chunk starts at one
+
+
+def _split_plan(plan: list[Primitive]) -> tuple[list[Primitive], list[tuple[Primitive, list[Primitive]]]]:
+    """(motion primitives before the first gripper primitive, [(gripper primitive, motions)])."""
+    head: list[Primitive] = []
+    blocks: list[tuple[Primitive, list[Primitive]]] = []
+    for p in plan:
+        if p.gripper_event is not GripperEvent.NONE:
+            blocks.append((p, []))
+        elif blocks:
+            blocks[-1][1].append(p)
+        else:
+            head.append(p)
+    return head, blocks
+
+
+def _gripper_label(plan: list[Primitive], event: GripperEvent) -> Primitive:
+    for p in plan:
+        if p.gripper_event is event:
+            return p
+    return Primitive(label=_DEFAULT_GRIPPER_LABEL[event], gripper_event=event)
+
+
+def _chunks(plan: list[Primitive], events: list[GripperTransition], num_frames: int) -> list[_Chunk]:
+    """Cut the demo at gripper transitions and give each piece its primitives (see rules)."""
+    head, blocks = _split_plan(plan)
+    observed = [e.event for e in events]
+    expected = [g.gripper_event for g, _ in blocks]
+    pieces: list[list[Primitive]] = [head]
+    lead_in = head  # motions that led to the current plan block (re-done after a retry)
+    i = j = 0
+    while i < len(observed) and j < len(blocks):
+        g, motions = blocks[j]
+        retry = (
+            observed[i] is g.gripper_event
+            and i + 2 < len(observed)
+            and observed[i + 1] is _OPPOSITE[g.gripper_event]
+            and observed[i + 2] is g.gripper_event
+            and len(observed) - i - 2 >= len(blocks) - j
+        )
+        if retry:
+            pieces += [[g], [_gripper_label(plan, observed[i + 1]), *lead_in]]
+            i += 2
+            continue
+        if observed[i] is not g.gripper_event:
+            break
+        pieces.append([g, *motions])
+        lead_in = motions
+        i += 1
+        j += 1
+    if i != len(observed) or j != len(blocks):
+        raise SegmentationError(
+            f"gripper transitions {[e.value for e in observed]} (at frames "
+            f"{[e.frame for e in events]}) do not match the plan's {[e.value for e in expected]}"
+        )
+    cuts = [0, *(e.frame for e in events), num_frames]
+    return [_Chunk(cuts[k], cuts[k + 1], prims) for k, prims in enumerate(pieces)]
+
+
+def _align_chunk(
+    chunk: _Chunk, captions: Captions, cfg: AlignerConfig, gripper_first: bool
+) -> tuple[list[Segment], list[str]]:
+    """DP over one chunk; returns segments and the labels merged away."""
+    n, length = len(chunk.primitives), chunk.end - chunk.start
+    if n == 0:
+        if length:
+            raise SegmentationError(f"frames {chunk.start}-{chunk.end} have no plan primitive")
+        return [], []
+    lo, hi = cfg.min_segment_frames, cfg.max_segment_frames
+    inf = float("inf")
+    # prefix sums of per-frame costs: P[k][e] = cost of frames [0, e) as primitive k
+    prefix = []
+    for k, p in enumerate(chunk.primitives):
+        c = frame_costs(p, captions, cfg, order=k)[chunk.start : chunk.end]
+        prefix.append(np.concatenate([[0.0], np.cumsum(c)]))
+    may_skip = [cfg.missing_primitive == "merge" and not (gripper_first and k == 0) for k in range(n)]
+    # D[k][e]: best cost of covering [0, e) with primitives 0..k-1, back[k][e]: start of k-1
+    D = np.full((n + 1, length + 1), inf)
+    back = np.full((n + 1, length + 1), -1, dtype=int)
+    D[0][0] = 0.0
+    for k in range(1, n + 1):
+        P = prefix[k - 1]
+        base = D[k - 1] - P  # start s contributes D[k-1][s] - P[s]
+        for e in range(lo, length + 1):
+            s_lo, s_hi = max(0, e - hi), e - lo
+            window = base[s_lo : s_hi + 1]
+            s = int(np.argmin(window)) + s_lo
+            if window[s - s_lo] < inf:
+                D[k][e], back[k][e] = window[s - s_lo] + P[e], s
+        if may_skip[k - 1]:
+            skipped = D[k - 1] + cfg.skip_cost
+            better = skipped < D[k]
+            D[k][better], back[k][better] = skipped[better], np.nonzero(better)[0]
+    if not np.isfinite(D[n][length]):
+        labels = [p.label for p in chunk.primitives]
+        raise SegmentationError(
+            f"plan has more primitives than frames {chunk.start}-{chunk.end} can hold "
+            f"({n} x min {lo} frames): {labels}"
+        )
+    segments: list[Segment] = []
+    merged: list[str] = []
+    e = length
+    for k in range(n, 0, -1):
+        s = int(back[k][e])
+        label = chunk.primitives[k - 1].label
+        if s == e:
+            merged.append(label)
+        else:
+            segments.append(Segment(label=label, start=chunk.start + s, end=chunk.start + e))
+        e = s
+    return segments[::-1], merged[::-1]
+
+
+def _require_motion(
+    plan: list[Primitive], segments: list[Segment], captions: Captions, cfg: AlignerConfig
+) -> None:
+    """Raise when a motion primitive's segment holds no frame of its own motion."""
+    by_label = {p.label: p for p in plan}
+    for seg in segments:
+        p = by_label.get(seg.label)
+        if p is None or p.gripper_event is not GripperEvent.NONE or p.dominant_axis is None:
+            continue
+        if not (frame_costs(p, captions, cfg)[seg.start : seg.end] == 0).any():
+            raise SegmentationError(
+                f"plan has more primitives than motion segments: {seg.label!r} has no "
+                f"{p.dominant_axis.value} motion in frames {seg.start}-{seg.end}"
+            )
+
+
+def align(
+    plan: list[Primitive],
+    captions: Captions,
+    events: list[GripperTransition],
+    cfg: AlignerConfig,
+    *,
+    episode_index: int = 0,
+    instruction: str = "",
+) -> EpisodeSegmentation:
+    """Segment one demo against its plan's primitives (signatures resolved)."""
+    segments: list[Segment] = []
+    merged: list[str] = []
+    for k, chunk in enumerate(_chunks(plan, events, len(captions))):
+        segs, gone = _align_chunk(chunk, captions, cfg, gripper_first=k > 0)
+        segments += segs
+        merged += gone
+    if cfg.missing_primitive == "error":
+        _require_motion(plan, segments, captions, cfg)
+    return EpisodeSegmentation(
+        episode_index=episode_index,
+        instruction=instruction,
+        num_frames=len(captions),
+        method="aligner",
+        segments=segments,
+        merged=merged,
+    )

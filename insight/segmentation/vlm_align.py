@@ -1,0 +1,101 @@
+"""The `vlm` method (the paper's): the VLM places boundaries over captioned, subsampled frames,
+then each boundary is refined inside a local window; gripper transitions stay hard boundaries."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol
+
+import numpy as np
+
+from insight.schemas import GripperEvent, Primitive
+from insight.segmentation.aligner import frame_costs
+from insight.segmentation.captions import Captions, GripperTransition, format_caption
+from insight.segmentation.config import SegmentConfig
+from insight.segmentation.models import EpisodeSegmentation, Segment, SegmentationError
+
+
+class FrameAligner(Protocol):
+    """The part of `insight.vlm.base.VLM` the `vlm` method needs."""
+
+    def align_frames(self, plan_labels: Sequence[str], captions: Sequence[str], images: Sequence = ()): ...
+
+    def refine_boundary(self, before_label: str, after_label: str, captions: Sequence[str],
+                        images: Sequence = (), first_index: int = 0): ...
+
+
+def _caption_lines(c: Captions, frames: Sequence[int], first: int = 0) -> list[str]:
+    """Caption lines numbered by position (`first` + k), which is what the VLM answers in."""
+    return [format_caption(c, t).replace(f"Frame {t} ", f"Frame {first + k} ", 1)
+            for k, t in enumerate(frames)]
+
+
+def _motion_refine(before: Primitive, after: Primitive, c: Captions, lo: int, hi: int,
+                   cfg: SegmentConfig) -> int:
+    """Change-point in (lo, hi]: frames before it fit `before`, frames from it fit `after`."""
+    a = frame_costs(before, c, cfg.aligner)[lo:hi]
+    b = frame_costs(after, c, cfg.aligner, order=1)[lo:hi]
+    total = np.concatenate([[0.0], np.cumsum(a)]) + np.concatenate([np.cumsum(b[::-1])[::-1], [0.0]])
+    return lo + 1 + int(np.argmin(total[1:]))
+
+
+def _snap(after: Primitive, guess: int, lo: int, hi: int, events: list[GripperTransition]) -> int:
+    """A gripper primitive starts at its transition (inside the window) whatever the guess."""
+    if after.gripper_event is not GripperEvent.NONE:
+        hits = [e.frame for e in events if e.event is after.gripper_event and lo < e.frame <= hi]
+        if hits:
+            return min(hits, key=lambda f: abs(f - guess))
+    return guess
+
+
+def align_with_vlm(
+    vlm: FrameAligner,
+    plan: list[Primitive],
+    captions: Captions,
+    events: list[GripperTransition],
+    frames: np.ndarray | None,
+    cfg: SegmentConfig,
+    *,
+    episode_index: int = 0,
+    instruction: str = "",
+) -> EpisodeSegmentation:
+    """Segment one demo with VLM calls: one `align_frames`, plus one `refine_boundary` per
+    boundary when `vlm.refine` is "vlm". `frames` are the camera images (T, H, W, 3) or None."""
+    n = len(captions)
+    labels = [p.label for p in plan]
+    sub = list(range(0, n, cfg.vlm.subsample))
+    images = [frames[t] for t in sub] if frames is not None else []
+    reply = vlm.align_frames(labels, _caption_lines(captions, sub), images)
+    calls = 1
+    if len(reply.boundaries) != len(plan) - 1:
+        raise SegmentationError(
+            f"VLM returned {len(reply.boundaries)} boundaries for {len(plan)} plan steps")
+    if reply.boundaries and not (0 < reply.boundaries[0] and reply.boundaries[-1] < len(sub)):
+        raise SegmentationError(f"VLM boundaries {reply.boundaries} outside 1..{len(sub) - 1}")
+    bounds = [sub[b] for b in reply.boundaries]
+    w = cfg.vlm.refine_window
+    refined: list[int] = []
+    for j, guess in enumerate(bounds):
+        lo = max(refined[-1] if refined else 0, guess - w)
+        hi = min(bounds[j + 1] if j + 1 < len(bounds) else n, guess + w) - 1
+        before, after = plan[j], plan[j + 1]
+        if hi - lo >= 1 and w > 0:
+            if cfg.vlm.refine == "vlm":
+                window = list(range(lo, hi + 1))
+                ans = vlm.refine_boundary(
+                    before.label, after.label, _caption_lines(captions, window, lo),
+                    [frames[t] for t in window] if frames is not None else [], first_index=lo)
+                calls += 1
+                guess = min(max(int(ans.frame), lo + 1), hi)
+            else:
+                guess = _motion_refine(before, after, captions, lo, hi + 1, cfg)
+        guess = _snap(after, guess, lo, hi, events)
+        refined.append(max(guess, (refined[-1] if refined else 0) + 1))
+    if refined and refined[-1] >= n:
+        raise SegmentationError(f"boundaries {refined} do not fit {n} frames")
+    edges = [0, *refined, n]
+    segments = [Segment(label=lab, start=a, end=b) for lab, a, b in zip(labels, edges, edges[1:])]
+    return EpisodeSegmentation(
+        episode_index=episode_index, instruction=instruction, num_frames=n, method="vlm",
+        segments=segments, vlm_calls=calls,
+    )
