@@ -84,3 +84,14 @@ def test_cli_operator_prompts():
     assert op.override_verdict(OracleVerdict(completed=True)) is None
     v = op.override_verdict(OracleVerdict(completed=True, reasoning="looks open"))
     assert v == OracleVerdict(completed=False, reasoning="operator override: cap still on")
+
+
+def test_make_robot_sim_preset():
+    from insight.robots.base import RobotEnv
+
+    env = make_robot("sim", task="pick_place")
+    try:
+        assert isinstance(env, RobotEnv) and env.control_hz == 20
+        assert env.observe().images["wrist"].shape == (64, 64, 3)
+    finally:
+        env.close()
