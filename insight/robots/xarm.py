@@ -31,7 +31,7 @@ from insight.robots.safety import SafetyLimits, clip_action
 log = logging.getLogger(__name__)
 
 GRIPPER_OPEN_PULSE = 850.0  # xArm gripper: 850 = fully open, 0 = closed
-MODE_POSITION, MODE_SERVO, MODE_TEACH, MODE_ONLINE_CARTESIAN = 0, 1, 2, 7
+MODE_TEACH, MODE_ONLINE_CARTESIAN = 2, 7  # SDK set_mode values
 STATE_READY, STATE_STOP = 0, 4
 BOX_TOLERANCE_M = 0.005  # measured pose may sit this far outside the box (tracking overshoot)
 _GRIPPER_DEADBAND_PULSE = 8.0
@@ -197,7 +197,10 @@ class XArmEnv:
     # -- lifecycle --
 
     def _connect(self, api_factory: Callable[..., Any]) -> None:
-        arm = api_factory(self.config.ip, is_radian=False)
+        try:
+            arm = api_factory(self.config.ip, is_radian=False)
+        except Exception as e:  # the SDK raises a bare Exception when the socket fails
+            raise XArmError("connect", -1, f"no xArm reachable at {self.config.ip}: {e}") from None
         if not getattr(arm, "connected", False):
             raise XArmError("connect", -1, f"no xArm reachable at {self.config.ip}")
         self._arm = arm

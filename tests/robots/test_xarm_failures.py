@@ -107,3 +107,12 @@ def test_startup_clears_errors_and_enables(make_env, arm):
         names = arm.names()
         assert names.index("clean_error") < names.index("motion_enable") < names.index("set_state")
         assert arm.mode == 7 and arm.state in (0, 1, 2) and arm.error_code == 0
+
+
+def test_sdk_constructor_failure_is_an_xarm_error(make_env, cams):
+    def refuse(port, **kwargs):
+        raise Exception("connect socket failed")  # what XArmAPI raises when nothing answers
+
+    with pytest.raises(XArmError, match="no xArm reachable at 10.0.0.7: connect socket failed"):
+        make_env(api_factory=refuse)
+    assert all(c.released for c in cams.opened)
