@@ -18,6 +18,11 @@ def _key(monkeypatch):
     monkeypatch.setenv("GEMINI_API_KEY", KEY)
 
 
+def _b64(data: str) -> bytes:
+    """The SDK sends bytes as URL-safe base64."""
+    return base64.urlsafe_b64decode(data + "=" * (-len(data) % 4))
+
+
 def _vlm(server, store=None):
     return make_vlm({"type": "gemini", "model": "gemini-test", "base_url": server.url,
                      "retry": {"max_retries": 2, "backoff_s": 0.01}, "timeout_s": 5}, store=store)
@@ -34,7 +39,7 @@ def test_request_carries_system_images_and_json_mode(server, images):
     assert "BEFORE" in body["contents"][0]["parts"][0]["text"]
     blobs = [p["inlineData"] for p in body["contents"][0]["parts"][1:]]
     assert [b.get("mimeType", b.get("mime_type")) for b in blobs] == ["image/png", "image/png"]
-    assert all(base64.b64decode(b["data"]).startswith(b"\x89PNG") for b in blobs)
+    assert all(_b64(b["data"]).startswith(b"\x89PNG") for b in blobs)
     assert "fixed camera" in body["systemInstruction"]["parts"][0]["text"]
     assert body["generationConfig"]["responseMimeType"] == "application/json"
 
