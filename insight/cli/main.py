@@ -20,6 +20,8 @@ from insight.cli.robot import app as robot_app  # noqa: E402
 app.add_typer(robot_app, name="robot")
 from insight.cli import sim as sim_cli  # noqa: E402
 app.add_typer(sim_cli.app, name="sim")
+from insight.cli.segment import segment as _segment  # noqa: E402
+app.command("segment")(_segment)
 
 
 def main() -> None:

@@ -1,0 +1,48 @@
+"""The flywheel's trial executor runs unchanged on `robot.type: xarm` (against the fake arm)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from insight.acquisition.trial import run_trial
+from insight.robots.factory import make_robot
+from insight.schemas import GapProposal, OracleVerdict, Plan
+
+
+class StubVLM:
+    def propose_gap(self, label, images, previous):
+        assert {img.shape for img in images} == {(48, 64, 3)}
+        return GapProposal(axis="dx", signed_magnitude_m=0.05)
+
+    def oracle(self, instruction, before, after):
+        return OracleVerdict(completed=True, reasoning="stub")
+
+
+def _known(*_args):
+    raise AssertionError("no known primitives in this plan")
+
+
+def _trial(config, arm, cams, clock):
+    env = make_robot(config, api_factory=arm.factory, camera_factory=cams, clock=clock.time, sleep=clock.sleep)
+    with env:
+        return run_trial(env, StubVLM(), _known, instruction="push the drawer", vocabulary=set(), seed=0,
+                         plan=Plan(primitive_sequence=["push_drawer"]))
+
+
+def test_gap_trial_runs_on_xarm_within_limits(config, arm, cams, clock):
+    out = _trial(config, arm, cams, clock)
+    assert out.result.error is None and out.result.verdict.completed
+    assert len(out.gap_episodes) == 1
+    moves = [c[2] for c in arm.calls if c[0] == "set_position" and not c[2]["wait"]]
+    steps = np.diff([400.0] + [m["x"] for m in moves])
+    # the controller's 10 mm steps (0.2 m/s) are capped to 100 mm/s = 5 mm per step
+    assert len(moves) == 5 + 3 and np.all(steps <= 100 / 20 + 1e-3) and steps.max() > 4.9
+    assert arm.names()[-2:] == ["set_state", "disconnect"]
+
+
+def test_sdk_error_mid_trial_ends_it_cleanly_and_commits_nothing(config, arm, cams, clock):
+    arm.fail["set_position"] = (6, 1, 22)
+    out = _trial(config, arm, cams, clock)
+    assert out.result.error.startswith("XArmError: xArm set_position returned code 1")
+    assert out.gap_episodes == []
+    assert arm.names()[-2:] == ["set_state", "disconnect"] and arm.calls[-2][1] == (4,)
