@@ -103,18 +103,21 @@ def gripper_transitions(command: np.ndarray, cfg: CaptionConfig) -> list[Gripper
     return out
 
 
-def format_caption(c: Captions, t: int) -> str:
-    """The paper's caption line for frame t (VLM input)."""
+def format_caption(c: Captions, t: int, events: list[GripperTransition] = ()) -> str:
+    """The paper's caption line for frame t (VLM input), plus the gripper transition if any."""
     x, y, z, rx, ry, rz = c.pose[t]
+    grip = "".join(f" | gripper={e.event.value}" for e in events if e.frame == t)
     dx, dy, dz = c.delta[t, :3]
     mxy, mz, mrxy, mrz = c.magnitudes[t]
     return (
         f"Frame {t} | EE x={x:+.3f} y={y:+.3f} z={z:+.3f} rx={rx:+.2f} ry={ry:+.2f} rz={rz:+.2f}"
         f" | d dx={dx:+.3f} dy={dy:+.3f} dz={dz:+.3f} |dxy|={mxy:.3f} |dz|={mz:.3f}"
-        f" |drxy|={mrxy:.2f} |drz|={mrz:.2f} dom={c.signed_tag(t)}"
+        f" |drxy|={mrxy:.2f} |drz|={mrz:.2f} dom={c.signed_tag(t)}{grip}"
     )
 
 
-def format_captions(c: Captions, frames: list[int] | None = None) -> str:
+def format_captions(c: Captions, events: list[GripperTransition] = (),
+                    frames: list[int] | None = None) -> str:
     """Caption lines for `frames` (all frames by default), one per line."""
-    return "\n".join(format_caption(c, t) for t in (range(len(c)) if frames is None else frames))
+    ts = range(len(c)) if frames is None else frames
+    return "\n".join(format_caption(c, t, events) for t in ts)

@@ -26,11 +26,16 @@ class SourceEpisode:
         return len(self.state)
 
 
-def read_episodes(ds) -> list[SourceEpisode]:
-    """All episodes of a LeRobotDataset, tables only."""
-    table = ds.hf_dataset.with_format("numpy").select_columns(
-        ["observation.state", "action", "timestamp", "episode_index", "task_index"]
-    )[:]
+def read_episodes(ds, indices: list[int] | None = None) -> list[SourceEpisode]:
+    """Episodes of a LeRobotDataset (all by default), tables only."""
+    cols = ds.hf_dataset.with_format("numpy").select_columns(
+        ["observation.state", "action", "timestamp", "episode_index", "task_index"])
+    if indices is None:
+        table = cols[:]
+    else:
+        rows = [r for i in indices for r in range(int(ds.meta.episodes[i]["dataset_from_index"]),
+                                                  int(ds.meta.episodes[i]["dataset_to_index"]))]
+        table = cols[rows]
     tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
     ep_col = np.asarray(table["episode_index"])
     state = np.stack(table["observation.state"]).astype(np.float32)

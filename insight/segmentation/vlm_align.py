@@ -24,10 +24,18 @@ class FrameAligner(Protocol):
                         images: Sequence = (), first_index: int = 0): ...
 
 
-def _caption_lines(c: Captions, frames: Sequence[int], first: int = 0) -> list[str]:
-    """Caption lines numbered by position (`first` + k), which is what the VLM answers in."""
-    return [format_caption(c, t).replace(f"Frame {t} ", f"Frame {first + k} ", 1)
-            for k, t in enumerate(frames)]
+def _caption_lines(c: Captions, frames: Sequence[int], events: list[GripperTransition],
+                   first: int = 0) -> list[str]:
+    """Caption lines numbered by position (`first` + k), which is what the VLM answers in.
+
+    A transition between two subsampled frames is reported on the later one."""
+    lines = []
+    prev = frames[0] - 1 if frames else 0
+    for k, t in enumerate(frames):
+        seen = [GripperTransition(t, e.event) for e in events if prev < e.frame <= t]
+        lines.append(format_caption(c, t, seen).replace(f"Frame {t} ", f"Frame {first + k} ", 1))
+        prev = t
+    return lines
 
 
 def _motion_refine(before: Primitive, after: Primitive, c: Captions, lo: int, hi: int,
@@ -65,7 +73,7 @@ def align_with_vlm(
     labels = [p.label for p in plan]
     sub = list(range(0, n, cfg.vlm.subsample))
     images = [frames[t] for t in sub] if frames is not None else []
-    reply = vlm.align_frames(labels, _caption_lines(captions, sub), images)
+    reply = vlm.align_frames(labels, _caption_lines(captions, sub, events), images)
     calls = 1
     if len(reply.boundaries) != len(plan) - 1:
         raise SegmentationError(
@@ -83,7 +91,7 @@ def align_with_vlm(
             if cfg.vlm.refine == "vlm":
                 window = list(range(lo, hi + 1))
                 ans = vlm.refine_boundary(
-                    before.label, after.label, _caption_lines(captions, window, lo),
+                    before.label, after.label, _caption_lines(captions, window, events, lo),
                     [frames[t] for t in window] if frames is not None else [], first_index=lo)
                 calls += 1
                 guess = min(max(int(ans.frame), lo + 1), hi)

@@ -1,0 +1,47 @@
+"""`insight segment NAME[@VER] --out NAME`: demos -> primitive-labeled episodes."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import typer
+
+from insight.cli.common import StoreOpt, get_store, user_errors
+
+
+@user_errors
+def segment(
+    source: Annotated[str, typer.Argument(help="Source dataset NAME or NAME@vN (ingest output).")],
+    out: Annotated[str, typer.Option("--out", help="Name of the segmented dataset to publish.")],
+    method: Annotated[str, typer.Option(help="aligner (DP, no per-demo VLM call) | vlm (paper's).")] = "aligner",
+    keep_whole: Annotated[bool, typer.Option("--keep-whole", help="Also keep each whole demo as an episode.")] = False,
+    preset: Annotated[str, typer.Option(help="configs/segmentation/<preset>.yaml")] = "default",
+    vlm: Annotated[str, typer.Option(help="configs/vlm/<preset>.yaml for the plan (and the vlm method).")] = "sim",
+    flow: Annotated[bool, typer.Option("--flow/--no-flow", help="Run as the Prefect flow `segment`.")] = False,
+    store: StoreOpt = None,
+) -> None:
+    """Segment every demo into primitive episodes (task = primitive label, + progress)."""
+    from insight.segmentation import load_config, segment_dataset
+    from insight.vlm import VLMError, load_vlm_preset, make_vlm
+
+    if method not in ("aligner", "vlm"):
+        raise ValueError(f"unknown method {method!r} (known: aligner, vlm)")
+    st = get_store(store)
+    try:
+        if flow:
+            from insight.flows.segment import segment as segment_flow
+
+            ref = segment_flow(source, out, method=method, keep_whole=keep_whole, preset=preset,
+                               vlm=vlm, store=str(st.root))
+        else:
+            model = make_vlm(load_vlm_preset(vlm), store=st)
+            ref = segment_dataset(st, source, out, method=method, vlm=model,
+                                  config=load_config(preset), keep_whole=keep_whole)
+    except VLMError as e:
+        raise ValueError(str(e)) from e
+    rec = st.lineage(ref)
+    typer.echo(f"{rec.ref}: {rec.num_episodes} episodes, {rec.num_frames} frames "
+               f"({rec.extra['segments']} segments, method {method}, "
+               f"{rec.extra['vlm_calls']['per_demo']} per-demo VLM calls)")
+    for f in rec.extra.get("lint", []):
+        typer.echo(f"warning: label lint {f['kind']}: {f['labels'][0]!r} ~ {f['labels'][1]!r}", err=True)

@@ -1,0 +1,97 @@
+"""Prefect flow `segment`: plan once per instruction, one cached task per episode, one publish.
+
+The episode task is keyed on the episode's content hash, the method, the prompt version, the
+plan, the VLM config and `cache_version(config)`; the dataset path and episode index are left
+out of the key, so the same demo in another version of a dataset is not segmented twice.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from prefect import flow, get_run_logger, task
+from prefect.artifacts import create_markdown_artifact
+from prefect.cache_policies import INPUTS, TASK_SOURCE
+
+from insight.schemas import Primitive
+from insight.segmentation.api import Planning, publish_segmented, segment_episode
+from insight.segmentation.config import SegmentConfig, load_config
+from insight.segmentation.episodes import decode_episode, episode_hash, read_episodes
+from insight.segmentation.models import EpisodeSegmentation
+from insight.storage import Store
+from insight.tasks.artifacts import artifact_key, publish_lineage_artifact
+from insight.tasks.options import cache_version, task_options
+
+
+def _open(path: str):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    return LeRobotDataset(repo_id="insight/source", root=path)
+
+
+def _vlm(vlm_config: dict, store_root: str):
+    from insight.vlm import make_vlm
+
+    return make_vlm(vlm_config, store=Path(store_root))
+
+
+@task(name="segment-episode", task_run_name="segment episode {episode_index}")
+def segment_episode_task(
+    source_path: str, episode_index: int, episode_sha: str, method: str, prompt_version: str,
+    plan: list[Primitive], cfg: SegmentConfig, vlm_config: dict, store_root: str, version: str,
+) -> EpisodeSegmentation:
+    """Segment one episode (episode_sha/prompt_version/version only key the cache)."""
+    ds = _open(source_path)
+    (ep,) = read_episodes(ds, [episode_index])
+    vlm = frames = None
+    if method == "vlm":
+        vlm = _vlm(vlm_config, store_root)
+        frames = decode_episode(ds, ep, cfg.vlm.camera)
+    return segment_episode(ep, plan, method, cfg, vlm=vlm, frames=frames)
+
+
+@flow(name="segment", log_prints=True)
+def segment(
+    source: str, out: str, method: str = "aligner", keep_whole: bool = False,
+    preset: str = "default", vlm: str = "sim", store: str | None = None,
+) -> str:
+    """Segment dataset `source` (NAME[@vN]) into primitive episodes published as `out`."""
+    from insight.vlm import load_vlm_preset
+
+    log = get_run_logger()
+    st = Store(store)
+    cfg = load_config(preset)
+    vlm_config = load_vlm_preset(vlm).model_dump(mode="json")
+    ref = st.resolve(source)
+    path = str(st.path(ref))
+    ds = _open(path)
+    model = _vlm(vlm_config, str(st.root))
+    planning = Planning(model, cfg, st.root, salt=f"{vlm}|{model.model}")
+    opts = task_options(
+        st.root, cache_policy=(INPUTS - "source_path" - "episode_index" - "store_root") + TASK_SOURCE)
+    run = segment_episode_task.with_options(**opts)
+    version = cache_version(cfg, vlm_config)
+    episodes = read_episodes(ds)
+    futures = [
+        run.submit(path, ep.index, episode_hash(ds, ep), method, cfg.prompt_version,
+                   planning.primitives(ep.instruction), cfg, vlm_config, str(st.root), version)
+        for ep in episodes
+    ]
+    results = [f.result().model_copy(update={"episode_index": ep.index})
+               for ep, f in zip(episodes, futures)]
+    publish = task(name="publish-segments")(publish_segmented).with_options(
+        **task_options(st.root, cache=False, retries=0))
+    new = publish(st, ref, out, ds, results, cfg, planning, keep_whole=keep_whole)
+    rec = st.lineage(new)
+    publish_lineage_artifact(rec)
+    lint = rec.extra.get("lint", [])
+    create_markdown_artifact(
+        key=artifact_key("segment-lint", out),
+        markdown="\n".join(f"- **{f['kind']}**: `{f['labels'][0]}` ~ `{f['labels'][1]}` ({f['detail']})"
+                           for f in lint) or "no findings",
+        description=f"label lint of {new}",
+    )
+    log.info("published %s: %d segments from %d demos (%s); plan VLM calls %d, per-demo calls %d",
+             new, rec.extra["segments"], len(results), method, planning.cache.calls,
+             rec.extra["vlm_calls"]["per_demo"])
+    return str(new)
