@@ -1,0 +1,110 @@
+"""SimEnv physics and interface: determinism, safety clipping, real grasps, frames, homing."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from insight.robots.base import GroundingSource, RobotEnv
+from insight.sim import make_env
+from insight.sim.scene import HOME_POS
+from insight.sim.scripted import _Driver
+from insight.sim.tasks.scripts import SCRIPTS, Style
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = make_env("pick_place", cameras=())
+    yield e
+    e.close()
+
+
+def test_protocols(env):
+    assert isinstance(env, RobotEnv) and isinstance(env, GroundingSource)
+    assert env.limits is not None and env.control_hz == 20
+
+
+def test_reset_is_deterministic_per_seed(env):
+    a = env.reset(11)
+    pa = env.privileged()
+    env.step(np.array([0.01, 0, 0, 0, 0, 0.05, 0.0]))
+    b = env.reset(11)
+    pb = env.privileged()
+    assert np.array_equal(a.state, b.state)
+    assert pa["objects"] == pb["objects"]
+    env.reset(12)
+    assert env.privileged()["objects"]["block"] != pa["objects"]["block"]
+
+
+def test_huge_command_stays_in_workspace_box(env):
+    env.reset(0)
+    lo, hi = np.array(env.limits.box_min), np.array(env.limits.box_max)
+    for _ in range(60):
+        res = env.step(np.array([2.0, -2.0, 2.0, 0, 0, 0, 0]))
+        assert res.clipped
+    pos = env.tcp_pose()[0]
+    assert np.all(pos >= lo - 0.005) and np.all(pos <= hi + 0.005)
+    assert np.linalg.norm(pos - hi * [1, 0, 1] - lo * [0, 1, 0]) < 0.02  # pushed into the corner
+
+
+def test_speed_cap_per_step(env):
+    env.reset(0)
+    before = env.tcp_pose()[0]
+    env.step(np.array([0.0, 0.0, 1.0, 0, 0, 0, 0]))
+    env.step(np.zeros(7))
+    moved = np.linalg.norm(env.tcp_pose()[0] - before)
+    cap = env.limits.max_speed_m_s / env.control_hz
+    assert 0.5 * cap < moved <= cap + 1e-3
+
+
+def test_rotation_is_in_gripper_frame(env):
+    env.reset(0)
+    yaw0 = env.observe().state[5]
+    for _ in range(5):
+        env.step(np.array([0, 0, 0, 0, 0, 0.05, 0]))
+    for _ in range(5):
+        env.step(np.zeros(7))
+    # gripper z points down, so +drz in the gripper frame is a negative world yaw
+    assert env.observe().state[5] - yaw0 == pytest.approx(-0.25, abs=0.03)
+
+
+def test_fingers_hold_a_lifted_block(env):
+    env.reset(3)
+    drv = _Driver(env, None, np.random.default_rng(0), Style())
+    for step in env.task.plan[:3]:  # reach, close, lift
+        (name, params), = step.script.items()
+        for wp in SCRIPTS[name](env, drv.rng, drv.style, **params):
+            drv.follow(wp)
+    assert env.privileged()["objects"]["block"]["pos"][2] > 0.07
+    assert env.is_primitive_done("lift upward") and env.is_primitive_done("close gripper")
+    for _ in range(20):  # hold still and shake sideways: real friction must keep it
+        env.step(np.array([0.01, 0, 0, 0, 0, 0, 1.0]))
+    for _ in range(20):
+        env.step(np.array([-0.01, 0, 0, 0, 0, 0, 1.0]))
+    block_z = env.privileged()["objects"]["block"]["pos"][2]
+    tcp_z = env.tcp_pose()[0][2]
+    assert block_z > 0.07 and abs(block_z - tcp_z) < 0.01
+    for _ in range(15):  # and open: it falls to the table
+        env.step(np.array([0, 0, 0, 0, 0, 0, 0.0]))
+    assert env.privileged()["objects"]["block"]["pos"][2] < 0.03
+
+
+def test_home_is_driven_not_teleported(env):
+    env.reset(0)
+    for _ in range(10):
+        env.step(np.array([0.01, 0.01, -0.01, 0.05, 0, 0, 1.0]))
+    t0 = env.data.time
+    obs = env.home()
+    assert env.data.time > t0 + 0.2
+    assert np.linalg.norm(obs.state[:3] - HOME_POS) < 0.005
+    assert obs.state[3] == pytest.approx(np.pi, abs=0.03) and obs.state[6] < 0.05
+
+
+def test_observation_has_two_cameras_and_no_privileged_state():
+    e = make_env("pick_place", width=32, height=24)
+    obs = e.reset(0)
+    assert obs.state.shape == (7,) and obs.state.dtype == np.float32
+    assert set(obs.images) == {"scene", "wrist"}
+    for img in obs.images.values():
+        assert img.shape == (24, 32, 3) and img.dtype == np.uint8 and img.std() > 1
+    e.close()

@@ -1,0 +1,138 @@
+"""Every YAML task: scripted demo/oracle succeeds, start state is not already a success,
+grounding predicates and gap motions agree with the physics, and bad YAML fails clearly."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from insight.config import PresetError
+from insight.sim import list_tasks, load_task_spec, make_env, spec_for_instruction
+from insight.sim.scripted import run_demo, run_oracle, run_scripted
+
+TASKS = list_tasks()
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_scripted_rollout_succeeds(task):
+    env = make_env(task, cameras=())
+    for seed in (1, 2):
+        env.reset(seed)
+        assert not env.is_success(), f"{task} seed {seed} starts solved"
+        r = run_scripted(env, seed)
+        assert r.success, f"{task} seed {seed} failed"
+        assert [s.label for s in r.segments] == load_task_spec(task).labels()
+        assert r.segments[-1].end_frame == r.num_frames
+
+
+def test_acquisition_tasks_have_no_demo_without_gap_execution():
+    env = make_env("flip", cameras=())
+    r = run_demo(env, 1)  # no script for the gap: the demo runner falls back to the gap motion
+    assert r.success
+
+
+def test_flip_gap_motion_is_a_quarter_turn_about_gripper_y():
+    env = make_env("flip", cameras=())
+    r = run_oracle(env, 4)
+    assert r.success and env.is_primitive_done("rotate the block upright")
+    env.reset(4)
+    drv_labels = [s.label for s in env.task.plan]
+    assert "rotate the block upright" in drv_labels
+    # after a demo-style grasp and lift, the true gap is +-90 degrees about dry
+    from insight.sim.scripted import _Driver
+    from insight.sim.tasks.scripts import SCRIPTS, Style
+
+    drv = _Driver(env, None, np.random.default_rng(0), Style())
+    for step in env.task.plan[:3]:
+        (name, params), = step.script.items()
+        for wp in SCRIPTS[name](env, drv.rng, drv.style, **params):
+            drv.follow(wp)
+    g = env.gap_motion("rotate the block upright")
+    assert g.axis == "dry" and abs(abs(g.magnitude) - math.pi / 2) < 0.15
+    assert not env.is_primitive_done("rotate the block upright")
+
+
+def test_drawer_close_gap_and_predicates():
+    env = make_env("drawer_close", cameras=())
+    env.reset(5)
+    q = env.joint_q("cabinet_slide")
+    assert 0.1 <= q <= 0.14
+    g = env.gap_motion("push the drawer closed")
+    assert g.axis == "dy" and g.magnitude == pytest.approx(q + 0.015, abs=1e-3)
+    assert not env.is_primitive_done("move gripper to the drawer handle")
+    assert not env.is_primitive_done("push the drawer closed")
+    run_oracle(env, 5)
+    assert env.is_primitive_done("push the drawer closed") and env.is_success()
+
+
+def test_pick_place_primitive_done_sequence():
+    env = make_env("pick_place", cameras=())
+    done_at_end = {}
+    r = run_demo(env, 6, on_step=None)
+    for label in load_task_spec("pick_place").labels():
+        done_at_end[label] = env.is_primitive_done(label)
+    assert r.success
+    assert done_at_end["open gripper"] and done_at_end["lower gripper"]
+    assert not done_at_end["lift upward"]  # the block is back down
+    with pytest.raises(ValueError, match="no primitive"):
+        env.is_primitive_done("juggle")
+    with pytest.raises(ValueError, match="no gap motion"):
+        env.gap_motion("lift upward")
+
+
+def test_spec_lookup():
+    spec = load_task_spec("flip")
+    assert spec.labels()[3] == "rotate the block upright"
+    assert spec_for_instruction("Flip the red block so that its peg faces up.") == spec
+    assert spec_for_instruction("bake a cake") is None
+
+
+def test_unknown_task_suggests_close_name():
+    with pytest.raises(PresetError, match="did you mean 'drawer_open'"):
+        make_env("drawer_opn")
+
+
+CUSTOM = """
+name: nudge
+instruction: push the block onto the target
+kind: acquisition
+objects:
+  block: {builder: block, place: {x: [-0.015, 0.015], y: [-0.02, 0.0]}}
+  target: {builder: target, place: {x: [0.0, 0.0], y: [0.1, 0.1]}}
+success: {object_at: {object: block, target: target, tol: 0.03}}
+plan:
+  - label: move gripper behind the block
+    dominant_axis: xy
+    done: {near: {site: block, offset: [0, -0.045, 0.0], tol: 0.01}}
+    script: {reach: {site: block, offset: [0, -0.045, 0.0], grip: 1.0}}
+  - label: push the block forward
+    dominant_axis: xy
+    direction: 1
+    gap: {translate_past: {site: target, axis: dy, half_extent: -0.032, extra: 0.0}}
+"""
+
+
+def test_custom_yaml_task_runs(tmp_path):
+    path = tmp_path / "nudge.yaml"
+    path.write_text(CUSTOM)
+    env = make_env(path, cameras=())
+    assert env.task_spec().labels() == ["move gripper behind the block", "push the block forward"]
+    r = run_scripted(env, 0)
+    assert r.success, env.privileged()
+
+
+@pytest.mark.parametrize(("edit", "message"), [
+    (("builder: block, place", "builder: brick, place"), r"nudge.yaml: field objects.block.builder: .*unknown object builder 'brick'"),
+    (("object_at:", "object_near:"), r"nudge.yaml: field success: .*unknown predicate 'object_near'"),
+    (("translate_past", "teleport"), r"nudge.yaml: field plan.1: .*unknown gap motion 'teleport'"),
+    (("kind: acquisition", "kind: fancy"), r"nudge.yaml: field kind:"),
+    (("name: nudge", "name: other"), r"nudge.yaml: field name: 'other' must match"),
+    (("plan:", "plan: [\n"), r"nudge.yaml: invalid YAML"),
+])
+def test_bad_yaml_names_file_and_field(tmp_path, edit, message):
+    path = tmp_path / "nudge.yaml"
+    path.write_text(CUSTOM.replace(*edit))
+    with pytest.raises(PresetError, match=message):
+        make_env(path, cameras=())
