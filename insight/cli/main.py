@@ -15,6 +15,8 @@ app = typer.Typer(
 )
 app.add_typer(store_cli.app, name="store")
 app.command("lineage")(store_cli.lineage)
+from insight.cli.ingest import ingest as _ingest  # noqa: E402
+app.command("ingest")(_ingest)
 app.command("up")(up)
 from insight.cli.robot import app as robot_app  # noqa: E402
 app.add_typer(robot_app, name="robot")

@@ -87,34 +87,42 @@ def _camera_groups(manifests: list[FileManifest]) -> tuple[list[FileManifest], d
     return keep, rejected
 
 
-def publish_results(store: Store, dataset: str, profile: Profile, fps: int, files: list[Path],
-                    results: list[FileManifest | IngestError], *, strict: bool = False,
-                    progress: Progress | None = None) -> IngestReport:
-    """Write the good files as one version; the report lists every file's outcome."""
+def plan(dataset: str, profile: Profile, fps: int, files: list[Path],
+         results: list[FileManifest | str]) -> tuple[IngestReport, list[FileManifest]]:
+    """Per-file outcomes (a str result is that file's error) and the manifests to write, in order."""
     good = [r for r in results if isinstance(r, FileManifest)]
     keep, rejected = _camera_groups(good) if good else ([], {})
-    outcomes: dict[str, FileOutcome] = {}
+    outcomes = []
     for f, r in zip(files, results):
-        if isinstance(r, IngestError):
-            outcomes[str(f)] = FileOutcome(path=str(f), status="failed", error=str(r))
+        if isinstance(r, str):
+            outcomes.append(FileOutcome(path=str(f), status="failed", error=r))
         elif r.path in rejected:
-            outcomes[str(f)] = FileOutcome(path=str(f), status="rejected", frames=r.frames, error=rejected[r.path])
+            outcomes.append(FileOutcome(path=str(f), status="rejected", frames=r.frames, error=rejected[r.path]))
         else:
-            outcomes[str(f)] = FileOutcome(path=str(f), status="decoded" if r.decoded else "cached", frames=r.frames)
-    report = IngestReport(dataset=dataset, profile=profile.name, fps=fps, files=list(outcomes.values()))
+            outcomes.append(FileOutcome(path=str(f), status="decoded" if r.decoded else "cached", frames=r.frames))
+    return IngestReport(dataset=dataset, profile=profile.name, fps=fps, files=outcomes), keep
+
+
+def refusal(report: IngestReport, keep: list[FileManifest], strict: bool) -> IngestFailed | None:
+    """Why this run must not publish, if it must not."""
     bad = report.count("failed", "rejected")
+    first = next((o.error for o in report.files if o.error), None)
     if strict and bad:
-        first = next(o for o in report.files if o.error)
-        raise IngestFailed(f"--strict: {bad} of {len(files)} file(s) bad, nothing published; first: {first.error}",
-                           report)
+        return IngestFailed(f"--strict: {bad} of {len(report.files)} file(s) bad, nothing published; "
+                            f"first: {first}", report)
     if not keep:
-        raise IngestFailed(f"no good file among {len(files)}, nothing published; first error: "
-                           f"{report.files[0].error}", report)
+        return IngestFailed(f"no good file among {len(report.files)}, nothing published; first: {first}", report)
+    return None
+
+
+def publish(store: Store, report: IngestReport, profile: Profile, keep: list[FileManifest],
+            progress: Progress | None = None) -> IngestReport:
+    """Write the kept episodes as one new version; returns the report with the ref and episodes."""
     task_id = progress.add_task("writing episodes", total=len(keep)) if progress else None
-    config = {"profile": profile.model_dump(mode="json"), "fps": fps}
-    with store.publish(dataset, kind="dataset", stage=STAGE, config=config) as pub:
+    config = {"profile": profile.model_dump(mode="json"), "fps": report.fps}
+    with store.publish(report.dataset, kind="dataset", stage=STAGE, config=config) as pub:
         pub.path.rmdir()  # lerobot creates the dataset root itself
-        write_dataset(pub.path, f"insight/{dataset}", fps, keep,
+        write_dataset(pub.path, f"insight/{report.dataset}", report.fps, keep,
                       on_episode=(lambda _: progress.advance(task_id)) if progress else None)
         pub.sources = [s for m in keep for s in m.sources]
         pub.extra = {
@@ -124,11 +132,10 @@ def publish_results(store: Store, dataset: str, profile: Profile, fps: int, file
                           "task": m.task} for i, m in enumerate(keep)],
             "rejected": [{"path": o.path, "outcome": o.status, "error": o.error} for o in report.files if o.error],
         }
-    for i, m in enumerate(keep):
-        outcomes[m.path].episode_index = i
-    report.ref = str(pub.ref)
+    index = {m.path: i for i, m in enumerate(keep)}
+    files = [o.model_copy(update={"episode_index": index.get(o.path)}) for o in report.files]
     publish_lineage_artifact(store.lineage(pub.ref))
-    return report
+    return report.model_copy(update={"ref": str(pub.ref), "files": files})
 
 
 @contextlib.contextmanager
@@ -151,7 +158,7 @@ def ingest_files(inputs: Sequence[str | Path], dataset: str, *, store: Store | s
     fps = fps or prof.fps
     files = collect_inputs(inputs)
     version = decode_version(prof, fps, task)
-    results: list[FileManifest | IngestError] = []
+    results: list[FileManifest | str] = []
     with progress_bar(show_progress) as bar:
         tid = bar.add_task("decoding files", total=len(files)) if bar else None
         for f in files:
@@ -159,7 +166,10 @@ def ingest_files(inputs: Sequence[str | Path], dataset: str, *, store: Store | s
                 results.append(decode_cached(f, prof, fps=fps, task=task, root=cache_dir(store.root),
                                              version=version))
             except IngestError as e:
-                results.append(e)
+                results.append(str(e))
             if bar:
                 bar.advance(tid)
-        return publish_results(store, dataset, prof, fps, files, results, strict=strict, progress=bar)
+        report, keep = plan(dataset, prof, fps, files, results)
+        if err := refusal(report, keep, strict):
+            raise err
+        return publish(store, report, prof, keep, bar)

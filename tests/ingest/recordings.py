@@ -36,7 +36,7 @@ def trajectory(n: int = 30, seed: int = 0) -> np.ndarray:
     s[n - IDLE:] = s[n - IDLE - 1]
     s[:, 3] = np.pi  # gripper pointing down
     s[n // 2:, 6] = 1.0
-    s[IDLE:n - IDLE, 1] += rng.uniform(-0.002, 0.002)  # a per-seed sideways drift
+    s[IDLE:n - IDLE, 1] += rng.uniform(-0.002, 0.002) * moving  # a per-seed sideways drift
     return s
 
 

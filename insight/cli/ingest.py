@@ -1,0 +1,65 @@
+"""`insight ingest`: MCAP recordings -> a new dataset version (via the Prefect flow by default)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from insight.cli.common import StoreOpt, get_store, user_errors
+from insight.ingest.errors import IngestFailed
+from insight.ingest.pipeline import IngestReport
+
+console = Console(stderr=True)
+
+
+def _show(report: IngestReport) -> None:
+    table = Table("file", "outcome", "frames", "episode", "error", title=f"ingest {report.dataset}")
+    for row in report.rows():
+        style = "red" if row["error"] else None
+        table.add_row(*row.values(), style=style)
+    console.print(table)
+
+
+@user_errors
+def ingest(
+    inputs: Annotated[list[Path], typer.Argument(help="MCAP files and/or directories of them.")],
+    dataset: Annotated[str, typer.Option("--dataset", "-d", help="Dataset name to publish a version of.")],
+    profile: Annotated[str, typer.Option(help="Topic-mapping profile: a name in configs/ingest or a YAML path.")]
+    = "insight",
+    fps: Annotated[Optional[int], typer.Option(help="Dataset fps (default: the profile's).")] = None,
+    strict: Annotated[bool, typer.Option("--strict", help="Fail the run if any file is bad.")] = False,
+    task: Annotated[Optional[str], typer.Option(help="Task instruction for every file (overrides the profile).")]
+    = None,
+    no_prefect: Annotated[bool, typer.Option("--no-prefect", help="Run in-process without Prefect.")] = False,
+    store: StoreOpt = None,
+) -> None:
+    """Ingest teleop MCAP recordings into a versioned LeRobot v3 dataset; bad files are skipped."""
+    from insight.ingest.pipeline import collect_inputs
+    from insight.ingest.profile import load_profile
+
+    load_profile(profile)  # fail fast on a bad profile or input before starting Prefect
+    collect_inputs(inputs)
+    root = get_store(store).root
+    try:
+        if no_prefect:
+            from insight.ingest.pipeline import ingest_files
+
+            report = ingest_files(inputs, dataset, store=root, profile=profile, fps=fps, strict=strict,
+                                  task=task, show_progress=True)
+        else:
+            from insight.flows.ingest import ingest as ingest_flow
+
+            report = ingest_flow(inputs=[str(p) for p in inputs], dataset=dataset, profile=profile, fps=fps,
+                                 strict=strict, task=task, store=str(root))
+    except IngestFailed as e:
+        if e.report is not None:
+            _show(e.report)
+        raise
+    _show(report)
+    bad = report.count("failed", "rejected")
+    console.print(f"[bold green]published {report.ref}[/]: {report.count('decoded', 'cached')} episode(s), "
+                  f"{report.num_frames} frame(s); {bad} file(s) skipped")
