@@ -24,6 +24,9 @@ from insight.cli import sim as sim_cli  # noqa: E402
 app.add_typer(sim_cli.app, name="sim")
 from insight.cli.segment import segment as _segment  # noqa: E402
 app.command("segment")(_segment)
+from insight.cli import train as train_cli  # noqa: E402
+app.command("train")(train_cli.train)
+app.command("run-plan")(train_cli.run_plan)
 
 
 def main() -> None:

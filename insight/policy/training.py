@@ -67,7 +67,7 @@ def train(
     preset = load_policy_preset(preset) if isinstance(preset, str) else preset
     steps = steps or preset.train.steps
     root, parents, data_name = _resolve_dataset(store, dataset)
-    init_dir = _resolve_checkpoint(store, init_from) if init_from else None
+    init_dir = resolve_checkpoint(store, init_from) if init_from else None
     out = out or f"{data_name}-policy"
     run_key = config_hash({"data": [str(p) for p in parents] or str(root), "preset": preset,
                            "steps": steps, "init": str(init_dir)})
@@ -180,7 +180,7 @@ def _resolve_dataset(store: Store, dataset: str | Path) -> tuple[Path, list[Data
     return store.path(rec.ref), [rec.ref], rec.ref.name
 
 
-def _resolve_checkpoint(store: Store, ckpt: str | Path) -> Path:
+def resolve_checkpoint(store: Store, ckpt: str | Path) -> Path:
     """A checkpoint ref or dir -> its LeRobot `pretrained_model` dir."""
     path = Path(ckpt)
     if not path.exists():

@@ -1,0 +1,79 @@
+"""`insight train` (steerable policy) and `insight run-plan` (execute a task's primitive plan)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from insight.cli.common import StoreOpt, get_store, user_errors
+
+
+@user_errors
+def train(
+    dataset: Annotated[Optional[str], typer.Argument(help="Segmented dataset NAME[@vN] (or a dataset dir).")] = None,
+    preset: Annotated[str, typer.Option(help="configs/policy/<preset>.yaml")] = "cpu-small",
+    steps: Annotated[Optional[int], typer.Option(help="Training steps (default: the preset's).")] = None,
+    resume: Annotated[bool, typer.Option("--resume", help="Continue this run's last checkpoint.")] = False,
+    init_from: Annotated[Optional[str], typer.Option("--init-from", help="Start from this checkpoint (NAME@vN or dir).")] = None,
+    out: Annotated[Optional[str], typer.Option(help="Checkpoint name (default: <dataset>-policy).")] = None,
+    list_: Annotated[bool, typer.Option("--list", help="List the presets and exit.")] = False,
+    flow: Annotated[bool, typer.Option("--flow/--no-flow", help="Run as the Prefect flow `train`.")] = False,
+    store: StoreOpt = None,
+) -> None:
+    """Train a primitive-conditioned policy with a progress head; publish it as a checkpoint."""
+    from insight.policy.presets import load_policy_preset, policy_presets
+
+    if list_:
+        for p in policy_presets():
+            needs = f" [needs {', '.join(p.needs)}]" if p.needs else ""
+            typer.echo(f"{p.name:14s} {p.description}{needs}")
+        return
+    if dataset is None:
+        raise ValueError("missing DATASET (NAME@vN of a segmented dataset); see --help")
+    load_policy_preset(preset)  # unknown names fail here, with a suggestion
+    st = get_store(store)
+    if flow:
+        from insight.flows.train import train_flow
+
+        ref = train_flow(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out,
+                         store=str(st.root))
+        rec = st.lineage(ref)
+    else:
+        from insight.policy.training import train as run_train
+
+        def report(step: int, loss: float) -> None:
+            if step % 50 == 0:
+                typer.echo(f"step {step}: loss {loss:.4f}", err=True)
+
+        path = run_train(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out,
+                         store=st, on_step=report)
+        rec = st.lineage(f"{path.parent.name}@{path.name}")
+    x = rec.extra
+    typer.echo(f"{rec.ref}: {x['steps']} steps, final loss {x['final_loss']:.4f}, "
+               f"{x['step_s']:.3f} s/step, labels {', '.join(x['vocabulary'])}")
+
+
+@user_errors
+def run_plan(
+    checkpoint: Annotated[str, typer.Option(help="Checkpoint NAME@vN or directory.")],
+    task: Annotated[str, typer.Option(help="Task name (configs/tasks/<task>.yaml).")],
+    seed: Annotated[int, typer.Option(help="Scene seed.")] = 0,
+    record: Annotated[Optional[Path], typer.Option(help="Write a rerun recording (.rrd) here.")] = None,
+    max_steps: Annotated[int, typer.Option(help="Step limit per primitive.")] = 200,
+    store: StoreOpt = None,
+) -> None:
+    """Execute a task's primitive plan with a trained policy on the sim; print per-primitive outcomes."""
+    from insight.policy.plan import execute_plan
+    from insight.policy.runner import load_policy
+    from insight.policy.training import resolve_checkpoint
+
+    st = get_store(store)
+    policy = load_policy(resolve_checkpoint(st, checkpoint).parent)
+    result = execute_plan(policy, task, seed=seed, max_steps=max_steps, record=record)
+    for o in result.primitives:
+        typer.echo(f"{o.label:24s} {o.ended_by:16s} {o.steps:4d} steps  progress {o.final_progress:.2f}")
+    typer.echo(f"task {task} seed {seed}: {'success' if result.success else 'failure'}")
+    if record:
+        typer.echo(f"recording: {record}")

@@ -1,0 +1,148 @@
+"""Run primitives with a trained policy: act until progress, stall, a completion check or a limit."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import torch
+from pydantic import BaseModel
+
+from lerobot.policies.factory import make_pre_post_processors
+
+from insight.policy import build
+from insight.policy.data import ACTION_DIM, resize_images
+from insight.robots.base import Observation, RobotEnv
+
+EndReason = Literal["progress", "stall", "completion_check", "step_limit", "error"]
+#: a completion check gets (label, observation) and returns True once it votes the primitive done
+CompletionCheck = Callable[[str, Observation], bool]
+
+
+class PrimitiveOutcome(BaseModel):
+    """Why and when a primitive ended (small; the trajectory stays in `Rollout`)."""
+
+    label: str
+    ended_by: EndReason
+    steps: int
+    final_progress: float
+    error: str | None = None
+
+
+@dataclass
+class Rollout:
+    outcome: PrimitiveOutcome
+    states: np.ndarray  # (steps + 1, 7)
+    actions: np.ndarray  # (steps, 7)
+    progress: np.ndarray  # (steps,)
+    observations: list[Observation] = field(default_factory=list)  # kept only when asked
+
+    def save(self, path: Path) -> Path:
+        np.savez_compressed(path, states=self.states, actions=self.actions, progress=self.progress,
+                            outcome=self.outcome.model_dump_json())
+        return Path(path)
+
+
+class LoadedPolicy:
+    """A trained checkpoint behind `reset()` / `act(observation, label) -> (action7, progress)`."""
+
+    def __init__(self, model_dir: Path, device: str = "cpu") -> None:
+        self.policy, self.config = build.load_checkpoint_policy(model_dir, trainable=False, device=device)
+        self.policy.eval()
+        self.pre, self.post = make_pre_post_processors(
+            self.config, pretrained_path=str(model_dir),
+            preprocessor_overrides=build.processor_overrides(self.config, model_dir),
+        )
+        meta = model_dir.parent / _meta_name()
+        info = json.loads(meta.read_text()) if meta.is_file() else {}
+        self.vocabulary: list[str] = info.get("vocabulary", [])
+        self.image_size: int | None = info.get("image_size")
+        self.camera_keys = [k for k in self.config.input_features if k.startswith("observation.images.")]
+        self.n_action_steps = int(getattr(self.config, "n_action_steps", 1))
+
+    def reset(self) -> None:
+        self.policy.reset()
+
+    @torch.no_grad()
+    def act(self, obs: Observation, label: str) -> tuple[np.ndarray, float]:
+        """One control step: the 7-D action for `obs` under prompt `label`, and predicted progress."""
+        batch: dict = {"observation.state": torch.as_tensor(obs.state, dtype=torch.float32), "task": label}
+        for key in self.camera_keys:
+            img = torch.from_numpy(np.ascontiguousarray(obs.images[key.rsplit(".", 1)[-1]]))
+            img = img.permute(2, 0, 1).float() / 255.0
+            batch[key] = resize_images(img, self.image_size)
+        out = self.post(self.policy.select_action(self.pre(batch)))
+        vec = out.reshape(-1).cpu().numpy().astype(np.float32)
+        if vec.shape[0] != ACTION_DIM:
+            raise ValueError(f"policy produced a {vec.shape[0]}-D action, expected {ACTION_DIM}")
+        return vec[:7], float(vec[7])
+
+
+def _meta_name() -> str:
+    from insight.policy.training import META_FILE
+
+    return META_FILE
+
+
+def load_policy(checkpoint: str | Path, device: str = "cpu") -> LoadedPolicy:
+    """Load a published checkpoint dir (or its `pretrained_model` dir) for execution."""
+    path = Path(checkpoint)
+    model = path / build.PRETRAINED_DIR if (path / build.PRETRAINED_DIR).is_dir() else path
+    if not (model / "config.json").is_file():
+        raise FileNotFoundError(f"no policy checkpoint (config.json) under {path}")
+    return LoadedPolicy(model, device)
+
+
+def run_primitive(
+    policy: LoadedPolicy,
+    env: RobotEnv,
+    label: str,
+    *,
+    progress_threshold: float = 0.95,
+    stall_speed: float = 1e-3,
+    stall_steps: int = 10,
+    completion_check: CompletionCheck | None = None,
+    max_steps: int = 200,
+    keep_observations: bool = False,
+) -> Rollout:
+    """Execute `label` on `env` from its current state until one of the end conditions fires.
+
+    Ends on predicted progress >= `progress_threshold`; end-effector translation below
+    `stall_speed` [m/step] (and an unchanged gripper) for `stall_steps` consecutive steps;
+    `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`.
+    """
+    policy.reset()
+    obs = env.observe()
+    states, actions, progress, kept = [obs.state.copy()], [], [], [obs] if keep_observations else []
+    ended: EndReason = "step_limit"
+    error, still = None, 0
+    try:
+        for _ in range(max_steps):
+            action, prog = policy.act(obs, label)
+            obs = env.step(action).observation
+            actions.append(action)
+            progress.append(prog)
+            states.append(obs.state.copy())
+            if keep_observations:
+                kept.append(obs)
+            moved = np.linalg.norm(states[-1][:3] - states[-2][:3])
+            still = still + 1 if moved < stall_speed and abs(states[-1][6] - states[-2][6]) < 1e-3 else 0
+            if prog >= progress_threshold:
+                ended = "progress"
+                break
+            if still >= stall_steps:
+                ended = "stall"
+                break
+            if completion_check is not None and completion_check(label, obs):
+                ended = "completion_check"
+                break
+    except Exception as e:  # noqa: BLE001 - a failed primitive is an outcome, not a crash
+        ended, error = "error", f"{type(e).__name__}: {e}"
+    outcome = PrimitiveOutcome(label=label, ended_by=ended, steps=len(actions),
+                               final_progress=progress[-1] if progress else 0.0, error=error)
+    return Rollout(outcome, np.asarray(states, np.float32), np.asarray(actions, np.float32).reshape(-1, 7),
+                   np.asarray(progress, np.float32), kept)
