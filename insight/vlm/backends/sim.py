@@ -26,7 +26,7 @@ from insight.vlm.errors import VLMError
 from insight.vlm.registry import register_backend
 from insight.vlm.validation import ReplyRejected, check_reply
 
-TaskLookup = Callable[[str], TaskSpec]
+TaskLookup = Callable[[str], TaskSpec | None]
 _DOM = re.compile(r"dom=(?P<sign>[+-]?)(?P<axis>rxy|rx|ry|rz|xy|x|y|z|idle|none)\b")
 _GRIP = re.compile(r"grip(?:per)?[_ ]?(?:event)?=(?P<event>open|close)\b")
 _TAGS = {"x": MotionTag.XY, "y": MotionTag.XY, "xy": MotionTag.XY, "z": MotionTag.Z,
@@ -34,7 +34,7 @@ _TAGS = {"x": MotionTag.XY, "y": MotionTag.XY, "xy": MotionTag.XY, "z": MotionTa
          "idle": MotionTag.IDLE, "none": MotionTag.IDLE}
 
 
-def _registry_lookup(instruction: str) -> TaskSpec:
+def _registry_lookup(instruction: str) -> TaskSpec | None:
     """The sim task registry, imported only when needed (it is optional for this layer)."""
     from insight.sim.tasks.registry import spec_for_instruction
 
@@ -95,6 +95,8 @@ class SimVLM(VLM):
             raise VLMError(role, f"no env attached and the task registry is unavailable ({e})") from None
         except (KeyError, ValueError) as e:
             raise VLMError(role, f"no known task for instruction {instruction!r}: {e}") from None
+        if spec is None:
+            raise VLMError(role, f"no known task for instruction {instruction!r}")
         return spec
 
     def _flip(self, truth: bool, fp_rate: float, fn_rate: float) -> bool:

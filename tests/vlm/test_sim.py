@@ -1,0 +1,206 @@
+"""The offline grounded `sim` backend: plans from task structure, answers from predicates,
+and an error model whose measured rates match the configured ones."""
+
+from __future__ import annotations
+
+import math
+import statistics
+import pytest
+
+from insight.config import CONFIG_ROOT
+from insight.schemas import GapMotion, PrimitiveSpec, TaskSpec
+from insight.vlm import VLMError, make_vlm
+
+S = PrimitiveSpec
+BASE = TaskSpec(name="bottle_pick_place", instruction="put the bottle next to the bowl", plan=[
+    S(label="move gripper to the bottle", dominant_axis="xy"),
+    S(label="close gripper", gripper_event="close"),
+    S(label="lift upward", dominant_axis="z", direction=1),
+    S(label="move gripper to the bowl", dominant_axis="xy"),
+    S(label="lower gripper", dominant_axis="z", direction=-1),
+    S(label="open gripper", gripper_event="open"),
+])
+POUR = TaskSpec(name="pour", instruction="pour the beans into the bowl", plan=[
+    S(label="move gripper to the bottle", dominant_axis="xy", note="side grasp"),
+    S(label="close gripper", gripper_event="close"),
+    S(label="lift upward", dominant_axis="z", direction=1),
+    S(label="move gripper to the bowl", dominant_axis="xy"),
+    S(label="tilt bottle forward to pour", dominant_axis="rxy"),
+    S(label="tilt bottle back upright", dominant_axis="rxy"),
+    S(label="lower gripper", dominant_axis="z", direction=-1),
+    S(label="open gripper", gripper_event="open"),
+])
+SPECS = {s.instruction: s for s in (BASE, POUR)}
+
+
+class Grounding:
+    """A GroundingSource with settable truth (the sim env's privileged interface)."""
+
+    def __init__(self, spec: TaskSpec, motion: GapMotion) -> None:
+        self.spec, self.motion = spec, motion
+        self.success = False
+        self.done: set[str] = set()
+
+    def task_spec(self) -> TaskSpec:
+        return self.spec
+
+    def is_success(self) -> bool:
+        return self.success
+
+    def is_primitive_done(self, label: str) -> bool:
+        return label in self.done
+
+    def gap_motion(self, label: str) -> GapMotion:
+        return self.motion
+
+
+def _sim(**sim):
+    return make_vlm({"type": "sim", "sim": sim}, task_lookup=SPECS.get)
+
+
+def test_plan_gaps_are_the_steps_missing_from_the_vocabulary():
+    vlm = _sim()
+    plan = vlm.plan(POUR.instruction, BASE.labels())
+    assert plan.primitive_sequence == POUR.labels()
+    assert plan.skill_gaps == ["tilt bottle forward to pour", "tilt bottle back upright"]
+    assert plan.requires_new_primitive and plan.step_notes[0] == "side grasp"
+    grown = BASE.labels() + plan.skill_gaps  # once acquired, the same task has no gaps
+    assert vlm.plan(POUR.instruction, grown).skill_gaps == []
+    assert vlm.segment_plan(BASE.instruction, []).skill_gaps == list(dict.fromkeys(BASE.labels()))
+    assert vlm.plan(BASE.instruction, BASE.labels()).requires_new_primitive is False
+
+
+def test_unknown_instruction_and_missing_env_are_clear_errors():
+    vlm = _sim()
+    with pytest.raises(VLMError, match="no known task"):
+        vlm.plan("juggle three eggs", BASE.labels())
+    with pytest.raises(VLMError, match="GroundingSource") as e:
+        vlm.oracle("pour", None, None)
+    assert e.value.role == "oracle"
+
+
+ACQUISITION = [("flip", "pick_place"), ("drawer_close", "drawer_open"), ("sweep", "scoop"),
+               ("twist", "bottle_pick_place"), ("pour", "bottle_pick_place")]
+
+
+@pytest.mark.parametrize("acq, base", ACQUISITION)
+def test_every_acquisition_task_through_the_registry(acq, base):
+    registry = pytest.importorskip("insight.sim.tasks.registry",
+                                   reason="sim task registry not written yet")
+    missing = [n for n in (acq, base) if not (CONFIG_ROOT / "tasks" / f"{n}.yaml").is_file()]
+    if missing:
+        pytest.skip(f"{', '.join(f'configs/tasks/{n}.yaml' for n in missing)} not written yet")
+    acq_spec, base_spec = registry.load_task_spec(acq), registry.load_task_spec(base)
+    plan = make_vlm({"type": "sim"}).plan(acq_spec.instruction, base_spec.labels())
+    assert plan.primitive_sequence == acq_spec.labels()
+    expected = [lab for lab in acq_spec.labels() if lab not in set(base_spec.labels())]
+    assert expected, f"{acq} should need at least one primitive {base} lacks"
+    assert plan.skill_gaps == expected
+    assert not set(plan.skill_gaps) & set(base_spec.labels())
+
+
+def test_flip_against_the_real_sim_env():
+    registry = pytest.importorskip("insight.sim.tasks.registry", reason="sim not written yet")
+    if not (CONFIG_ROOT / "tasks" / "flip.yaml").is_file():
+        pytest.skip("configs/tasks/flip.yaml not written yet")
+    env = registry.make_env("flip")
+    obs = env.reset(seed=0)
+    vlm = make_vlm({"type": "sim"}, grounding=env)
+    plan = vlm.plan(env.task_spec().instruction, registry.load_task_spec("pick_place").labels())
+    gap = vlm.propose_gap(plan.skill_gaps[0], obs.images)
+    truth = env.gap_motion(plan.skill_gaps[0])
+    assert gap.axis == truth.axis and math.isclose(gap.magnitude, truth.magnitude, rel_tol=1e-9)
+    assert vlm.oracle(env.task_spec().instruction, None, None).completed is env.is_success() is False
+
+
+def test_error_model_off_is_exact():
+    env = Grounding(POUR, GapMotion(axis="dry", magnitude=math.radians(110)))
+    vlm = make_vlm({"type": "sim"}, grounding=env)
+    gaps = [vlm.propose_gap("tilt bottle forward to pour", (None, None)) for _ in range(200)]
+    assert {(g.axis, round(g.signed_magnitude_deg, 9)) for g in gaps} == {("dry", 110.0)}
+    env.done.add("tilt bottle forward to pour")
+    assert vlm.propose_gap("tilt bottle forward to pour", (None, None)).already_complete
+
+
+def _rate(hits: list[bool]) -> float:
+    return sum(hits) / len(hits)
+
+
+def _close(measured: float, p: float, n: int) -> bool:
+    return abs(measured - p) <= 4 * math.sqrt(p * (1 - p) / n) + 1e-9
+
+
+def test_error_model_rates_match_configuration():
+    cfg = dict(seed=7, wrong_axis_rate=0.2, magnitude_noise=0.1,
+               oracle_false_positive_rate=0.1, oracle_false_negative_rate=0.25,
+               done_false_positive_rate=0.05, done_false_negative_rate=0.3)
+    env = Grounding(POUR, GapMotion(axis="dy", magnitude=0.1))
+    vlm = make_vlm({"type": "sim", "sim": cfg}, grounding=env)
+    n = 2000
+    gaps = [vlm.propose_gap("slide", (None, None)) for _ in range(n)]
+    wrong = [g.axis != "dy" for g in gaps]
+    assert _close(_rate(wrong), 0.2, n)
+    assert {g.axis for g in gaps if g.axis != "dy"} <= {"dx", "dz"}  # same kind of motion
+    rel = [g.signed_magnitude_m / 0.1 - 1 for g in gaps]
+    assert abs(statistics.mean(rel)) < 4 * 0.1 / math.sqrt(n)
+    assert abs(statistics.stdev(rel) - 0.1) < 0.01
+
+    for truth, attr, p in [(False, "oracle_false_positive_rate", 0.1),
+                           (True, "oracle_false_negative_rate", 0.25)]:
+        env.success = truth
+        said = [vlm.oracle("pour", None, None).completed for _ in range(n)]
+        assert _close(_rate([s != truth for s in said]), p, n), attr
+    for truth, p in [(False, 0.05), (True, 0.3)]:
+        env.done = {"lift upward"} if truth else set()
+        said = [vlm.primitive_done("lift upward", None, None).done for _ in range(n)]
+        assert _close(_rate([s != truth for s in said]), p, n)
+
+
+def test_error_model_is_seeded_and_clipped_to_bounds():
+    env = Grounding(POUR, GapMotion(axis="drz", magnitude=math.radians(260)))
+    cfg = {"type": "sim", "sim": {"seed": 3, "magnitude_noise": 0.5}}
+    runs = [[v.propose_gap("twist", (None, None)).signed_magnitude_deg for _ in range(50)]
+            for v in (make_vlm(cfg, grounding=env), make_vlm(cfg, grounding=env))]
+    assert runs[0] == runs[1]
+    other_seed = make_vlm({**cfg, "sim": {"seed": 4, "magnitude_noise": 0.5}}, grounding=env)
+    assert other_seed.propose_gap("twist", (None, None)).signed_magnitude_deg != runs[0][0]
+    assert max(abs(d) for d in runs[0]) == 270.0  # noise pushed some past the bound: clipped
+
+
+def _caption(i: int, dom: str, grip: str = "") -> str:
+    """Same shape as insight.segmentation.captions.format_caption."""
+    g = f" | gripper={grip}" if grip else ""
+    return (f"Frame {i} | EE x=+0.100 y=+0.000 z=+0.100 rx=+3.14 ry=+0.00 rz=+0.00 | d dx=+0.000 "
+            f"dy=+0.000 dz=+0.000 |dxy|=0.000 |dz|=0.000 |drxy|=0.00 |drz|=0.00 dom={dom}{g}")
+
+
+def test_align_frames_recovers_phase_boundaries_from_motion_tags():
+    phases = [("xy", 10), ("idle", 3), ("+z", 8), ("xy", 10), ("-z", 6), ("idle", 3)]
+    caps, starts = [], []
+    for k, (dom, n) in enumerate(phases):
+        starts.append(len(caps))
+        grip = {1: "close", 5: "open"}.get(k, "")
+        caps += [_caption(len(caps) + j, dom, grip if j == 0 else "") for j in range(n)]
+    vlm = make_vlm({"type": "sim"}, task_lookup=SPECS.get)
+    vlm.segment_plan(BASE.instruction, [])  # the plan the demo is aligned to
+    out = vlm.align_frames(BASE.labels(), caps)
+    assert out.boundaries == starts[1:]
+    assert out.segments(len(caps))[2] == (starts[2], starts[3])
+    window = caps[16:26]  # around the lift -> transport boundary (frame 21)
+    ref = vlm.refine_boundary("lift upward", "move gripper to the bowl", window, first_index=16)
+    assert ref.frame == 21
+
+
+def test_latency_is_simulated_and_ledgered():
+    env = Grounding(POUR, GapMotion(axis="dz", magnitude=-0.05))
+    vlm = make_vlm({"type": "sim", "sim": {"latency_s": 0.05}}, grounding=env)
+    vlm.primitive_done("lower gripper", None, None)
+    (rec,) = vlm.ledger.records
+    assert rec.latency_s >= 0.05 and rec.backend == "sim" and rec.ok
+
+
+def test_presets_load():
+    from insight.vlm import load_vlm_preset
+
+    assert load_vlm_preset("sim_noisy").sim.wrong_axis_rate > 0
+    assert load_vlm_preset("openai").base_url.startswith("http://127.0.0.1")
