@@ -25,6 +25,7 @@ DEFAULT_LIMITS = SafetyLimits(box_min=(-0.3, -0.35, 0.004), box_max=(0.3, 0.3, 0
 MOCAP_LEASH_M = 0.02
 MOCAP_LEASH_RAD = 0.3
 FINGER_SPEED = 0.15  # m/s per finger
+MOCAP_CHUNK = 5  # substeps between mocap/finger target updates (10 ms)
 
 
 class SimEnv:
@@ -208,9 +209,11 @@ class SimEnv:
         start_quat = d.mocap_quat[self._mocap].copy()
         dpos = self._target_pos - start_pos
         drot = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(start_quat), self._target_quat))
-        max_dq = FINGER_SPEED * TIMESTEP
-        for k in range(1, self.substeps + 1):
-            frac = k / self.substeps
+        chunks = [MOCAP_CHUNK] * (self.substeps // MOCAP_CHUNK) + [self.substeps % MOCAP_CHUNK]
+        done = 0
+        for n_sub in filter(None, chunks):
+            done += n_sub
+            frac = done / self.substeps
             hand_pos, hand_quat = d.xpos[self._hand], d.xquat[self._hand]
             want = start_pos + frac * dpos
             off = want - hand_pos
@@ -224,8 +227,9 @@ class SimEnv:
                 qwant = geo.quat_mul(hand_quat, geo.quat_from_rotvec(rel * (MOCAP_LEASH_RAD / ang)))
             d.mocap_pos[self._mocap] = want
             d.mocap_quat[self._mocap] = qwant
+            max_dq = FINGER_SPEED * TIMESTEP * n_sub
             d.ctrl[0] += float(np.clip(self._finger_goal - d.ctrl[0], -max_dq, max_dq))
-            mujoco.mj_step(m, d)
+            mujoco.mj_step(m, d, nstep=n_sub)
         # anti wind-up: the commanded target never runs away from a blocked hand
         hand_pos, hand_quat = d.xpos[self._hand], d.xquat[self._hand]
         off = self._target_pos - hand_pos
@@ -241,7 +245,11 @@ class SimEnv:
         if not self.cameras:
             return {}
         if self._renderer is None:
-            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+            try:
+                self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+            except mujoco.FatalError as e:
+                raise RuntimeError(f"no headless OpenGL context ({e}); set MUJOCO_GL=egl (or osmesa) before "
+                                   "mujoco is first imported, e.g. import insight.sim first") from None
         out = {}
         for cam in self.cameras:
             self._renderer.update_scene(self.data, camera=cam)

@@ -1,0 +1,63 @@
+"""Env steps/s with both cameras vs raw physics + render of the same scene, same run.
+
+The raw loop does exactly the physics substeps and camera renders an env step needs, with no
+controller, safety clip or observation assembly: the ratio is the env's own overhead.
+
+    .venv/bin/python benchmarks/sim_speed.py [--task pick_place] [--size 64] [--steps 300]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from insight.sim import make_env  # first: it picks the headless GL backend before mujoco loads
+
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--task", default="pick_place")
+    ap.add_argument("--size", type=int, default=64)
+    ap.add_argument("--steps", type=int, default=300)
+    args = ap.parse_args()
+    env = make_env(args.task, width=args.size, height=args.size)
+    rng = np.random.default_rng(0)
+    env.reset(0)
+    actions = rng.uniform(-1, 1, (args.steps, 7)) * [0.01, 0.01, 0.01, 0.05, 0.05, 0.05, 0.5] + np.r_[np.zeros(6), 0.5]
+    env.step(actions[0])  # warm the renderer
+    t0 = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    env_rate = args.steps / (time.perf_counter() - t0)
+
+    m, d = env.model, env.data
+    renderer = mujoco.Renderer(m, args.size, args.size)
+    t0 = time.perf_counter()
+    for _ in range(args.steps):
+        for _ in range(env.substeps):
+            mujoco.mj_step(m, d)
+        for cam in env.cameras:
+            renderer.update_scene(d, camera=cam)
+            renderer.render()
+    raw_rate = args.steps / (time.perf_counter() - t0)
+
+    t0 = time.perf_counter()
+    for _ in range(args.steps):
+        for _ in range(env.substeps):
+            mujoco.mj_step(m, d)
+    physics_rate = args.steps / (time.perf_counter() - t0)
+    renderer.close()
+    env.close()
+    print(f"task {args.task}, cameras {list(env.cameras)} at {args.size}x{args.size}, "
+          f"{env.substeps} substeps x {m.opt.timestep * 1000:g} ms per step")
+    print(f"env steps/s (2 cameras):            {env_rate:8.1f}  ({env_rate / env.control_hz:.1f}x real time)")
+    print(f"raw physics+render steps/s:         {raw_rate:8.1f}")
+    print(f"env / raw ratio:                    {env_rate / raw_rate:8.2f}")
+    print(f"raw physics only steps/s (no render): {physics_rate:6.1f}")
+
+
+if __name__ == "__main__":
+    main()
