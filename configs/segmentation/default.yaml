@@ -14,7 +14,6 @@ aligner:
   idle_cost: 0.3             # cost of an idle frame inside a motion primitive
   mismatch_cost: 1.0         # cost of a frame whose motion contradicts the primitive
   missing_primitive: merge   # merge (absorb into neighbours, recorded) | error
-  skip_cost: 4.0             # penalty for merging away one plan primitive
 vlm:
   subsample: 2               # every n-th frame goes to align_frames
   refine_window: 6           # frames each side of a VLM boundary searched by refinement

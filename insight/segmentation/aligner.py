@@ -11,10 +11,10 @@ Documented rules:
   event again where the plan expects it once (close, open, close), the first event's chunk is
   labeled with that gripper primitive only, and the undo chunk with the opposite gripper
   primitive followed by the motion primitives that led to the event (the re-approach).
-- Missing motion: with `missing_primitive: merge` a motion primitive whose motion is absent may be
-  absorbed by its neighbours (zero-length, penalty `skip_cost`) and is listed in `merged`;
-  with `error` that raises `SegmentationError`. A chunk that cannot hold its primitives at
-  `min_segment_frames` each is always an error.
+- Missing motion: a motion primitive whose aligned segment holds not one frame of its own motion
+  is, with `missing_primitive: merge`, dropped and its chunk re-aligned (its frames go to the
+  neighbours; the label is listed in `merged`); with `error` it raises `SegmentationError`. A
+  chunk that cannot hold its primitives at `min_segment_frames` each is always an error.
 - Idle frames between two motion primitives go to the earlier one.
 """
 
@@ -111,74 +111,66 @@ def _chunks(plan: list[Primitive], events: list[GripperTransition], num_frames: 
     return [_Chunk(cuts[k], cuts[k + 1], prims) for k, prims in enumerate(pieces)]
 
 
-def _align_chunk(
-    chunk: _Chunk, captions: Captions, cfg: AlignerConfig, gripper_first: bool
-) -> tuple[list[Segment], list[str]]:
-    """DP over one chunk; returns segments and the labels merged away."""
+def _dp_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> list[Segment]:
+    """Min-cost contiguous split of one chunk into its primitives, in order."""
     n, length = len(chunk.primitives), chunk.end - chunk.start
-    if n == 0:
-        if length:
-            raise SegmentationError(f"frames {chunk.start}-{chunk.end} have no plan primitive")
-        return [], []
     lo, hi = cfg.min_segment_frames, cfg.max_segment_frames
     inf = float("inf")
-    # prefix sums of per-frame costs: P[k][e] = cost of frames [0, e) as primitive k
-    prefix = []
-    for k, p in enumerate(chunk.primitives):
-        c = frame_costs(p, captions, cfg, order=k)[chunk.start : chunk.end]
-        prefix.append(np.concatenate([[0.0], np.cumsum(c)]))
-    may_skip = [cfg.missing_primitive == "merge" and not (gripper_first and k == 0) for k in range(n)]
-    # D[k][e]: best cost of covering [0, e) with primitives 0..k-1, back[k][e]: start of k-1
+    # D[k][e]: best cost of frames [0, e) as primitives 0..k-1; back[k][e]: where k-1 starts
     D = np.full((n + 1, length + 1), inf)
     back = np.full((n + 1, length + 1), -1, dtype=int)
     D[0][0] = 0.0
-    for k in range(1, n + 1):
-        P = prefix[k - 1]
-        base = D[k - 1] - P  # start s contributes D[k-1][s] - P[s]
+    for k, p in enumerate(chunk.primitives, start=1):
+        c = frame_costs(p, captions, cfg, order=k)[chunk.start : chunk.end]
+        P = np.concatenate([[0.0], np.cumsum(c)])
+        base = D[k - 1] - P  # a segment [s, e) costs P[e] - P[s]
         for e in range(lo, length + 1):
-            s_lo, s_hi = max(0, e - hi), e - lo
-            window = base[s_lo : s_hi + 1]
-            s = int(np.argmin(window)) + s_lo
-            if window[s - s_lo] < inf:
-                D[k][e], back[k][e] = window[s - s_lo] + P[e], s
-        if may_skip[k - 1]:
-            skipped = D[k - 1] + cfg.skip_cost
-            better = skipped < D[k]
-            D[k][better], back[k][better] = skipped[better], np.nonzero(better)[0]
+            s_lo = max(0, e - hi)
+            window = base[s_lo : e - lo + 1]
+            s = int(np.argmin(window))
+            if window[s] < inf:
+                D[k][e], back[k][e] = window[s] + P[e], s + s_lo
     if not np.isfinite(D[n][length]):
-        labels = [p.label for p in chunk.primitives]
         raise SegmentationError(
             f"plan has more primitives than frames {chunk.start}-{chunk.end} can hold "
-            f"({n} x min {lo} frames): {labels}"
+            f"({n} x min {lo} frames): {[p.label for p in chunk.primitives]}"
         )
     segments: list[Segment] = []
-    merged: list[str] = []
     e = length
     for k in range(n, 0, -1):
         s = int(back[k][e])
-        label = chunk.primitives[k - 1].label
-        if s == e:
-            merged.append(label)
-        else:
-            segments.append(Segment(label=label, start=chunk.start + s, end=chunk.start + e))
+        segments.append(Segment(label=chunk.primitives[k - 1].label,
+                                start=chunk.start + s, end=chunk.start + e))
         e = s
-    return segments[::-1], merged[::-1]
+    return segments[::-1]
 
 
-def _require_motion(
-    plan: list[Primitive], segments: list[Segment], captions: Captions, cfg: AlignerConfig
-) -> None:
-    """Raise when a motion primitive's segment holds no frame of its own motion."""
-    by_label = {p.label: p for p in plan}
-    for seg in segments:
-        p = by_label.get(seg.label)
-        if p is None or p.gripper_event is not GripperEvent.NONE or p.dominant_axis is None:
-            continue
-        if not (frame_costs(p, captions, cfg)[seg.start : seg.end] == 0).any():
+def _has_motion(p: Primitive, seg: Segment, captions: Captions, cfg: AlignerConfig) -> bool:
+    if p.gripper_event is not GripperEvent.NONE or p.dominant_axis is None:
+        return True
+    return bool((frame_costs(p, captions, cfg)[seg.start : seg.end] == 0).any())
+
+
+def _align_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> tuple[list[Segment], list[str]]:
+    """DP over one chunk, merging away (or refusing) motion primitives with no motion."""
+    if not chunk.primitives:
+        raise SegmentationError(f"frames {chunk.start}-{chunk.end} have no plan primitive")
+    merged: list[str] = []
+    prims = list(chunk.primitives)
+    while True:
+        segments = _dp_chunk(_Chunk(chunk.start, chunk.end, prims), captions, cfg)
+        empty = [k for k, (p, seg) in enumerate(zip(prims, segments))
+                 if not _has_motion(p, seg, captions, cfg)]
+        if not empty:
+            return segments, merged
+        p, seg = prims[empty[0]], segments[empty[0]]
+        if cfg.missing_primitive == "error" or len(prims) == 1:
             raise SegmentationError(
-                f"plan has more primitives than motion segments: {seg.label!r} has no "
+                f"plan has more primitives than motion segments: {p.label!r} has no "
                 f"{p.dominant_axis.value} motion in frames {seg.start}-{seg.end}"
             )
+        merged.append(p.label)
+        del prims[empty[0]]
 
 
 def align(
@@ -193,12 +185,10 @@ def align(
     """Segment one demo against its plan's primitives (signatures resolved)."""
     segments: list[Segment] = []
     merged: list[str] = []
-    for k, chunk in enumerate(_chunks(plan, events, len(captions))):
-        segs, gone = _align_chunk(chunk, captions, cfg, gripper_first=k > 0)
+    for chunk in _chunks(plan, events, len(captions)):
+        segs, gone = _align_chunk(chunk, captions, cfg)
         segments += segs
         merged += gone
-    if cfg.missing_primitive == "error":
-        _require_motion(plan, segments, captions, cfg)
     return EpisodeSegmentation(
         episode_index=episode_index,
         instruction=instruction,

@@ -29,7 +29,6 @@ class AlignerConfig(_Frozen):
     idle_cost: float = Field(0.3, ge=0)
     mismatch_cost: float = Field(1.0, ge=0)
     missing_primitive: Literal["merge", "error"] = "merge"
-    skip_cost: float = Field(4.0, ge=0)
 
 
 class VLMAlignConfig(_Frozen):

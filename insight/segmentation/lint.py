@@ -46,9 +46,8 @@ def lint_labels(labels: list[str], cfg: LintConfig) -> list[LintFinding]:
                 kind="near_duplicate", labels=(a, b),
                 detail=f"similarity {sim:.2f} (max {cfg.max_similarity}), "
                        f"token jaccard {jac:.2f} (max {cfg.max_jaccard})"))
-            continue
         n = cfg.tail_words
-        if n and len(wa) > n and len(wb) > n and wa[:-n] == wb[:-n]:
+        if n and len(wa) > n and len(wb) > n and wa != wb and wa[:-n] == wb[:-n]:
             findings.append(LintFinding(
                 kind="differs_only_at_end", labels=(a, b),
                 detail=f"identical except the last {n} word(s): {wa[-n:]} vs {wb[-n:]}"))

@@ -87,6 +87,19 @@ def pick_place_phases(rng: np.random.Generator, *, pause: bool = False, regrasp:
     return phases
 
 
+#: the registered sim task `pick_place` (configs/tasks/pick_place.yaml) names the phases so
+SIM_PICK_PLACE = "pick up the red block and place it on the green target"
+SIM_LABELS = {
+    "move gripper to the red block": "move gripper to the block",
+    "lower gripper to the block": "move gripper to the block",
+    "move gripper to the bowl": "move gripper to the target",
+}
+
+
+def relabel(phases: list[Phase], mapping: dict[str, str]) -> list[Phase]:
+    return [Phase(mapping.get(p.label, p.label), p.frames, p.velocity, p.gripper) for p in phases]
+
+
 def synth_demo(phases: list[Phase], rng: np.random.Generator, noise: float = 3e-4) -> Demo:
     """Integrate phase velocities into EE states; action = next-state delta + gripper command."""
     pose = np.array([0.3, 0.0, 0.2, np.pi, 0.0, 0.0])
