@@ -15,6 +15,8 @@ from abc import abstractmethod
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from pydantic import ValidationError
+
 from insight.vlm.base import ROLES, VLM, Answer, Request
 from insight.vlm.cache import ResponseCache, cache_key
 from insight.vlm.config import VLMConfig
@@ -96,7 +98,10 @@ class ChatVLM(VLM):
         })
         model = req.response_model
         if self.cache and (hit := self.cache.get(key)) is not None:
-            return Answer(model.model_validate(hit["reply"]), prompt=prompt.id, cached=True)
+            try:
+                return Answer(model.model_validate(hit["reply"]), prompt=prompt.id, cached=True)
+            except ValidationError:  # written under an older schema: ask again, overwrite
+                log.info("VLM %s: stale cache entry %s ignored", req.role, key[:12])
 
         turns = [Turn("user", text, images)]
         ans = Answer(result=None, prompt=prompt.id)  # type: ignore[arg-type]
