@@ -29,14 +29,14 @@ def trajectory(n: int = 30, seed: int = 0) -> np.ndarray:
     rng = np.random.default_rng(seed)
     s = np.zeros((n, 7))
     s[:, :3] = [0.4, 0.0, 0.3]
-    moving = np.arange(n - 2 * IDLE)
+    moving = np.arange(n - 2 * IDLE)  # 0 at frame IDLE: the motion starts from there
     s[IDLE:n - IDLE, 0] += 0.004 * moving
+    s[IDLE:n - IDLE, 1] += rng.uniform(-0.002, 0.002) * moving  # a per-seed sideways drift
     s[IDLE:n - IDLE, 2] -= 0.002 * moving
     s[IDLE:n - IDLE, 5] += 0.01 * moving
     s[n - IDLE:] = s[n - IDLE - 1]
     s[:, 3] = np.pi  # gripper pointing down
     s[n // 2:, 6] = 1.0
-    s[IDLE:n - IDLE, 1] += rng.uniform(-0.002, 0.002) * moving  # a per-seed sideways drift
     return s
 
 
