@@ -67,6 +67,7 @@ class SimEnv:
         self.seed = seed
         rng = np.random.default_rng(seed)
         mujoco.mj_resetData(self.model, self.data)
+        self.data.eq_active[:] = self.model.eq_active0
         self._set_hand_pose(HOME_POS, HOME_QUAT)
         self._set_fingers(FINGER_TRAVEL)
         place_objects(self, rng)
@@ -84,6 +85,7 @@ class SimEnv:
         self._target_quat = geo.quat_mul(self._target_quat, geo.quat_from_rotvec(a[3:6]))
         self._finger_goal = (1.0 - float(a[6])) * FINGER_TRAVEL
         self._physics_step()
+        self._apply_unlocks()
         return StepResult(observation=self.observe(), clipped=bool(reasons), info={"clip_reasons": reasons})
 
     def observe(self) -> Observation:
@@ -240,6 +242,13 @@ class SimEnv:
         ang = float(np.linalg.norm(rel))
         if ang > MOCAP_LEASH_RAD:
             self._target_quat = geo.quat_mul(hand_quat, geo.quat_from_rotvec(rel * (MOCAP_LEASH_RAD / ang)))
+
+    def _apply_unlocks(self) -> None:
+        """Screw threads: a cap's weld lets go once its hinge has turned far enough."""
+        for part in self.parts.values():
+            for joint, angle, eq in part.unlocks:
+                if self.joint_q(joint) >= angle:
+                    self.data.eq_active[self.model.equality(eq).id] = 0
 
     def render(self) -> dict[str, np.ndarray]:
         if not self.cameras:

@@ -20,6 +20,11 @@ class ObjectPart:
     free: bool = True  # the root body has a free joint (placed through qpos, not body_pos)
     rest_z: float = 0.0  # height of the root above the table when resting upright
     sites: dict[str, str] = field(default_factory=dict)  # role -> site name
+    # free bodies placed with the root: body name -> position in the root frame at reset
+    followers: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    # (hinge joint, angle, equality): the equality switches off once the joint passes the angle
+    unlocks: list[tuple[str, float, str]] = field(default_factory=list)
+    equalities: str = ""  # MJCF <equality> children
 
 
 def _f(v) -> str:
@@ -91,8 +96,142 @@ def drawer(name: str, width: float = 0.2, depth: float = 0.16, height: float = 0
                       sites={"handle": f"{name}_handle"})
 
 
+def _ring(prefix: str, radius: float, z0: float, z1: float, wall: float, n: int, rgba, mass: float) -> str:
+    """A polygonal tube of `n` box staves (a cylinder wall that things can sit inside)."""
+    half_w = radius * np.tan(np.pi / n) + wall / 2
+    geoms = []
+    for i in range(n):
+        a = 2 * np.pi * i / n
+        geoms.append(
+            f'<geom name="{prefix}_w{i}" type="box" size="{wall / 2} {half_w:.5f} {(z1 - z0) / 2}" '
+            f'pos="{(radius + wall / 2) * np.cos(a):.5f} {(radius + wall / 2) * np.sin(a):.5f} {(z0 + z1) / 2}" '
+            f'euler="0 0 {a:.5f}" mass="{mass / n:.5g}" rgba="{_f(rgba)}"/>')
+    return "\n  ".join(geoms)
+
+
+def _beans(prefix: str, n: int, radius: float, centre_z: float, spread: float, rgba) -> tuple[str, dict]:
+    """`n` small free spheres in a loose column (they settle at reset)."""
+    xml, followers = [], {}
+    for i in range(n):
+        a, layer = 2.4 * i, i // 4
+        pos = (spread * np.cos(a) * (i % 4 > 0), spread * np.sin(a) * (i % 4 > 0), centre_z + layer * 2.2 * radius)
+        name = f"{prefix}{i}"
+        followers[name] = pos
+        xml.append(f'<body name="{name}" pos="{_f(pos)}"><freejoint name="{name}_free"/>'
+                   f'<geom name="{name}_geom" type="sphere" size="{radius}" mass="0.002" friction="0.3 0.005 0.0001" '
+                   f'rgba="{_f(rgba)}"/></body>')
+    return "\n".join(xml), followers
+
+
+def bottle(name: str, radius: float = 0.03, height: float = 0.1, cap: bool = True, beans: int = 0,
+           unlock_angle: float = 1.5, mass: float = 0.25) -> ObjectPart:
+    """An open-mouthed bottle (a jar) with an optional screw cap and beans inside.
+
+    The cap is its own free body welded to a `<name>_thread` hinge on the bottle: twisting it
+    turns the hinge (with friction), and past `unlock_angle` rad (counter-clockwise seen from
+    above) the weld switches off, so the cap lifts away.
+    """
+    wall = 0.004
+    xml = [f"""
+<body name="{name}" pos="0 0 0">
+  <freejoint name="{name}_free"/>
+  <site name="{name}" size="0.004" rgba="0 0 0 0"/>
+  <site name="{name}_side" pos="0 0 {height * 0.55}" size="0.004" rgba="0 0 0 0"/>
+  <geom name="{name}_base" type="cylinder" size="{radius + wall} {wall}" pos="0 0 {wall}" mass="{mass * 0.6}"
+        rgba="0.95 0.75 0.1 1" friction="1 0.02 0.001"/>
+  {_ring(name, radius, 2 * wall, height, wall, 12, (0.95, 0.8, 0.2, 1), mass * 0.4)}"""]
+    excludes, followers, unlocks, eq = [], {}, [], ""
+    sites = {"side": f"{name}_side"}
+    cap_z = height + 0.0135
+    if cap:
+        xml.append(f"""  <body name="{name}_thread" pos="0 0 {cap_z}">
+    <joint name="{name}_thread" type="hinge" axis="0 0 1" damping="0.002" frictionloss="0.004"/>
+    <geom type="sphere" size="0.002" mass="0.001" contype="0" conaffinity="0" rgba="0 0 0 0"/>
+  </body>""")
+        followers[f"{name}_cap"] = (0.0, 0.0, cap_z)
+        unlocks.append((f"{name}_thread", unlock_angle, f"{name}_cap_weld"))
+        eq = f'<weld name="{name}_cap_weld" body1="{name}_thread" body2="{name}_cap" solref="0.004 1" relpose="0 0 0 1 0 0 0"/>'
+        sites["cap"] = f"{name}_cap"
+    xml.append("</body>")
+    if cap:
+        xml.append(f"""<body name="{name}_cap" pos="0 0 {cap_z}">
+  <freejoint name="{name}_cap_free"/>
+  <geom name="{name}_cap_geom" type="cylinder" size="{radius + wall + 0.002} 0.0125" mass="0.02"
+        rgba="0.2 0.35 0.9 1" friction="1.5 0.03 0.001"/>
+  <site name="{name}_cap" size="0.004" rgba="0 0 0 0"/>
+</body>""")
+        excludes.append((f"{name}_thread", f"{name}_cap"))
+    if beans:
+        bx, bf = _beans(f"{name}_bean", beans, 0.0065, 0.02, radius * 0.5, (0.45, 0.25, 0.1, 1))
+        xml.append(bx)
+        followers.update(bf)
+    return ObjectPart(xml="\n".join(xml), excludes=excludes, rest_z=0.0, sites=sites, followers=followers,
+                      unlocks=unlocks, equalities=eq)
+
+
+def bowl(name: str, radius: float = 0.065, height: float = 0.04) -> ObjectPart:
+    """A fixed open bowl (flat bottom, polygonal wall)."""
+    xml = f"""
+<body name="{name}" pos="0 0 0">
+  <site name="{name}" size="0.004" rgba="0 0 0 0"/>
+  <geom name="{name}_bottom" type="cylinder" size="{radius} 0.003" pos="0 0 0.003" rgba="0.85 0.85 0.9 1"/>
+  {_ring(name, radius, 0.0, height, 0.005, 16, (0.8, 0.8, 0.9, 1), 0.2)}
+</body>"""
+    return ObjectPart(xml=xml, free=False)
+
+
+def bin(name: str, half: float = 0.06, height: float = 0.05, rocks: int = 8) -> ObjectPart:
+    """A fixed open box with loose rocks (small boxes) on its floor."""
+    t = 0.004
+    walls = "\n  ".join(
+        f'<geom name="{name}_w{i}" type="box" size="{sx} {sy} {height / 2}" pos="{px} {py} {height / 2}" '
+        f'rgba="0.35 0.4 0.45 1"/>'
+        for i, (sx, sy, px, py) in enumerate([(half, t, 0, half), (half, t, 0, -half), (t, half, half, 0),
+                                               (t, half, -half, 0)]))
+    rock_xml, followers = [], {}
+    for i in range(rocks):
+        pos = (-0.02 + 0.02 * (i % 3), -0.02 + 0.02 * ((i // 3) % 3), 0.015 + 0.02 * (i // 9))
+        rn = f"{name}_rock{i}"
+        followers[rn] = pos
+        rock_xml.append(f'<body name="{rn}" pos="{_f(pos)}"><freejoint name="{rn}_free"/>'
+                        f'<geom name="{rn}_geom" type="box" size="0.008 0.008 0.008" mass="0.01" '
+                        f'rgba="0.6 0.35 0.25 1" friction="1 0.02 0.001"/></body>')
+    xml = f"""
+<body name="{name}" pos="0 0 0">
+  <site name="{name}" size="0.004" rgba="0 0 0 0"/>
+  <geom name="{name}_floor" type="box" size="{half} {half} {t}" pos="0 0 {t}" rgba="0.3 0.35 0.4 1"/>
+  {walls}
+</body>
+""" + "\n".join(rock_xml)
+    return ObjectPart(xml=xml, free=False, followers=followers)
+
+
+def panel(name: str, half_x: float = 0.08, half_y: float = 0.06, height: float = 0.02, debris: int = 5) -> ObjectPart:
+    """A raised flat solar panel with loose debris (small boxes) lying on it."""
+    deb_xml, followers = [], {}
+    for i in range(debris):
+        pos = (-0.05 + 0.025 * i, 0.012 * ((-1) ** i), height + 0.008)
+        dn = f"{name}_debris{i}"
+        followers[dn] = pos
+        deb_xml.append(f'<body name="{dn}" pos="{_f(pos)}"><freejoint name="{dn}_free"/>'
+                       f'<geom name="{dn}_geom" type="box" size="0.007 0.007 0.007" mass="0.005" '
+                       f'rgba="0.5 0.4 0.3 1" friction="0.6 0.01 0.001"/></body>')
+    xml = f"""
+<body name="{name}" pos="0 0 0">
+  <site name="{name}" pos="0 0 {height}" size="0.004" rgba="0 0 0 0"/>
+  <geom name="{name}_top" type="box" size="{half_x} {half_y} {height / 2}" pos="0 0 {height / 2}"
+        rgba="0.1 0.15 0.45 1" friction="0.6 0.01 0.001"/>
+</body>
+""" + "\n".join(deb_xml)
+    return ObjectPart(xml=xml, free=False, followers=followers)
+
+
 BUILDERS: dict[str, Callable[..., ObjectPart]] = {
     "block": block,
     "target": target,
     "drawer": drawer,
+    "bottle": bottle,
+    "bowl": bowl,
+    "bin": bin,
+    "panel": panel,
 }

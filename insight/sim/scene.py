@@ -53,6 +53,7 @@ def build_mjcf(parts: dict[str, ObjectPart], width: int, height: int) -> str:
     objects = "\n".join(p.xml for p in parts.values())
     excludes = [("finger_l", "finger_r")] + [e for p in parts.values() for e in p.excludes]
     exclude_xml = "\n".join(f'<exclude body1="{a}" body2="{b}"/>' for a, b in excludes)
+    equalities = "\n".join(p.equalities for p in parts.values() if p.equalities)
     return f"""
 <mujoco model="insight_tabletop">
   <compiler angle="radian" autolimits="true"/>
@@ -82,6 +83,7 @@ def build_mjcf(parts: dict[str, ObjectPart], width: int, height: int) -> str:
   <equality>
     <weld name="hand_weld" body1="mocap" body2="hand" solref="0.02 1" relpose="0 0 0 1 0 0 0"/>
     <joint name="finger_couple" joint1="finger_r" joint2="finger_l" polycoef="0 1 0 0 0"/>
+    {equalities}
   </equality>
   <actuator>
     <position name="fingers" joint="finger_l" kp="1000" ctrlrange="0 {FINGER_TRAVEL}" forcerange="-12 12"/>

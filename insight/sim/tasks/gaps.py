@@ -29,6 +29,20 @@ def rotate_upright(env, object: str, about: str = "dry", axis=(0.0, 0.0, 1.0)) -
     return GapMotion(axis=about, magnitude=angle)
 
 
+def tilt_toward(env, object: str, site: str, angle: float, about: str = "drz",
+                axis=(0.0, 0.0, 1.0)) -> GapMotion:
+    """Tilt the held object by `angle` about one gripper axis, in the sense that tips its
+    `axis` (a bottle's mouth) towards `site` (the bowl)."""
+    rg = geo.quat_to_mat(env.tcp_pose()[1])
+    ro = geo.quat_to_mat(env.body_pose(object)[1])
+    k = rg @ np.eye(3)[_ROT_INDEX[about]]  # the rotation axis in the world
+    a = ro @ np.asarray(axis, float)
+    to_site = env.site_pos(site) - env.body_pose(object)[0]
+    tipped = np.cross(k, a)  # direction the axis moves for a small positive rotation
+    sign = 1.0 if tipped[:2] @ to_site[:2] >= 0 else -1.0
+    return GapMotion(axis=about, magnitude=sign * abs(angle))
+
+
 def joint_travel(env, joint: str, to: float, axis: str, scale: float = 1.0, extra: float = 0.0) -> GapMotion:
     """Move a joint (drawer slide, cap hinge) to `to`; `scale` maps joint units onto the axis."""
     mag = scale * (to - env.joint_q(joint))
@@ -45,7 +59,7 @@ def translate_past(env, site: str, axis: str, half_extent: float, extra: float =
 
 
 GAPS: dict[str, Callable[..., GapMotion]] = {
-    f.__name__: f for f in (rotate_upright, joint_travel, translate_past)
+    f.__name__: f for f in (rotate_upright, tilt_toward, joint_travel, translate_past)
 }
 
 

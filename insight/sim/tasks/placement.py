@@ -31,10 +31,17 @@ def place_objects(env, rng: np.random.Generator) -> None:
         pos = np.array([xy[0], xy[1], z])
         placed[name] = pos
         if env.parts[name].free:
-            adr = m.joint(f"{name}_free").qposadr[0]
-            d.qpos[adr:adr + 3] = pos
-            d.qpos[adr + 3:adr + 7] = quat
+            _set_free(m, d, name, pos, quat)
         else:
             b = m.body(name).id
             m.body_pos[b] = pos
             m.body_quat[b] = quat
+        rot = geo.quat_to_mat(quat)
+        for body, offset in env.parts[name].followers.items():
+            _set_free(m, d, body, pos + rot @ np.asarray(offset), quat)
+
+
+def _set_free(m, d, body: str, pos: np.ndarray, quat: np.ndarray) -> None:
+    adr = m.joint(f"{body}_free").qposadr[0]
+    d.qpos[adr:adr + 3] = pos
+    d.qpos[adr + 3:adr + 7] = quat

@@ -77,9 +77,46 @@ def joint_below(env, joint: str, value: float) -> bool:
     return env.joint_q(joint) <= value
 
 
+def _bodies(env, prefix: str) -> list[str]:
+    names = [env.model.body(i).name for i in range(env.model.nbody)]
+    found = [n for n in names if n.startswith(prefix)]
+    if not found:
+        raise ValueError(f"no bodies named {prefix}*")
+    return found
+
+
+def fraction_in(env, prefix: str, site: str, radius: float, max_z: float, min_fraction: float = 0.6) -> bool:
+    """At least `min_fraction` of the bodies named `prefix*` lie within `radius` (xy) of a site
+    and below `max_z` (e.g. beans in the bowl)."""
+    c = env.site_pos(site)
+    inside = [np.linalg.norm(env.body_pose(b)[0][:2] - c[:2]) <= radius and env.body_pose(b)[0][2] <= max_z
+              for b in _bodies(env, prefix)]
+    return float(np.mean(inside)) >= min_fraction
+
+
+def fraction_off(env, prefix: str, site: str, half_x: float, half_y: float, min_fraction: float = 0.8) -> bool:
+    """At least `min_fraction` of the bodies `prefix*` are outside a rectangle around a site
+    (debris swept off a panel)."""
+    c = env.site_pos(site)
+    off = [abs(p[0] - c[0]) > half_x or abs(p[1] - c[1]) > half_y
+           for p in (env.body_pose(b)[0] for b in _bodies(env, prefix))]
+    return float(np.mean(off)) >= min_fraction
+
+
+def count_above(env, prefix: str, z: float, min_count: int = 1) -> bool:
+    """At least `min_count` bodies named `prefix*` are higher than `z` (rocks scooped up)."""
+    return sum(env.body_pose(b)[0][2] > z for b in _bodies(env, prefix)) >= min_count
+
+
+def unlocked(env, equality: str) -> bool:
+    """A cap's thread weld has let go."""
+    return not bool(env.data.eq_active[env.model.equality(equality).id])
+
+
 PREDICATES: dict[str, Callable[..., bool]] = {
     f.__name__: f for f in (near, near_xy, gripper_closed, gripper_open, grasped, lifted, tcp_above,
-                            tcp_below, object_at, resting, axis_up, joint_above, joint_below)
+                            tcp_below, object_at, resting, axis_up, joint_above, joint_below, fraction_in,
+                            fraction_off, count_above, unlocked)
 }
 _COMBINATORS = ("all", "any", "not")
 

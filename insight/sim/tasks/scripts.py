@@ -54,13 +54,21 @@ def _aligned_quat(env, object: str, perpendicular_to) -> np.ndarray:
     return geo.quat_mul(geo.quat_from_rotvec([0, 0, yaw]), HOME_QUAT)
 
 
-def reach(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), approach: float = 0.06,
-          align: str | None = None, perpendicular_to=(0.0, 0.0, 1.0), grip: float = 0.0) -> list[Waypoint]:
-    """Above the site at the grasp orientation, then straight down onto it."""
+def reach(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), approach=(0.0, 0.0, 0.06),
+          align: str | None = None, perpendicular_to=(0.0, 0.0, 1.0), pitch: float = 0.0,
+          grip: float = 0.0) -> list[Waypoint]:
+    """To a pre-grasp point `approach` away from the site, then straight in onto it.
+
+    `pitch` tips the top-down grasp about world y (-pi/2: gripper horizontal, pointing +x, a
+    side grasp); `align` yaws a top-down grasp to an object instead.
+    """
     goal = env.site_pos(site) + np.asarray(offset, float) + _jit(rng, style)
-    quat = _aligned_quat(env, align, perpendicular_to) if align else env.tcp_pose()[1]
-    above = goal + [0.0, 0.0, approach]
-    return [Waypoint(above, quat, grip, tol=0.01), Waypoint(goal, quat, grip, tol=0.003)]
+    if align:
+        quat = _aligned_quat(env, align, perpendicular_to)
+    else:
+        quat = geo.quat_mul(geo.quat_from_rotvec([0.0, pitch, 0.0]), HOME_QUAT)
+    pre = goal + np.asarray(approach, float)
+    return [Waypoint(pre, quat, grip, tol=0.01), Waypoint(goal, quat, grip, tol=0.003)]
 
 
 def gripper(env, rng, style, close: bool, settle: int = 8) -> list[Waypoint]:
