@@ -42,6 +42,10 @@ REPAIR = (
 class TransientFailure(Exception):
     """429, 5xx, timeout or dropped connection: worth another attempt after a pause."""
 
+    def __init__(self, message: str, retry_after_s: float | None = None) -> None:
+        super().__init__(message)
+        self.retry_after_s = retry_after_s  # the server's Retry-After, when it sent one
+
 
 class PermanentFailure(Exception):
     """A 4xx or malformed response: retrying the same request cannot help."""
@@ -136,7 +140,9 @@ class ChatVLM(VLM):
                 if attempt == r.max_retries:
                     raise VLMUnavailable(
                         role, f"gave up after {attempt + 1} attempts: {reason}") from None
-                delay = min(r.max_backoff_s, r.backoff_s * 2**attempt) * random.uniform(0.5, 1.0)
+                delay = max(r.backoff_s * 2**attempt * random.uniform(0.5, 1.0),
+                            e.retry_after_s or 0.0)
+                delay = min(r.max_backoff_s, delay)
                 log.warning("VLM %s: %s; retry %d/%d in %.2fs",
                             role, reason, attempt + 1, r.max_retries, delay)
                 time.sleep(delay)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import base64
 import json
 import logging
+import time
 
 import pytest
 
@@ -107,6 +108,13 @@ def test_429_then_success(server):
     vlm = _vlm(server)
     assert vlm.plan("pour", VOCAB).primitive_sequence == PLAN["primitive_sequence"]
     assert server.count == 2 and vlm.ledger.records[-1].attempts == 2
+
+
+def test_retry_after_is_honoured(server):
+    server.push(Reply(status=429, headers={"Retry-After": "0.4"}), json.dumps(PLAN))
+    start = time.monotonic()
+    _vlm(server).plan("pour", VOCAB)
+    assert time.monotonic() - start >= 0.4 and server.count == 2
 
 
 def test_5xx_exhausted_is_transient(server):

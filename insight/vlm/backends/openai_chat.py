@@ -52,8 +52,10 @@ class OpenAIVLM(ChatVLM):
         except openai.APIStatusError as e:
             msg = f"HTTP {e.status_code}: {e.message}"
             if e.status_code in (408, 409, 429) or e.status_code >= 500:
-                raise TransientFailure(msg) from e
+                raise TransientFailure(msg, _retry_after(e.response)) from e
             raise PermanentFailure(msg) from e
+        except openai.APIError as e:  # e.g. a 200 whose body is not a chat completion
+            raise PermanentFailure(f"{type(e).__name__}: {e}") from e
         if not resp.choices or resp.choices[0].message.content is None:
             raise PermanentFailure("response has no message content")
         usage = resp.usage
@@ -62,3 +64,10 @@ class OpenAIVLM(ChatVLM):
             input_tokens=usage.prompt_tokens if usage else None,
             output_tokens=usage.completion_tokens if usage else None,
         )
+
+
+def _retry_after(response) -> float | None:
+    try:
+        return float(response.headers.get("retry-after"))
+    except (TypeError, ValueError):
+        return None
