@@ -25,6 +25,7 @@ class ObjectPart:
     # (hinge joint, angle, equality): the equality switches off once the joint passes the angle
     unlocks: list[tuple[str, float, str]] = field(default_factory=list)
     equalities: str = ""  # MJCF <equality> children
+    pairs: str = ""  # MJCF <contact><pair> children (explicit contacts with their own friction)
 
 
 def _f(v) -> str:
@@ -138,14 +139,14 @@ def bottle(name: str, radius: float = 0.03, height: float = 0.1, cap: bool = Tru
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
   <site name="{name}_side" pos="0 0 {height * 0.55}" size="0.004" rgba="0 0 0 0"/>
   <geom name="{name}_base" type="cylinder" size="{radius + wall} {wall}" pos="0 0 {wall}" mass="{mass * 0.6}"
-        rgba="0.95 0.75 0.1 1" friction="1 0.02 0.001"/>
+        rgba="0.95 0.75 0.1 1" friction="1.5 0.05 0.001"/>
   {_ring(name, radius, 2 * wall, height, wall, 12, (0.95, 0.8, 0.2, 1), mass * 0.4)}"""]
-    excludes, followers, unlocks, eq = [], {}, [], ""
+    excludes, followers, unlocks, eq, pairs = [], {}, [], "", ""
     sites = {"side": f"{name}_side"}
     cap_z = height + 0.0135
     if cap:
         xml.append(f"""  <body name="{name}_thread" pos="0 0 {cap_z}">
-    <joint name="{name}_thread" type="hinge" axis="0 0 1" damping="0.002" frictionloss="0.004"/>
+    <joint name="{name}_thread" type="hinge" axis="0 0 1" damping="0.002" frictionloss="0.004" armature="0.004"/>
     <geom type="sphere" size="0.002" mass="0.001" contype="0" conaffinity="0" rgba="0 0 0 0"/>
   </body>""")
         followers[f"{name}_cap"] = (0.0, 0.0, cap_z)
@@ -160,13 +161,18 @@ def bottle(name: str, radius: float = 0.03, height: float = 0.1, cap: bool = Tru
         rgba="0.2 0.35 0.9 1" friction="1.5 0.03 0.001"/>
   <site name="{name}_cap" size="0.004" rgba="0 0 0 0"/>
 </body>""")
-        excludes.append((f"{name}_thread", f"{name}_cap"))
+        # the cap rests on the rim through low-friction explicit pairs only, so twisting it does
+        # not drag the bottle round with it
+        excludes += [(f"{name}_thread", f"{name}_cap"), (name, f"{name}_cap")]
+        rim = [f"{name}_w{i}" for i in range(12)] + [f"{name}_base"]
+        pairs = "\n".join(f'<pair geom1="{name}_cap_geom" geom2="{g}" friction="0.05 0.05 0.001 0.0001 0.0001"/>'
+                           for g in rim)
     if beans:
         bx, bf = _beans(f"{name}_bean", beans, 0.0065, 0.02, radius * 0.5, (0.45, 0.25, 0.1, 1))
         xml.append(bx)
         followers.update(bf)
     return ObjectPart(xml="\n".join(xml), excludes=excludes, rest_z=0.0, sites=sites, followers=followers,
-                      unlocks=unlocks, equalities=eq)
+                      unlocks=unlocks, equalities=eq, pairs=pairs)
 
 
 def bowl(name: str, radius: float = 0.065, height: float = 0.04) -> ObjectPart:
@@ -207,10 +213,10 @@ def bin(name: str, half: float = 0.06, height: float = 0.05, rocks: int = 8) -> 
 
 
 def panel(name: str, half_x: float = 0.08, half_y: float = 0.06, height: float = 0.02, debris: int = 5) -> ObjectPart:
-    """A raised flat solar panel with loose debris (small boxes) lying on it."""
+    """A raised flat solar panel with loose debris (small boxes) in a row along y on it."""
     deb_xml, followers = [], {}
     for i in range(debris):
-        pos = (-0.05 + 0.025 * i, 0.012 * ((-1) ** i), height + 0.008)
+        pos = (0.003 * (-1) ** i, -0.04 + 0.02 * i, height + 0.008)
         dn = f"{name}_debris{i}"
         followers[dn] = pos
         deb_xml.append(f'<body name="{dn}" pos="{_f(pos)}"><freejoint name="{dn}_free"/>'

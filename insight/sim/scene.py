@@ -53,6 +53,7 @@ def build_mjcf(parts: dict[str, ObjectPart], width: int, height: int) -> str:
     objects = "\n".join(p.xml for p in parts.values())
     excludes = [("finger_l", "finger_r")] + [e for p in parts.values() for e in p.excludes]
     exclude_xml = "\n".join(f'<exclude body1="{a}" body2="{b}"/>' for a, b in excludes)
+    pairs = "\n".join(p.pairs for p in parts.values() if p.pairs)
     equalities = "\n".join(p.equalities for p in parts.values() if p.equalities)
     return f"""
 <mujoco model="insight_tabletop">
@@ -79,6 +80,7 @@ def build_mjcf(parts: dict[str, ObjectPart], width: int, height: int) -> str:
   </worldbody>
   <contact>
     {exclude_xml}
+    {pairs}
   </contact>
   <equality>
     <weld name="hand_weld" body1="mocap" body2="hand" solref="0.02 1" relpose="0 0 0 1 0 0 0"/>
