@@ -201,7 +201,7 @@ def write_ros2(path: Path, n: int = 30, *, cameras: bool = True, task: str = "cl
 
 
 def write_foxglove(path: Path, n: int = 30, *, task: str = "flip the block",
-                   backwards_at: int | None = None) -> np.ndarray:
+                   backwards_at: int | None = None, shift_ns: int = 120_000_000) -> np.ndarray:
     """protobuf PoseInFrame + CompressedImage, JSON gripper."""
     s = trajectory(n)
     with open(path, "wb") as f:
@@ -212,7 +212,7 @@ def write_foxglove(path: Path, n: int = 30, *, task: str = "flip the block",
         for k in range(n):
             t = T0 + k * 50_000_000
             if backwards_at is not None and k >= backwards_at:
-                t -= 120_000_000
+                t -= shift_ns
             ts = Timestamp(seconds=t // 10**9, nanos=t % 10**9)
             q = rpy_to_quat(s[k, 3:6])
             pose = PoseInFrame(timestamp=ts, frame_id="base")
