@@ -38,12 +38,12 @@ def gripper_xml() -> str:
   <camera name="wrist" pos="0.035 0 -0.075" quat="0 1 0 0" fovy="75"/>
   <body name="finger_l" gravcomp="1">
     <joint name="finger_l" type="slide" axis="0 1 0" range="0 {fl}" damping="8" armature="0.01"/>
-    <geom name="finger_l_geom" type="box" size="0.01 0.006 0.03" pos="0 0.006 -0.025" mass="0.03"
+    <geom name="finger_l_geom" type="box" size="0.016 0.006 0.03" pos="0 0.006 -0.025" mass="0.03"
           friction="1.5 0.03 0.001" condim="4" rgba="0.8 0.8 0.85 1"/>
   </body>
   <body name="finger_r" gravcomp="1">
     <joint name="finger_r" type="slide" axis="0 -1 0" range="0 {fl}" damping="8" armature="0.01"/>
-    <geom name="finger_r_geom" type="box" size="0.01 0.006 0.03" pos="0 -0.006 -0.025" mass="0.03"
+    <geom name="finger_r_geom" type="box" size="0.016 0.006 0.03" pos="0 -0.006 -0.025" mass="0.03"
           friction="1.5 0.03 0.001" condim="4" rgba="0.8 0.8 0.85 1"/>
   </body>
 </body>"""

@@ -100,7 +100,6 @@ class TaskConfig(BaseModel):
     joints: dict[str, tuple[float, float]] = Field(default_factory=dict)  # initial joint ranges
     success: dict[str, Any]
     plan: list[StepConfig] = Field(min_length=1)
-    max_steps: int = 400
 
     @field_validator("success")
     @classmethod

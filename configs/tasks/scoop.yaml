@@ -1,0 +1,28 @@
+# Base skill: scoop rocks out of a bin (lower the open gripper among them, close, lift).
+name: scoop
+instruction: scoop the rocks out of the bin
+kind: base
+objects:
+  bin:
+    builder: bin
+    place: {x: [-0.12, 0.12], y: [-0.1, 0.1]}
+success: {count_above: {prefix: bin_rock, z: 0.06, min_count: 1}}
+plan:
+  - label: move gripper above the bin
+    dominant_axis: xy
+    done: {near_xy: {site: bin, tol: 0.015, min_z: 0.08}}
+    script: {reach: {site: bin, offset: [0, 0, 0.1], approach: [0, 0, 0]}}
+  - label: lower gripper
+    dominant_axis: z
+    direction: -1
+    done: {tcp_below: {z: 0.025}}
+    script: {lower_to: {z: 0.017, grip: 0.0}}
+  - label: scoop the rocks
+    gripper_event: close
+    done: {gripper_closed: {}}
+    script: {gripper: {close: true}}
+  - label: lift upward
+    dominant_axis: z
+    direction: 1
+    done: {count_above: {prefix: bin_rock, z: 0.06, min_count: 1}}
+    script: {move: {delta: [0, 0, 0.1]}}

@@ -1,0 +1,74 @@
+# Acquisition task: twist the cap off, then pour the beans into the bowl: the twist plan
+# followed by the pour plan (the runtime homes the arm in between; the scripts do not need it).
+name: twist_then_pour
+instruction: unscrew the bottle cap and pour the beans into the bowl
+kind: acquisition
+objects:
+  bottle:
+    builder: bottle
+    params: {unlock_angle: 1.3, beans: 12}
+    place: {x: [-0.15, -0.02], y: [-0.12, 0.0], yaw: [-3.14159, 3.14159]}
+  bowl:
+    builder: bowl
+    place: {x: [0.0, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
+success:
+  all:
+    - unlocked: {equality: bottle_cap_weld}
+    - fraction_in: {prefix: bottle_bean, site: bowl, radius: 0.07, max_z: 0.045, min_fraction: 0.6}
+plan:
+  - label: move gripper above the bottle cap
+    dominant_axis: xy
+    done: {near: {site: bottle_cap, tol: 0.01}}
+    script: {reach: {site: bottle_cap}}
+  - label: close gripper
+    gripper_event: close
+    done: {gripper_closed: {}}
+    script: {gripper: {close: true}}
+  - label: twist open the cap
+    dominant_axis: rz
+    direction: -1
+    done: {unlocked: {equality: bottle_cap_weld}}
+    gap: {joint_travel: {joint: bottle_thread, to: 1.3, axis: drz, scale: -1.0, extra: 0.35}}
+  - label: lift upward
+    dominant_axis: z
+    direction: 1
+    done: {lifted: {object: bottle_cap, height: 0.04}}
+    script: {move: {delta: [0, 0, 0.06]}}
+  - label: open gripper
+    gripper_event: open
+    done: {gripper_open: {}}
+    script: {gripper: {close: false}}
+  - label: move gripper to the side of the bottle
+    dominant_axis: xy
+    done: {near: {site: bottle_side, tol: 0.01}}
+    script: {reach: {site: bottle_side, approach: [-0.08, 0, 0.02], pitch: -1.5708}}
+  - label: close gripper
+    gripper_event: close
+    done: {gripper_closed: {}}
+    script: {gripper: {close: true}}
+  - label: lift upward
+    dominant_axis: z
+    direction: 1
+    done: {lifted: {object: bottle, height: 0.05}}
+    script: {move: {delta: [0, 0, 0.08]}}
+  - label: move gripper to the side of the bowl
+    dominant_axis: xy
+    done: {near_xy: {site: bowl, tol: 0.06, min_z: 0.1}}
+    script: {move_to: {site: bowl, offset: [0, 0.045, 0], z: 0.13}}
+  - label: tilt bottle forward to pour
+    dominant_axis: rxy
+    done: {fraction_in: {prefix: bottle_bean, site: bowl, radius: 0.07, max_z: 0.045, min_fraction: 0.6}}
+    gap: {tilt_toward: {object: bottle, site: bowl, angle: 2.4, about: drz}}
+  - label: tilt bottle back upright
+    dominant_axis: rxy
+    done: {axis_up: {object: bottle, max_deg: 15}}
+    gap: {rotate_upright: {object: bottle, about: drz}}
+  - label: lower gripper
+    dominant_axis: z
+    direction: -1
+    done: {tcp_below: {z: 0.12}}
+    script: {lower_to: {z: 0.115}}
+  - label: open gripper
+    gripper_event: open
+    done: {gripper_open: {}}
+    script: {gripper: {close: false}}
