@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import math
 import statistics
+import warnings
 import pytest
 
-from insight.config import CONFIG_ROOT
+from insight.config import CONFIG_ROOT, load_yaml
 from insight.schemas import GapMotion, PrimitiveSpec, TaskSpec
 from insight.vlm import VLMError, make_vlm
 
@@ -79,24 +80,32 @@ def test_unknown_instruction_and_missing_env_are_clear_errors():
     assert e.value.role == "oracle"
 
 
-ACQUISITION = [("flip", "pick_place"), ("drawer_close", "drawer_open"), ("sweep", "scoop"),
-               ("twist", "bottle_pick_place"), ("pour", "bottle_pick_place")]
+SKILLS = sorted((CONFIG_ROOT / "skills").glob("*.yaml"))
 
 
-@pytest.mark.parametrize("acq, base", ACQUISITION)
-def test_every_acquisition_task_through_the_registry(acq, base):
+@pytest.mark.skipif(not SKILLS, reason="no configs/skills/*.yaml (acquisition task pairs) yet")
+@pytest.mark.parametrize("skill_file", SKILLS, ids=[p.stem for p in SKILLS])
+def test_every_acquisition_task_gets_its_gaps(skill_file):
+    """Vocabulary = the skill's base tasks' labels. Gaps are the task's labels outside it, in
+    plan order, and they include every step the task file gives a ground-truth `gap:` motion."""
     registry = pytest.importorskip("insight.sim.tasks.registry",
                                    reason="sim task registry not written yet")
-    missing = [n for n in (acq, base) if not (CONFIG_ROOT / "tasks" / f"{n}.yaml").is_file()]
+    skill = load_yaml(skill_file)
+    names = [skill["task"], *skill.get("base_tasks", [])]
+    missing = [n for n in names if not (CONFIG_ROOT / "tasks" / f"{n}.yaml").is_file()]
     if missing:
         pytest.skip(f"{', '.join(f'configs/tasks/{n}.yaml' for n in missing)} not written yet")
-    acq_spec, base_spec = registry.load_task_spec(acq), registry.load_task_spec(base)
-    plan = make_vlm({"type": "sim"}).plan(acq_spec.instruction, base_spec.labels())
-    assert plan.primitive_sequence == acq_spec.labels()
-    expected = [lab for lab in acq_spec.labels() if lab not in set(base_spec.labels())]
-    assert expected, f"{acq} should need at least one primitive {base} lacks"
-    assert plan.skill_gaps == expected
-    assert not set(plan.skill_gaps) & set(base_spec.labels())
+    task = load_yaml(CONFIG_ROOT / "tasks" / f"{skill['task']}.yaml")
+    labels = [step["label"] for step in task["plan"]]
+    base = {lab for n in skill["base_tasks"] for lab in registry.load_task_spec(n).labels()}
+    plan = make_vlm({"type": "sim"}).plan(task["instruction"], sorted(base))
+    assert plan.primitive_sequence == labels
+    assert plan.skill_gaps == list(dict.fromkeys(lab for lab in labels if lab not in base))
+    defined = [step["label"] for step in task["plan"] if step.get("gap")]
+    assert defined and set(defined) <= set(plan.skill_gaps)
+    if extra := [g for g in plan.skill_gaps if g not in defined]:
+        warnings.warn(f"{skill['task']}: {extra} are outside the {skill['base_tasks']} vocabulary "
+                      "but have no gap motion; the flywheel cannot execute them")
 
 
 def test_flip_against_the_real_sim_env():
