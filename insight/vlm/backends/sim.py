@@ -103,8 +103,8 @@ class SimVLM(VLM):
         return (self.rng.random() >= fn_rate) if truth else (self.rng.random() < fp_rate)
 
     # -------------------------------------------------------------------- roles
-    def _plan(self, f: dict) -> Plan:
-        spec = self._spec("plan", f["instruction"])
+    def _plan(self, f: dict, role: str = "plan") -> Plan:
+        spec = self._spec(role, f["instruction"])
         vocab = set(f["vocabulary"])
         gaps = list(dict.fromkeys(lab for lab in spec.labels() if lab not in vocab))
         return Plan(
@@ -114,7 +114,8 @@ class SimVLM(VLM):
                       "are outside the vocabulary",
         )
 
-    _segment_plan = _plan
+    def _segment_plan(self, f: dict) -> Plan:
+        return self._plan(f, "segment_plan")
 
     def _propose_gap(self, f: dict) -> GapProposal:
         env, label, em, b = self._env("propose_gap"), f["label"], self.config.sim, self.config.bounds
