@@ -86,7 +86,7 @@ def write_segmented(
                 }
                 frame.update({cam: frames[cam][t] for cam in cams})
                 out.add_frame(frame)
-            out.save_episode()
+            out.save_episode(parallel_encoding=False)
             records.append(SegmentRecord(
                 episode_index=len(records), source_episode=ep.index, start_frame=start,
                 end_frame=end, label=label, kind=kind, method=res.method,

@@ -169,7 +169,7 @@ def write_dataset(root: Path, demos: list[Demo], instruction: str = INSTRUCTION,
                 "observation.images.wrist": barcode((t + 100) % 256, salt=e),
                 "task": instruction,
             })
-        ds.save_episode()
+        ds.save_episode(parallel_encoding=False)
     ds.finalize()
     return root
 
