@@ -29,9 +29,14 @@ def dataset_features(cameras: dict[str, list[int]]) -> dict:
 
 def write_dataset(root: Path, repo_id: str, fps: int, manifests: list[FileManifest],
                   on_episode: Callable[[int], None] | None = None) -> LeRobotDataset:
-    """One episode per manifest, in order. `root` must not exist (lerobot creates it)."""
+    """One episode per manifest, in order. `root` must not exist (lerobot creates it).
+
+    Frames go straight to lerobot's streaming encoder (no PNG round-trip). Its queue holds a whole
+    episode, because a full queue drops frames: offline ingest must never lose one.
+    """
     ds = LeRobotDataset.create(repo_id=repo_id, fps=fps, features=dataset_features(manifests[0].cameras),
-                               root=root, robot_type=ROBOT_TYPE, use_videos=True)
+                               root=root, robot_type=ROBOT_TYPE, use_videos=True,
+                               streaming_encoding=True, encoder_queue_maxsize=max(m.frames for m in manifests) + 1)
     try:
         for i, m in enumerate(manifests):
             ep = load_episode(m, fps)

@@ -1,0 +1,93 @@
+"""Ingest throughput: frames/s for N recordings, and the ratio to lerobot's video encoder alone.
+
+    .venv/bin/python benchmarks/ingest.py --files 10 --frames 100 --size 64
+
+Writes N synthetic recordings in the project's layout (two cameras), then measures in one run:
+cold ingest (decode + write dataset), warm ingest (episode cache hit: write only), and encoding
+the same frames alone with lerobot's `encode_video_frames` (its default codec, the cameras of an
+episode in parallel as lerobot's writer does). PNG inputs for the encoder-only pass are written
+untimed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+
+def _recording(path: Path, frames: int, size: int, seed: int) -> None:
+    from insight.robots.base import Observation
+    from insight.robots.recorder import DemoRecorder
+
+    rng = np.random.default_rng(seed)
+    base = rng.integers(0, 255, (size, size, 3), dtype=np.uint8)
+    with DemoRecorder(path, task="benchmark", start_ns=1_700_000_000_000_000_000) as rec:
+        for k in range(frames):
+            state = np.array([0.4 + 0.002 * k, 0.0, 0.3, np.pi, 0.0, 0.005 * k, float(k > frames // 2)],
+                             np.float32)
+            imgs = {c: np.roll(base, k + 7 * i, axis=1) for i, c in enumerate(("scene", "wrist"))}
+            rec.write(Observation(state, imgs), np.r_[0.002, 0, 0, 0, 0, 0.005, float(k > frames // 2)])
+
+
+def _encode(job: tuple[Path, Path, int]) -> None:
+    from lerobot.datasets.video_utils import encode_video_frames
+
+    encode_video_frames(job[0], job[1], job[2], overwrite=True)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--files", type=int, default=10)
+    ap.add_argument("--frames", type=int, default=100)
+    ap.add_argument("--size", type=int, default=64)
+    args = ap.parse_args()
+    logging.disable(logging.WARNING)
+
+    from insight.ingest import ingest_files
+    from insight.ingest.cache import FileManifest, cache_dir, load_episode
+    from insight.storage import Store
+
+    work = Path(tempfile.mkdtemp(prefix="insight-bench-"))
+    for i in range(args.files):
+        _recording(work / "mcap" / f"demo_{i:03d}.mcap", args.frames, args.size, i)
+    store = Store(work / "store")
+
+    t = time.perf_counter()
+    cold = ingest_files([work / "mcap"], "bench", store=store)
+    t_cold = time.perf_counter() - t
+    t = time.perf_counter()
+    ingest_files([work / "mcap"], "bench", store=store)
+    t_warm = time.perf_counter() - t
+    frames = cold.num_frames
+
+    jobs = []
+    for meta in sorted(cache_dir(store.root).glob("*.json")):
+        ep = load_episode(FileManifest.model_validate_json(meta.read_text()), 20)
+        for cam, imgs in ep.images.items():
+            d = work / "png" / f"{meta.stem}_{cam}"
+            d.mkdir(parents=True)
+            for k, img in enumerate(imgs):
+                Image.fromarray(img).save(d / f"frame-{k:06d}.png", compress_level=1)
+            jobs.append((d, work / "mp4" / f"{meta.stem}_{cam}.mp4", 20))
+    t = time.perf_counter()
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        list(pool.map(_encode, jobs))
+    t_enc = time.perf_counter() - t
+
+    print(f"{args.files} files x {args.frames} recorded frames, 2 cameras {args.size}x{args.size}; "
+          f"{frames} dataset frames")
+    print(f"ingest (decode + write dataset): {t_cold:7.2f} s  {frames / t_cold:8.1f} frames/s")
+    print(f"ingest, cached decode          : {t_warm:7.2f} s  {frames / t_warm:8.1f} frames/s")
+    print(f"lerobot encoder alone          : {t_enc:7.2f} s  {frames / t_enc:8.1f} frames/s")
+    print(f"ratio ingest / encoder alone   : {t_cold / t_enc:7.2f}x time (cached: {t_warm / t_enc:.2f}x)")
+
+
+if __name__ == "__main__":
+    main()
