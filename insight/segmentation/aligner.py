@@ -40,7 +40,7 @@ def frame_costs(p: Primitive, captions: Captions, cfg: AlignerConfig, order: int
     if p.gripper_event is not GripperEvent.NONE or p.dominant_axis is None:
         return np.where(idle, 0.0, cfg.mismatch_cost)
     match = tags == p.dominant_axis.value
-    if p.direction:
+    if p.direction and p.dominant_axis in (MotionTag.Z, MotionTag.RZ):  # xy/rxy tags carry no sign
         match &= captions.signs == p.direction
     # later primitives pay a hair more for idle frames: pauses go to the earlier primitive
     idle_cost = cfg.idle_cost + 1e-3 * order
@@ -161,10 +161,10 @@ def _align_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> tuple
         segments = _dp_chunk(_Chunk(chunk.start, chunk.end, prims), captions, cfg)
         empty = [k for k, (p, seg) in enumerate(zip(prims, segments))
                  if not _has_motion(p, seg, captions, cfg)]
-        if not empty:
+        if not empty or len(prims) == 1:  # a lone primitive owns its chunk whatever the motion
             return segments, merged
         p, seg = prims[empty[0]], segments[empty[0]]
-        if cfg.missing_primitive == "error" or len(prims) == 1:
+        if cfg.missing_primitive == "error":
             raise SegmentationError(
                 f"plan has more primitives than motion segments: {p.label!r} has no "
                 f"{p.dominant_axis.value} motion in frames {seg.start}-{seg.end}"
