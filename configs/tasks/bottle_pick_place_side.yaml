@@ -19,7 +19,7 @@ plan:
   - label: move gripper to the side of the bottle
     dominant_axis: xy
     done: {near: {site: bottle_side, tol: 0.01}}
-    script: {reach: {site: bottle_side, approach: [-0.08, 0, 0.02], pitch: -1.5708}}
+    script: {reach: {site: bottle_side, approach: [-0.08, 0, 0.02], pitch: -1.5708, clear_z: 0.2}}
   - label: close gripper
     gripper_event: close
     done: {gripper_closed: {}}

@@ -56,11 +56,12 @@ def _aligned_quat(env, object: str, perpendicular_to) -> np.ndarray:
 
 def reach(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), approach=(0.0, 0.0, 0.06),
           align: str | None = None, perpendicular_to=(0.0, 0.0, 1.0), pitch: float = 0.0,
-          grip: float = 0.0) -> list[Waypoint]:
+          clear_z: float | None = None, grip: float = 0.0) -> list[Waypoint]:
     """To a pre-grasp point `approach` away from the site, then straight in onto it.
 
     `pitch` tips the top-down grasp about world y (-pi/2: gripper horizontal, pointing +x, a
-    side grasp); `align` yaws a top-down grasp to an object instead.
+    side grasp); `align` yaws a top-down grasp to an object instead. With `clear_z` the hand
+    first travels at that height, so a sideways approach does not sweep through the object.
     """
     goal = env.site_pos(site) + np.asarray(offset, float) + _jit(rng, style)
     if align:
@@ -68,7 +69,10 @@ def reach(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), approach=(0.0, 0.0
     else:
         quat = geo.quat_mul(geo.quat_from_rotvec([0.0, pitch, 0.0]), HOME_QUAT)
     pre = goal + np.asarray(approach, float)
-    return [Waypoint(pre, quat, grip, tol=0.01), Waypoint(goal, quat, grip, tol=0.003)]
+    path = [Waypoint(pre, quat, grip, tol=0.01), Waypoint(goal, quat, grip, tol=0.003)]
+    if clear_z is not None:
+        path.insert(0, Waypoint(np.array([pre[0], pre[1], max(clear_z, env.tcp_pose()[0][2])]), quat, grip, tol=0.02))
+    return path
 
 
 def gripper(env, rng, style, close: bool, settle: int = 8) -> list[Waypoint]:
