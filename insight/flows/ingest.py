@@ -50,7 +50,7 @@ def _manifest(f: Path, fut, decode, prof: Profile, fps: int, task: str | None, r
     if not Path(m.cache_path).is_file():  # the cache entry was removed since: decode again
         m = decode.with_options(refresh_cache=True)(f, source_files(f, prof), prof, fps, task, cache_dir(root),
                                                     version)
-    return m.model_copy(update={"path": str(f), "decoded": state.name != "Cached"})
+    return m.model_copy(update={"path": str(f), "decoded": m.decoded and state.name != "Cached"})
 
 
 @flow(name="ingest", log_prints=True)

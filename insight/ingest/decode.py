@@ -72,7 +72,11 @@ class _Decoder:
             kind = "duplicate stamp" if d[i - 1] == 0 else "stamps go backwards"
             raise self.fail(f"{kind} (message {i} at {self.rec.rel_s(int(stamps[i])):.3f}s follows "
                             f"{self.rec.rel_s(int(stamps[i - 1])):.3f}s)", topic, int(stamps[i]))
-        values = np.asarray(rows, dtype=np.float64).reshape(len(samples), -1)
+        try:
+            values = np.asarray(rows, dtype=np.float64).reshape(len(samples), -1)
+        except ValueError:
+            sizes = sorted({len(r) for r in rows})
+            raise self.fail(f"messages carry different numbers of values {sizes}", topic) from None
         bad = ~np.isfinite(values).all(axis=1)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
@@ -84,7 +88,10 @@ class _Decoder:
 
         def extract(msg: Any) -> list[float]:
             pos = [float(v) for v in _vec(get_field(msg, spec.position), ("x", "y", "z"))]
-            rot = _vec(get_field(msg, spec.orientation), ("x", "y", "z", "w"))
+            o = get_field(msg, spec.orientation)
+            rot = _vec(o, ("x", "y", "z", "w"))
+            if spec.orientation_format == "quat_wxyz" and (isinstance(o, dict) or hasattr(o, "x")):
+                rot = rot[3:] + rot[:3]  # named fields come out xyzw
             g = float(get_field(msg, spec.gripper)) if spec.gripper else 0.0
             return [*pos, *(float(v) for v in rot), g]
 

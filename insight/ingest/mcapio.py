@@ -82,7 +82,9 @@ def read_mcap(path: Path, topics: set[str]) -> Recording:
                     rec.metadata[r.name] = dict(r.metadata)
                 elif isinstance(r, Footer):
                     saw_footer = True
-    except (McapError, OSError, ValueError, EOFError) as e:
+    except OSError as e:
+        raise IngestError(path, f"cannot read file: {e.strerror or e}") from e
+    except (McapError, ValueError, EOFError) as e:
         raise IngestError(path, f"truncated or corrupt MCAP file ({type(e).__name__}: {e or 'no detail'})") from e
     if not saw_footer:
         raise IngestError(path, "truncated MCAP file (no footer)")
