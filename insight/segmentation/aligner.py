@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from insight.schemas import GripperEvent, MotionTag, Primitive
-from insight.segmentation.captions import Captions, GripperTransition
+from insight.segmentation.captions import CHANNELS, Captions, GripperTransition
 from insight.segmentation.config import AlignerConfig
 from insight.segmentation.models import EpisodeSegmentation, Segment, SegmentationError
 
@@ -34,17 +34,29 @@ _DEFAULT_GRIPPER_LABEL = {GripperEvent.OPEN: "open gripper", GripperEvent.CLOSE:
 
 
 def frame_costs(p: Primitive, captions: Captions, cfg: AlignerConfig, order: int = 0) -> np.ndarray:
-    """Cost of labeling each frame with primitive p (0 = its signature's motion)."""
+    """Cost of labeling each frame with primitive p.
+
+    0: p's motion alone; half the mismatch cost: p's channel moves but another one too (a
+    diagonal approach); idle cost for still frames; the mismatch cost otherwise. Later
+    primitives pay a hair more for idle and mixed frames, so those go to the earlier one.
+    """
     tags = np.array([t.value for t in captions.tags])
     idle = tags == MotionTag.IDLE.value
     if p.gripper_event is not GripperEvent.NONE or p.dominant_axis is None:
         return np.where(idle, 0.0, cfg.mismatch_cost)
-    match = tags == p.dominant_axis.value
-    if p.direction and p.dominant_axis in (MotionTag.Z, MotionTag.RZ):  # xy/rxy tags carry no sign
-        match &= captions.signs == p.direction
-    # later primitives pay a hair more for idle frames: pauses go to the earlier primitive
-    idle_cost = cfg.idle_cost + 1e-3 * order
-    return np.where(match, 0.0, np.where(idle, idle_cost, cfg.mismatch_cost))
+    ch = CHANNELS.index(p.dominant_axis)
+    active = captions.scores >= 1.0
+    own = active[:, ch]
+    if p.direction and p.dominant_axis in (MotionTag.Z, MotionTag.RZ):  # xy/rxy carry no sign
+        col = 2 if p.dominant_axis is MotionTag.Z else 5
+        own &= np.sign(captions.delta[:, col]) == p.direction
+    others = np.delete(active, ch, axis=1).any(axis=1)
+    eps = 1e-3 * order
+    cost = np.full(len(tags), cfg.mismatch_cost)
+    cost[own & others] = 0.5 * cfg.mismatch_cost + eps
+    cost[own & ~others] = 0.0
+    cost[idle] = cfg.idle_cost + eps
+    return cost
 
 
 @dataclass(frozen=True)
@@ -148,7 +160,7 @@ def _dp_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> list[Seg
 def _has_motion(p: Primitive, seg: Segment, captions: Captions, cfg: AlignerConfig) -> bool:
     if p.gripper_event is not GripperEvent.NONE or p.dominant_axis is None:
         return True
-    return bool((frame_costs(p, captions, cfg)[seg.start : seg.end] == 0).any())
+    return bool((frame_costs(p, captions, cfg)[seg.start : seg.end] < cfg.mismatch_cost * 0.75).any())
 
 
 def _align_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> tuple[list[Segment], list[str]]:

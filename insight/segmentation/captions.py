@@ -20,6 +20,7 @@ class Captions:
     pose: np.ndarray  # (T, 6) x, y, z, roll, pitch, yaw (angles unwrapped)
     delta: np.ndarray  # (T, 6) smoothed pose change from frame t to t+1
     magnitudes: np.ndarray  # (T, 4) |dxy|, |dz|, |drxy|, |drz|
+    scores: np.ndarray  # (T, 4) magnitudes / thresholds: >= 1 means the channel moves
     tags: tuple[MotionTag, ...]  # dominant channel, IDLE below every threshold
     signs: np.ndarray  # (T,) int: sign of dz (z) or drz (rz) for the tag, 0 otherwise
 
@@ -73,7 +74,7 @@ def compute_captions(state: np.ndarray, cfg: CaptionConfig) -> Captions:
             signs[t] = int(np.sign(delta[t, 2]))
         elif tag is MotionTag.RZ:
             signs[t] = int(np.sign(delta[t, 5]))
-    return Captions(pose=pose, delta=delta, magnitudes=mags, tags=tags, signs=signs)
+    return Captions(pose=pose, delta=delta, magnitudes=mags, scores=scores, tags=tags, signs=signs)
 
 
 def gripper_transitions(command: np.ndarray, cfg: CaptionConfig) -> list[GripperTransition]:
