@@ -24,7 +24,11 @@ def list_presets(kind: str) -> list[str]:
 
 
 def load_preset(kind: str, name: str) -> dict[str, Any]:
-    """Load `configs/<kind>/<name>.yaml`; an unknown name suggests the closest one."""
+    """Load `configs/<kind>/<name>.yaml` (or a YAML file path); an unknown name suggests the closest one."""
+    if str(name).endswith((".yaml", ".yml")):
+        if not Path(name).is_file():
+            raise PresetError(f"{kind} preset file not found: {name}")
+        return load_yaml(Path(name))
     path = CONFIG_ROOT / kind / f"{name}.yaml"
     if not path.is_file():
         known = list_presets(kind)

@@ -1,0 +1,80 @@
+"""Per-process runtime for trials: one sim env, one VLM and one loaded policy per worker.
+
+Trials are Prefect tasks that take only small, serializable inputs; each worker process builds
+its own env and loads the checkpoint once (cached here), as a Dask worker would.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+from insight.acquisition.skill import CompletionCheckConfig, SkillConfig
+from insight.acquisition.trial import KnownOutcome
+from insight.robots.base import Observation, RobotEnv
+from insight.vlm import CompletionVoter
+
+
+@dataclass
+class PolicyRunner:
+    """Runs vocabulary primitives with the steerable policy (learned termination)."""
+
+    policy: object
+    max_steps: int = 120
+    progress_threshold: float = 0.95
+
+    def __call__(self, env: RobotEnv, label: str, obs: Observation,
+                 completion_check: Callable[[Observation], bool] | None):
+        from insight.policy.runner import run_primitive
+
+        check = (lambda _label, o: completion_check(o)) if completion_check else None
+        rollout = run_primitive(self.policy, env, label, completion_check=check, max_steps=self.max_steps,
+                                progress_threshold=self.progress_threshold)
+        out = rollout.outcome
+        if out.ended_by == "error":
+            raise RuntimeError(f"primitive '{label}' failed: {out.error}")
+        return KnownOutcome(ended_by=out.ended_by, steps=out.steps), env.observe()
+
+
+def completion_checks(vlm, config: CompletionCheckConfig) -> Callable[[str], Callable[[Observation], bool] | None]:
+    """For labels the skill names, a VLM completion check with temporal voting; else None."""
+
+    def for_label(label: str):
+        if not any(label.startswith(prefix) for prefix in config.labels):
+            return None
+        voter = CompletionVoter(config)
+        step = {"n": 0}
+
+        def check(obs: Observation) -> bool:
+            step["n"] += 1
+            return voter.step(step["n"], lambda: vlm.primitive_done(label, obs.images["scene"], obs.images["wrist"]))
+
+        return check
+
+    return for_label
+
+
+@lru_cache(maxsize=4)
+def _env(task: str) -> RobotEnv:
+    from insight.sim.tasks.registry import make_env
+
+    return make_env(task)
+
+
+@lru_cache(maxsize=4)
+def _policy(checkpoint_dir: str):
+    from insight.policy.runner import load_policy
+
+    return load_policy(Path(checkpoint_dir))
+
+
+def runtime(skill: SkillConfig, task: str, checkpoint_dir: str, store_root: str):
+    """(env, vlm, known-runner) for this worker; env and policy are built once per process."""
+    from insight.vlm import load_vlm_preset, make_vlm
+
+    env = _env(task)
+    vlm = make_vlm(load_vlm_preset(skill.vlm), store=Path(store_root), grounding=env)
+    known = PolicyRunner(_policy(checkpoint_dir), max_steps=skill.max_primitive_steps)
+    return env, vlm, known

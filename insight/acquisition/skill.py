@@ -1,0 +1,56 @@
+"""Skill presets (`configs/skills/<name>.yaml`): what to acquire, from which base, with what budget."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from insight.config import load_preset
+from insight.vlm.config import CompletionConfig
+
+
+class CompletionCheckConfig(CompletionConfig):
+    """VLM completion check with temporal voting, used for primitives whose label starts with
+    one of `labels` (the paper uses it for OOD "move to" primitives)."""
+
+    labels: list[str] = Field(default_factory=list)
+
+
+class SkillConfig(BaseModel):
+    model_config = ConfigDict(frozen=True)
+
+    name: str
+    task: str  # the sim task that poses the novel skill
+    base_tasks: list[str]  # tasks with human demos the base policy learned from
+    base_dataset: str | None = None  # primitive dataset to merge into (default <base_task>-primitives)
+    base_checkpoint: str | None = None  # policy that runs known primitives (default <base_dataset>-policy)
+    acquire: bool = True  # False: compose already-acquired primitives, no new trials
+    target_successes: int = 20
+    max_trials: int = 60
+    trial_seed_offset: int = 10_000
+    eval_episodes: int = 25
+    eval_seed_offset: int = 900_000
+    retention_episodes: int = 10
+    completion_check: CompletionCheckConfig = CompletionCheckConfig()
+    train_preset: str = "cpu-small"
+    retrain_steps: int = 2000
+    vlm: str = "sim"  # configs/vlm preset
+    retrain_from_previous: bool = True
+    step_m: float = 0.01
+    step_rad: float = 0.08
+    max_primitive_steps: int = 120
+
+
+    @property
+    def base_dataset_name(self) -> str:
+        return self.base_dataset or f"{self.base_tasks[0]}-primitives"
+
+    @property
+    def base_checkpoint_name(self) -> str:
+        return self.base_checkpoint or f"{self.base_dataset_name}-policy"
+
+
+def load_skill(name: str, **overrides) -> SkillConfig:
+    """A preset from configs/skills by name, or a skill YAML file path; None overrides are ignored."""
+    data = load_preset("skills", name)
+    data.update({k: v for k, v in overrides.items() if v is not None})
+    return SkillConfig.model_validate(data)

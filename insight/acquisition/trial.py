@@ -1,0 +1,156 @@
+"""One acquisition trial: plan, execute known primitives and gaps, home, oracle verdict.
+
+The trial never decides success from privileged state: the VLM oracle does. Where the robot is
+simulated, the true outcome is recorded beside the verdict only to measure the oracle.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from pydantic import BaseModel, Field
+
+from insight.acquisition.controller import ControllerConfig, GapOutcome, execute_gap
+from insight.acquisition.episode import PrimitiveEpisode
+from insight.robots.base import GroundingSource, Observation, RobotEnv
+from insight.robots.safety import SafetyLimits
+from insight.schemas import GapProposal, OracleVerdict, Plan
+
+
+class KnownOutcome(BaseModel):
+    ended_by: str
+    steps: int
+
+
+class KnownRunner(Protocol):
+    """Runs a vocabulary primitive (the steerable policy, normally) from `obs`."""
+
+    def __call__(self, env: RobotEnv, label: str, obs: Observation,
+                 completion_check: Callable[[Observation], bool] | None) -> tuple[KnownOutcome, Observation]: ...
+
+
+class PrimitiveRecord(BaseModel):
+    label: str
+    known: bool
+    ended_by: str
+    steps: int
+    proposal: GapProposal | None = None
+    gap: GapOutcome | None = None
+    truth_done: bool | None = None  # privileged check after the primitive (sim only; analysis only)
+
+
+class TrialResult(BaseModel):
+    seed: int
+    plan: Plan
+    primitives: list[PrimitiveRecord] = Field(default_factory=list)
+    verdict: OracleVerdict | None = None
+    truth_success: bool | None = None  # sim only: what actually happened, to score the oracle
+    error: str | None = None
+    vlm_s: float = 0.0
+    exec_s: float = 0.0
+
+    @property
+    def accepted(self) -> bool:
+        return self.error is None and self.verdict is not None and self.verdict.completed
+
+    def failure_cause(self) -> str:
+        if self.error:
+            return f"error: {self.error}"
+        if self.accepted:
+            return ""
+        bad = [p for p in self.primitives if p.truth_done is False]
+        if bad:
+            p = bad[0]
+            extra = f" axis={p.proposal.axis} magnitude={p.proposal.magnitude:+.3f}" if p.proposal else ""
+            return f"primitive '{p.label}' not achieved{extra}"
+        return "oracle rejected"
+
+
+@dataclass
+class TrialOutput:
+    result: TrialResult
+    gap_episodes: list[PrimitiveEpisode] = field(default_factory=list)
+
+
+def _images(obs: Observation) -> list:
+    return [obs.images["scene"], obs.images["wrist"]]
+
+
+def run_trial(
+    env: RobotEnv,
+    vlm,
+    known: KnownRunner,
+    *,
+    instruction: str,
+    vocabulary: set[str],
+    seed: int,
+    limits: SafetyLimits | None = None,
+    controller: ControllerConfig = ControllerConfig(),
+    completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: None,
+    plan: Plan | None = None,
+    allow_gaps: bool = True,
+    judge: bool = True,
+) -> TrialOutput:
+    """Execute one trial from `env.reset(seed)`; gap episodes are returned, not committed.
+
+    With `allow_gaps=False` (evaluation) a plan step outside the vocabulary fails the trial:
+    the VLM is then a planner only and every primitive must be run by the policy. With
+    `judge=False` no oracle call is made (evaluation in sim scores with the task predicate).
+    """
+    limits = limits or env.limits
+    vlm_s = exec_s = 0.0
+    t = time.perf_counter()
+    env.reset(seed)
+    obs = env.home()
+    exec_s += time.perf_counter() - t
+    before = obs.images["scene"]
+    grounding = env if isinstance(env, GroundingSource) else None
+    if plan is None:
+        t = time.perf_counter()
+        plan = vlm.plan(instruction, sorted(vocabulary), _images(obs))
+        vlm_s += time.perf_counter() - t
+    result = TrialResult(seed=seed, plan=plan)
+    out = TrialOutput(result=result)
+    previous: GapProposal | None = None
+    try:
+        for label in plan.primitive_sequence:
+            check = completion_check_for(label)
+            if label in vocabulary:
+                t = time.perf_counter()
+                outcome, obs = known(env, label, obs, check)
+                exec_s += time.perf_counter() - t
+                rec = PrimitiveRecord(label=label, known=True, ended_by=outcome.ended_by, steps=outcome.steps)
+            elif not allow_gaps:
+                raise RuntimeError(f"plan step '{label}' is not in the policy's vocabulary")
+            else:
+                t = time.perf_counter()
+                proposal = vlm.propose_gap(label, _images(obs), previous)
+                vlm_s += time.perf_counter() - t
+                previous = proposal
+                t = time.perf_counter()
+                episode, gap, obs = execute_gap(env, label, proposal, obs, limits=limits,
+                                                config=controller, completion_check=check)
+                exec_s += time.perf_counter() - t
+                out.gap_episodes.append(episode)
+                rec = PrimitiveRecord(label=label, known=False, ended_by=gap.ended_by, steps=gap.steps,
+                                      proposal=proposal, gap=gap)
+            if grounding is not None:
+                rec.truth_done = bool(grounding.is_primitive_done(label))
+            result.primitives.append(rec)
+        t = time.perf_counter()
+        obs = env.home()
+        exec_s += time.perf_counter() - t
+        if grounding is not None:
+            result.truth_success = bool(grounding.is_success())
+        if judge:
+            t = time.perf_counter()
+            result.verdict = vlm.oracle(instruction, before, obs.images["scene"])
+            vlm_s += time.perf_counter() - t
+    except Exception as e:  # noqa: BLE001 - a failed trial is data (kept with its cause), not a crash
+        result.error = f"{type(e).__name__}: {e}"
+        out.gap_episodes.clear()
+    result.vlm_s, result.exec_s = vlm_s, exec_s
+    return out

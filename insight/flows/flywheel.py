@@ -1,0 +1,336 @@
+"""Prefect flows of Stage 2: `acquire`, `merge`, `evaluate`, and `flywheel` (all four + retrain).
+
+Each stage is a cached task or a flow of cached tasks keyed on its inputs and a version string,
+so a failed stage re-runs alone when the flywheel is retried (`prefect flow-run retry`) or the
+deployment is run again: completed trials, the merge and the training come back from cache.
+A trial's gap episodes are staged and then committed or rolled back with the trial's Prefect
+transaction, on the oracle's verdict.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from prefect import flow, get_run_logger, task
+from prefect.artifacts import create_markdown_artifact
+from prefect.cache_policies import INPUTS, TASK_SOURCE
+from prefect.transactions import get_transaction, transaction
+from pydantic import BaseModel
+
+from insight.acquisition.buffer import TrialBuffer
+from insight.acquisition.controller import ControllerConfig
+from insight.acquisition.dataset import write_primitive_episodes
+from insight.acquisition.evaluate import EvalReport, evaluate
+from insight.acquisition.report import CurvePoint, FlywheelSummary, markdown, plot_curve, plot_funnel, plot_time
+from insight.acquisition.runtime import completion_checks, runtime
+from insight.acquisition.skill import SkillConfig, load_skill
+from insight.acquisition.trial import TrialResult, run_trial
+from insight.schemas import DatasetRef
+from insight.storage import Store, StoreError
+from insight.tasks.artifacts import artifact_key, publish_lineage_artifact
+from insight.tasks.options import cache_version, task_options
+
+#: SkillConfig fields that change what a trial does; budgets and evaluation settings do not, so
+#: changing those keeps completed trials cached
+TRIAL_FIELDS = {"task", "vlm", "completion_check", "step_m", "step_rad", "max_primitive_steps",
+                "trial_seed_offset"}
+
+
+class AcquireManifest(BaseModel):
+    skill: str
+    checkpoint: str
+    trials: int
+    accepted: int
+    acquired: str | None  # dataset ref of accepted gap episodes
+    failed: str | None  # dataset ref of failed trials' gap episodes (analysis only)
+    buffer: str
+    vlm_s: float
+    exec_s: float
+    vlm_calls: int  # requests actually made (cache hits and cached trials cost none)
+    vlm_cache_hits: int
+    oracle_agreement: float | None
+
+
+def _trial_version(cfg: SkillConfig) -> str:
+    return cache_version(cfg.model_dump(mode="json", include=TRIAL_FIELDS))
+
+
+def _eval_version(cfg: SkillConfig) -> str:
+    return cache_version(cfg.model_dump(mode="json", include=TRIAL_FIELDS | {"eval_seed_offset"}))
+
+
+#: the skill config rides along for the runtime; its relevant fields key the cache via `version`
+_NOT_KEYS = INPUTS - "cfg" - "store_root"
+
+
+def _checkpoint(st: Store, ref: str) -> tuple[DatasetRef, Path, list[str]]:
+    rec = st.lineage(ref)
+    if rec.kind != "checkpoint":
+        raise StoreError(f"{rec.ref} is a {rec.kind}, not a policy checkpoint")
+    vocab = rec.extra.get("vocabulary")
+    if not vocab:
+        raise StoreError(f"checkpoint {rec.ref} records no primitive vocabulary")
+    return rec.ref, st.path(rec.ref), list(vocab)
+
+
+def _instruction(task_name: str) -> str:
+    from insight.sim.tasks.registry import load_task_spec
+
+    return load_task_spec(task_name).instruction
+
+
+# ------------------------------------------------------------------------------------ acquire
+@task(name="trial", task_run_name="trial seed {seed}")
+def trial_task(cfg: SkillConfig, checkpoint_dir: str, vocabulary: list[str], seed: int, buffer_root: str,
+               store_root: str, version: str) -> TrialResult:
+    """One trial; its gap episodes are staged, and land only if the transaction commits."""
+    env, vlm, known = runtime(cfg, cfg.task, checkpoint_dir, store_root)
+    out = run_trial(env, vlm, known, instruction=_instruction(cfg.task), vocabulary=set(vocabulary), seed=seed,
+                    controller=ControllerConfig(step_m=cfg.step_m, step_rad=cfg.step_rad),
+                    completion_check_for=completion_checks(vlm, cfg.completion_check))
+    TrialBuffer(Path(buffer_root)).stage(out.result, out.gap_episodes)
+    txn = get_transaction()
+    if txn is not None:
+        txn.set("buffer", buffer_root)
+        txn.set("seed", seed)
+    return out.result
+
+
+@trial_task.on_commit
+def _commit_trial(txn) -> None:
+    TrialBuffer(Path(txn.get("buffer"))).commit(txn.get("seed"))
+
+
+@trial_task.on_rollback
+def _reject_trial(txn) -> None:
+    TrialBuffer(Path(txn.get("buffer"))).reject(txn.get("seed"))
+
+
+@task(name="publish-episodes")
+def publish_episodes_task(buffer_root: str, where: str, name: str, base: str, parents: list[str],
+                          seeds: list[int], store_root: str, version: str) -> str | None:
+    """Publish the buffer's accepted (or failed) gap episodes as a dataset version."""
+    from insight.segmentation.writer import output_features
+
+    st = Store(store_root)
+    buf = TrialBuffer(Path(buffer_root))
+    episodes = buf.episodes(where)
+    if not episodes:
+        return None
+    base_ds = st.open_dataset(base)
+    with st.publish(name, stage=f"acquire-{where}", parents=parents, config={"seeds": seeds}) as pub:
+        pub.path.rmdir()  # LeRobot creates its root itself
+        write_primitive_episodes(pub.path, episodes, features=output_features(base_ds), fps=base_ds.fps,
+                                 robot_type=base_ds.meta.robot_type)
+        trials = [r.model_dump(mode="json") for r in buf.results(where)]
+        (pub.path / "meta" / "insight_trials.json").write_text(json.dumps(trials, indent=1))
+        pub.extra.update({"trials": len(trials), "labels": sorted({e.label for e in episodes})})
+    publish_lineage_artifact(st.lineage(pub.ref))
+    return str(pub.ref)
+
+
+@flow(name="acquire", log_prints=True)
+def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, max_trials: int | None = None,
+            target_successes: int | None = None, store: str | None = None) -> AcquireManifest:
+    """Run trials of `skill` until `target_successes` accepted or `max_trials`, then publish."""
+    log = get_run_logger()
+    st = Store(store)
+    cfg = load_skill(skill, max_trials=max_trials, target_successes=target_successes)
+    ck_ref, ck_dir, vocab = _checkpoint(st, checkpoint or cfg.base_checkpoint_name)
+    base_ref = st.resolve(base or cfg.base_dataset_name)
+    version = _trial_version(cfg)
+    buffer_root = st.root / "acquisition" / cfg.name / f"{ck_ref.name}-v{ck_ref.version}" / version.split("|")[-1]
+    buf = TrialBuffer(buffer_root)
+    buf.discard_staged()
+    run = trial_task.with_options(**task_options(
+        st.root, retries=1, cache_policy=(_NOT_KEYS - "buffer_root" - "checkpoint_dir") + TASK_SOURCE))
+    results: list[TrialResult] = []
+    for i in range(cfg.max_trials):
+        if sum(r.accepted for r in results) >= cfg.target_successes:
+            break
+        seed = cfg.trial_seed_offset + i
+        with transaction() as txn:
+            r = run(cfg, str(ck_dir), vocab, seed, str(buffer_root), str(st.root), f"{version}|{ck_ref}")
+            if not r.accepted:
+                txn.rollback()
+        results.append(r)
+        log.info("trial %d (seed %d): %s%s", i, seed, "accepted" if r.accepted else "rejected",
+                 "" if r.accepted else f" ({r.failure_cause()})")
+    accepted = sorted(r.seed for r in results if r.accepted)
+    failed = sorted(r.seed for r in results if not r.accepted)
+    pub = publish_episodes_task.with_options(**task_options(
+        st.root, cache_policy=(INPUTS - "buffer_root" - "store_root") + TASK_SOURCE))
+    parents = [str(ck_ref)]
+    acquired_ref = pub(str(buffer_root), "accepted", f"{cfg.name}-acquired", str(base_ref), parents, accepted,
+                       str(st.root), version) if accepted else None
+    failed_ref = pub(str(buffer_root), "failed", f"{cfg.name}-failed", str(base_ref), parents, failed,
+                     str(st.root), version) if failed else None
+    from insight.vlm import Ledger
+    from insight.vlm.ledger import current_flow_run_id
+
+    calls = Ledger.in_store(st.root).for_run(current_flow_run_id())
+    judged = [r for r in results if r.verdict is not None and r.truth_success is not None]
+    agreement = (sum(r.verdict.completed == r.truth_success for r in judged) / len(judged)) if judged else None
+    return AcquireManifest(
+        skill=cfg.name, checkpoint=str(ck_ref), trials=len(results), accepted=len(accepted),
+        acquired=acquired_ref, failed=failed_ref, buffer=str(buffer_root),
+        vlm_s=sum(r.vlm_s for r in results), exec_s=sum(r.exec_s for r in results),
+        vlm_calls=sum(not c.cached for c in calls), vlm_cache_hits=sum(c.cached for c in calls),
+        oracle_agreement=agreement)
+
+
+# -------------------------------------------------------------------------------------- merge
+def merge_into(st: Store, base: str, acquired: list[str], out: str) -> DatasetRef:
+    """LeRobot merge of base + acquired datasets, stats recomputed, labels linted."""
+    from lerobot.datasets.dataset_tools import merge_datasets, recompute_stats
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from insight.segmentation.config import load_config
+    from insight.segmentation.lint import lint_labels
+
+    refs = [st.resolve(base), *(st.resolve(a) for a in acquired)]
+    sources = [st.open_dataset(r) for r in refs]
+    with st.publish(out, stage="merge", parents=refs, config={"merge": [str(r) for r in refs]}) as pub:
+        pub.path.rmdir()  # LeRobot creates its root itself
+        merge_datasets(sources, output_repo_id=f"insight/{out}", output_dir=pub.path)
+        merged = LeRobotDataset(repo_id=f"insight/{out}", root=pub.path)
+        recompute_stats(merged)
+        labels = sorted(set(merged.meta.tasks.index))
+        findings = lint_labels(labels, load_config().lint)
+        pub.extra.update({"labels": labels, "lint": [f.model_dump() for f in findings]})
+    publish_lineage_artifact(st.lineage(pub.ref))
+    return pub.ref
+
+
+@task(name="merge-datasets")
+def merge_task(base: str, acquired: list[str], out: str, store_root: str, version: str) -> str:
+    return str(merge_into(Store(store_root), base, acquired, out))
+
+
+@flow(name="merge", log_prints=True)
+def merge(base: str, acquired: list[str], out: str, store: str | None = None) -> str:
+    """Merge acquired primitive datasets into a base primitive dataset as a new version of `out`."""
+    st = Store(store)
+    refs = [str(st.resolve(r)) for r in (base, *acquired)]  # pin versions: they key the cache
+    return merge_task.with_options(**task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE))(
+        refs[0], refs[1:], out, str(st.root), cache_version())
+
+
+# ------------------------------------------------------------------------------------ retrain
+@task(name="retrain", tags=["gpu"])
+def retrain_task(dataset: str, preset: str, steps: int, init_from: str | None, out: str, store_root: str,
+                 version: str) -> str:
+    from insight.policy.training import train
+
+    st = Store(store_root)
+    path = train(dataset, preset, steps=steps, init_from=init_from, out=out, store=st)
+    return f"{path.parent.name}@{path.name}"
+
+
+# ----------------------------------------------------------------------------------- evaluate
+@task(name="evaluate-task", task_run_name="evaluate {task_name}")
+def evaluate_task(cfg: SkillConfig, checkpoint: str, task_name: str, episodes: int, store_root: str,
+                  version: str) -> EvalReport:
+    """End-to-end success on held-out seeds (disjoint from trial and demo seeds)."""
+    st = Store(store_root)
+    ck_ref, ck_dir, vocab = _checkpoint(st, checkpoint)
+    env, vlm, known = runtime(cfg, task_name, str(ck_dir), store_root)
+    seeds = [cfg.eval_seed_offset + i for i in range(episodes)]
+    return evaluate(env, vlm, known, task=task_name, instruction=_instruction(task_name),
+                    vocabulary=set(vocab), seeds=seeds)
+
+
+@flow(name="evaluate", log_prints=True)
+def evaluate_flow(skill: str, checkpoint: str, episodes: int | None = None, store: str | None = None) -> list[EvalReport]:
+    """Evaluate a checkpoint on the skill's task and on its base tasks (retention)."""
+    st = Store(store)
+    cfg = load_skill(skill)
+    ck = str(st.resolve(checkpoint))
+    run = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))
+    version = _eval_version(cfg)
+    reports = [run(cfg, ck, cfg.task, episodes or cfg.eval_episodes, str(st.root), version)]
+    reports += [run(cfg, ck, t, episodes or cfg.retention_episodes, str(st.root), version) for t in cfg.base_tasks]
+    for r in reports:
+        print(f"{r.task}: {r.successes}/{r.episodes} end-to-end")
+    return reports
+
+
+# ----------------------------------------------------------------------------------- flywheel
+def _curve_history(st: Store, name: str) -> list[CurvePoint]:
+    try:
+        path = st.path(name)
+    except StoreError:
+        return []
+    return FlywheelSummary.model_validate_json((path / "summary.json").read_text()).curve
+
+
+def publish_report(st: Store, summary: FlywheelSummary, trials: list[TrialResult], parents: list[str]) -> DatasetRef:
+    """Markdown + PNG plots + summary.json as a `report` version, and a Prefect markdown artifact."""
+    name = f"{summary.skill}-report"
+    with st.publish(name, kind="report", stage="flywheel", parents=parents, config={"skill": summary.skill}) as pub:
+        plots = {"success vs acquired rollouts": plot_curve(summary.curve, pub.path / "success_curve.png").name}
+        if summary.evaluation:
+            plots["per-primitive funnel"] = plot_funnel(summary.evaluation, pub.path / "funnel.png").name
+        if trials:
+            plots["time decomposition"] = plot_time(trials, pub.path / "time.png").name
+        text = markdown(summary, plots)
+        (pub.path / "report.md").write_text(text)
+        (pub.path / "summary.json").write_text(summary.model_dump_json(indent=2))
+    final = st.path(pub.ref)
+    create_markdown_artifact(key=artifact_key("flywheel", summary.skill),
+                             markdown=text.replace("`", "") + f"\nFiles: {final}\n",
+                             description=f"flywheel report {pub.ref}")
+    return pub.ref
+
+
+@flow(name="flywheel", log_prints=True)
+def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None, max_trials: int | None = None,
+             target_successes: int | None = None, retrain_steps: int | None = None,
+             eval_episodes: int | None = None, retention_episodes: int | None = None,
+             store: str | None = None) -> FlywheelSummary:
+    """Acquire the skill's gaps, merge, retrain and evaluate; publish a report."""
+    from insight.vlm import Ledger
+    from insight.vlm.ledger import current_flow_run_id
+
+    t0 = time.perf_counter()
+    st = Store(store)
+    cfg = load_skill(skill, max_trials=max_trials, target_successes=target_successes, retrain_steps=retrain_steps,
+                     eval_episodes=eval_episodes, retention_episodes=retention_episodes)
+    ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
+    opts = task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE)
+    manifest, trials, acquired_labels, acquired_eps = None, [], [], 0
+    if cfg.acquire:
+        manifest = acquire(skill, ck, base, cfg.max_trials, cfg.target_successes, str(st.root))
+        trials = TrialBuffer(Path(manifest.buffer)).results("accepted") + TrialBuffer(Path(manifest.buffer)).results("failed")
+        if manifest.acquired is None:
+            raise RuntimeError(f"no accepted trial in {manifest.trials}: nothing to merge (see {cfg.name}-failed)")
+        rec = st.lineage(manifest.acquired)
+        acquired_labels, acquired_eps = rec.extra.get("labels", []), rec.num_episodes
+        base_ref = str(st.resolve(base or cfg.base_dataset_name))
+        merged = merge_task.with_options(**opts)(base_ref, [manifest.acquired], f"{cfg.name}-train",
+                                                 str(st.root), cache_version())
+        init = ck if cfg.retrain_from_previous else None
+        ck = retrain_task.with_options(**opts)(merged, cfg.train_preset, cfg.retrain_steps, init,
+                                               f"{cfg.name}-policy", str(st.root), cache_version())
+    version = _eval_version(cfg)
+    ev = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))
+    evaluation = ev(cfg, ck, cfg.task, cfg.eval_episodes, str(st.root), version)
+    retention = [ev(cfg, ck, t, cfg.retention_episodes, str(st.root), version) for t in cfg.base_tasks]
+    records = Ledger.in_store(st.root).for_run(current_flow_run_id())  # planner calls of evaluation
+    n_trials = manifest.trials if manifest else 0
+    history = _curve_history(st, f"{cfg.name}-report")
+    prior = history[-1].trials if history else 0
+    curve = history + [CurvePoint(acquired_episodes=acquired_eps, acquired_primitives=len(acquired_labels),
+                                  trials=prior + n_trials, success_rate=evaluation.success_rate)]
+    summary = FlywheelSummary(
+        skill=cfg.name, trials=n_trials, accepted=manifest.accepted if manifest else 0,
+        acquired_episodes=acquired_eps, acquired_primitives=acquired_labels,
+        vlm_calls=sum(not r.cached for r in records) + (manifest.vlm_calls if manifest else 0),
+        vlm_cache_hits=sum(r.cached for r in records) + (manifest.vlm_cache_hits if manifest else 0),
+        wall_s=time.perf_counter() - t0, oracle_agreement=manifest.oracle_agreement if manifest else None,
+        evaluation=evaluation, retention=retention, curve=curve)
+    report = publish_report(st, summary, trials, [ck] + ([manifest.acquired] if manifest else []))
+    print(f"report: {st.path(report) / 'report.md'}")
+    return summary

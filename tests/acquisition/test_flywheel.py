@@ -1,0 +1,89 @@
+"""Flywheel flows under a real Prefect server: oracle-gated commit, merge, retry with caching."""
+
+from __future__ import annotations
+
+import asyncio
+
+import numpy as np
+import pytest
+
+from insight.storage import StoreError
+from tests.acquisition.conftest import skill_file, vlm_file
+
+
+def _labels(store, ref):
+    return set(store.open_dataset(ref).meta.tasks.index)
+
+
+def test_rejected_trial_leaves_training_data_unchanged(base_store, prefect_harness, tmp_path):
+    from insight.flows.flywheel import acquire
+
+    before = base_store.versions("pick_place-primitives")
+    skill = skill_file(tmp_path, vlm=vlm_file(tmp_path))  # grounded oracle, no errors
+    m = acquire(skill, store=str(base_store.root))
+    assert m.trials == 1 and m.accepted == 0 and m.acquired is None
+    assert m.failed is not None  # kept for analysis...
+    with pytest.raises(StoreError):
+        base_store.resolve("flip-acquired")  # ...never as training data
+    assert base_store.versions("pick_place-primitives") == before
+    rec = base_store.lineage(m.failed)
+    assert rec.extra["labels"] == ["rotate the block upright"]
+    assert m.oracle_agreement == 1.0
+
+
+def test_accepted_trial_commits_and_merges(base_store, prefect_harness, tmp_path):
+    from insight.flows.flywheel import acquire, merge
+
+    skill = skill_file(tmp_path, vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0), trial_seed_offset=20_000)
+    m = acquire(skill, store=str(base_store.root))
+    assert m.accepted == 1 and m.acquired is not None
+    acquired = base_store.open_dataset(m.acquired)
+    assert _labels(base_store, m.acquired) == {"rotate the block upright"}
+    prog = np.concatenate([np.asarray(p).reshape(-1) for p in acquired.hf_dataset["progress"]])
+    assert prog[0] == 0.0 and prog.max() < 1.0 and len(prog) == acquired.meta.total_frames
+    merged = merge("pick_place-primitives", [m.acquired], "flip-train-test", store=str(base_store.root))
+    base = base_store.open_dataset("pick_place-primitives")
+    out = base_store.open_dataset(merged)
+    assert out.meta.total_episodes == base.meta.total_episodes + acquired.meta.total_episodes
+    assert _labels(base_store, merged) == _labels(base_store, "pick_place-primitives") | {"rotate the block upright"}
+    parents = {str(p) for p in base_store.lineage(merged).parents}
+    assert parents == {str(base_store.resolve("pick_place-primitives")), m.acquired}
+
+
+async def _task_states(flow_run_id) -> list[tuple[str, str]]:
+    """(task run name, state name) for a flow run and its subflow runs."""
+    from prefect.client.orchestration import get_client
+    from prefect.client.schemas.filters import FlowRunFilter, FlowRunFilterId, FlowRunFilterParentFlowRunId
+
+    async with get_client() as client:
+        subs = await client.read_flow_runs(flow_run_filter=FlowRunFilter(
+            parent_flow_run_id=FlowRunFilterParentFlowRunId(any_=[flow_run_id])))
+        ids = [flow_run_id, *(r.id for r in subs)]
+        trs = await client.read_task_runs(flow_run_filter=FlowRunFilter(id=FlowRunFilterId(any_=ids)))
+    return [(tr.name, tr.state.name) for tr in trs]
+
+
+def test_failed_stage_reruns_alone_with_earlier_stages_cached(base_store, prefect_harness, tmp_path):
+    from insight.flows.flywheel import flywheel
+
+    vlm = vlm_file(tmp_path, oracle_false_positive_rate=1.0)
+    broken = skill_file(tmp_path, vlm=vlm, trial_seed_offset=30_000, train_preset="cpu-smal", name="flipretry")
+    state = flywheel(broken, store=str(base_store.root), return_state=True)
+    assert state.is_failed()
+    assert "did you mean 'cpu-small'" in str(state.result(raise_on_failure=False))  # retrain failed
+    assert base_store.versions("flipretry-train") == [1]  # acquire and merge had completed
+    with pytest.raises(StoreError):
+        base_store.resolve("flipretry-policy")
+    fixed = skill_file(tmp_path, vlm=vlm, trial_seed_offset=30_000, name="flipretry")
+    state = flywheel(fixed, store=str(base_store.root), return_state=True)
+    assert state.is_completed(), state
+    runs = asyncio.run(_task_states(state.state_details.flow_run_id))
+    status = {n.split(" ")[0].rsplit("-", 1)[0]: s for n, s in runs}
+    assert status["trial"] == "Cached" and status["merge-datasets"] == "Cached", runs
+    assert status["retrain"] == "Completed" and status["evaluate"] == "Completed", runs
+    assert base_store.versions("flipretry-train") == [1] and base_store.versions("flipretry-policy") == [1]
+    summary = state.result()
+    assert summary.evaluation.episodes == 1 and [r.task for r in summary.retention] == ["pick_place"]
+    report = base_store.path("flipretry-report")
+    assert (report / "report.md").read_text().startswith("# Flywheel report: flipretry")
+    assert (report / "success_curve.png").stat().st_size > 1000 and (report / "funnel.png").is_file()
