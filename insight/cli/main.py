@@ -27,6 +27,9 @@ app.command("segment")(_segment)
 from insight.cli import train as train_cli  # noqa: E402
 app.command("train")(train_cli.train)
 app.command("run-plan")(train_cli.run_plan)
+from insight.cli import demo as demo_cli  # noqa: E402
+app.command("flywheel")(demo_cli.flywheel)
+app.command("demo")(demo_cli.demo)
 
 
 def main() -> None:

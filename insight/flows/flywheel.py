@@ -27,6 +27,7 @@ from insight.acquisition.report import CurvePoint, FlywheelSummary, markdown, pl
 from insight.acquisition.runtime import completion_checks, runtime
 from insight.acquisition.skill import SkillConfig, load_skill
 from insight.acquisition.trial import TrialResult, run_trial
+from insight.flows.train import train_task
 from insight.schemas import DatasetRef
 from insight.storage import Store, StoreError
 from insight.tasks.artifacts import artifact_key, publish_lineage_artifact
@@ -218,17 +219,6 @@ def merge(base: str, acquired: list[str], out: str, store: str | None = None) ->
         refs[0], refs[1:], out, str(st.root), cache_version())
 
 
-# ------------------------------------------------------------------------------------ retrain
-@task(name="retrain", tags=["gpu"])
-def retrain_task(dataset: str, preset: str, steps: int, init_from: str | None, out: str, store_root: str,
-                 version: str) -> str:
-    from insight.policy.training import train
-
-    st = Store(store_root)
-    path = train(dataset, preset, steps=steps, init_from=init_from, out=out, store=st)
-    return f"{path.parent.name}@{path.name}"
-
-
 # ----------------------------------------------------------------------------------- evaluate
 @task(name="evaluate-task", task_run_name="evaluate {task_name}")
 def evaluate_task(cfg: SkillConfig, checkpoint: str, task_name: str, episodes: int, store_root: str,
@@ -304,16 +294,18 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
     if cfg.acquire:
         manifest = acquire(skill, ck, base, cfg.max_trials, cfg.target_successes, str(st.root))
         trials = TrialBuffer(Path(manifest.buffer)).results("accepted") + TrialBuffer(Path(manifest.buffer)).results("failed")
-        if manifest.acquired is None:
-            raise RuntimeError(f"no accepted trial in {manifest.trials}: nothing to merge (see {cfg.name}-failed)")
-        rec = st.lineage(manifest.acquired)
-        acquired_labels, acquired_eps = rec.extra.get("labels", []), rec.num_episodes
-        base_ref = str(st.resolve(base or cfg.base_dataset_name))
-        merged = merge_task.with_options(**opts)(base_ref, [manifest.acquired], f"{cfg.name}-train",
-                                                 str(st.root), cache_version())
-        init = ck if cfg.retrain_from_previous else None
-        ck = retrain_task.with_options(**opts)(merged, cfg.train_preset, cfg.retrain_steps, init,
-                                               f"{cfg.name}-policy", str(st.root), cache_version())
+        if manifest.acquired is None:  # evaluate and report the base policy; nothing to merge
+            get_run_logger().warning("no accepted trial in %d: no retraining (see %s-failed)",
+                                     manifest.trials, cfg.name)
+        else:
+            rec = st.lineage(manifest.acquired)
+            acquired_labels, acquired_eps = rec.extra.get("labels", []), rec.num_episodes
+            base_ref = str(st.resolve(base or cfg.base_dataset_name))
+            merged = merge_task.with_options(**opts)(base_ref, [manifest.acquired], f"{cfg.name}-train",
+                                                     str(st.root), cache_version())
+            init = ck if cfg.retrain_from_previous else None
+            ck = train_task.with_options(**opts)(merged, cfg.train_preset, cfg.retrain_steps, False, init,
+                                                 f"{cfg.name}-policy", str(st.root), cache_version()).checkpoint
     version = _eval_version(cfg)
     ev = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))
     evaluation = ev(cfg, ck, cfg.task, cfg.eval_episodes, str(st.root), version)

@@ -80,7 +80,7 @@ def test_failed_stage_reruns_alone_with_earlier_stages_cached(base_store, prefec
     runs = asyncio.run(_task_states(state.state_details.flow_run_id))
     status = {n.split(" ")[0].rsplit("-", 1)[0]: s for n, s in runs}
     assert status["trial"] == "Cached" and status["merge-datasets"] == "Cached", runs
-    assert status["retrain"] == "Completed" and status["evaluate"] == "Completed", runs
+    assert status["train-policy"] == "Completed" and status["evaluate"] == "Completed", runs
     assert base_store.versions("flipretry-train") == [1] and base_store.versions("flipretry-policy") == [1]
     summary = state.result()
     assert summary.evaluation.episodes == 1 and [r.task for r in summary.retention] == ["pick_place"]

@@ -1,0 +1,82 @@
+"""`insight demo`: the main job on embedded defaults, ending with the flywheel's report."""
+
+from __future__ import annotations
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from insight.cli.common import StoreOpt, user_errors
+
+console = Console()
+
+PAPER = {  # figures reported in the paper, for context next to what this run measured
+    "flip": "75% after 246 acquired rotate-block rollouts (479 attempts); upper bound 80%",
+    "drawer_close": "70 acquired in 82 episodes; 100% over 25 trials, open retained",
+    "twist": "20 acquired in 23 trials; 92% end-to-end",
+    "pour": "20 acquired in 31 trials; 96% end-to-end",
+    "sweep": "5/5 evaluation trials",
+    "twist_then_pour": "80% end-to-end over 25 trials",
+}
+
+
+def show_summary(summary, store_root) -> None:
+    from insight.storage import Store
+
+    table = Table("metric", "this run", title=f"flywheel: {summary.skill}")
+    table.add_row("trials", str(summary.trials))
+    table.add_row("accepted (oracle)", f"{summary.accepted} ({100 * summary.yield_rate:.0f}% yield)")
+    table.add_row("acquired gap episodes", str(summary.acquired_episodes))
+    table.add_row("acquired primitives", ", ".join(summary.acquired_primitives) or "-")
+    if summary.evaluation:
+        e = summary.evaluation
+        table.add_row(f"end-to-end success ({e.episodes} held-out seeds)", f"{100 * e.success_rate:.0f}%")
+        for f in e.funnel:
+            table.add_row(f"  {f.label}", f"{f.succeeded}/{f.attempted}")
+    for r in summary.retention:
+        table.add_row(f"retention: {r.task} ({r.episodes} seeds)", f"{100 * r.success_rate:.0f}%")
+    table.add_row("VLM calls (cache hits)", f"{summary.vlm_calls} ({summary.vlm_cache_hits})")
+    table.add_row("wall time", f"{summary.wall_s:.0f} s")
+    if summary.skill in PAPER:
+        table.add_row("paper", PAPER[summary.skill])
+    console.print(table)
+    report = Store(store_root).path(f"{summary.skill}-report")
+    console.print(f"report and plots: {report}/report.md, {report}/*.png")
+
+
+@user_errors
+def flywheel(
+    skill: str = typer.Argument(..., help="Skill preset (configs/skills) or a skill YAML path."),
+    checkpoint: str = typer.Option(None, help="Policy that runs known primitives (default: the skill's base)."),
+    base: str = typer.Option(None, help="Base primitive dataset to merge into (default: the skill's base)."),
+    max_trials: int = typer.Option(None, help="Override the preset's trial budget."),
+    target_successes: int = typer.Option(None, help="Stop after this many accepted trials."),
+    retrain_steps: int = typer.Option(None, help="Training steps after the merge."),
+    eval_episodes: int = typer.Option(None, help="Held-out evaluation episodes."),
+    store: StoreOpt = None,
+) -> None:
+    """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
+    from insight.flows.flywheel import flywheel as flywheel_flow
+    from insight.storage import Store
+
+    st = Store(store)
+    summary = flywheel_flow(skill, checkpoint=checkpoint, base=base, max_trials=max_trials,
+                            target_successes=target_successes, retrain_steps=retrain_steps,
+                            eval_episodes=eval_episodes, store=str(st.root))
+    show_summary(summary, st.root)
+
+
+@user_errors
+def demo(
+    quick: bool = typer.Option(False, "--quick", help="Small sizes that finish in about 10 minutes here."),
+    skill: str = typer.Option("flip", help="Skill preset to acquire (configs/skills)."),
+    store: StoreOpt = None,
+) -> None:
+    """Record demos, ingest, segment, train, run the flywheel for a skill, and print the report."""
+    from insight.flows.demo import demo as demo_flow
+    from insight.storage import Store
+
+    st = Store(store)
+    console.print(f"[bold]InSight demo[/bold] ({'quick' if quick else 'full'}) -> store {st.root}")
+    summary = demo_flow(skill=skill, quick=quick, store=str(st.root))
+    show_summary(summary, st.root)
