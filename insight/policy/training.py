@@ -35,7 +35,13 @@ from lerobot.utils.utils import cycle
 
 from insight.config import config_hash
 from insight.policy import build
-from insight.policy.data import ProgressChunks, action_progress_stats, policy_features, vocabulary
+from insight.policy.data import (
+    ProgressChunks,
+    action_progress_stats,
+    open_meta,
+    policy_features,
+    vocabulary,
+)
 from insight.policy.presets import PolicyPreset, load_policy_preset
 from insight.schemas import DatasetRef
 from insight.storage import Store
@@ -78,9 +84,9 @@ def train(
     resuming = resume and last.is_dir()
 
     set_seed(preset.train.seed)
-    data = ProgressChunks(root, preset.policy.get("chunk_size", 50), preset.train.image_size)
-    inputs, outputs = policy_features(data.meta, preset.train.image_size)
-    stats = action_progress_stats(data.meta.stats)
+    meta = open_meta(root)
+    inputs, outputs = policy_features(meta, preset.train.image_size)
+    stats = action_progress_stats(meta.stats)
     start_dir = last / build.PRETRAINED_DIR if resuming else init_dir
     if start_dir is not None:
         policy, cfg = build.load_checkpoint_policy(start_dir, trainable=True, device=preset.train.device)
@@ -92,6 +98,7 @@ def train(
         cfg = build.policy_config(preset, inputs, outputs, store.root / "cache")
         policy = build.build_policy(preset, cfg)
     pre, post = make_pre_post_processors(cfg, dataset_stats=stats)
+    data = ProgressChunks(root, int(getattr(cfg, "chunk_size", 1)), preset.train.image_size)
 
     tcfg = _pipeline_config(preset, cfg, root, run_dir, steps)
     optimizer, scheduler = make_optimizer_and_scheduler(tcfg, policy)
@@ -106,7 +113,9 @@ def train(
     )
     if step:
         sampler.load_state_dict(compute_sampler_state(step, len(sampler), tcfg.batch_size, 1))
-    loader = torch.utils.data.DataLoader(data, batch_size=tcfg.batch_size, sampler=sampler, num_workers=0)
+    # own generator: creating the loader iterator must not draw from the (restored) global RNG
+    loader = torch.utils.data.DataLoader(data, batch_size=tcfg.batch_size, sampler=sampler, num_workers=0,
+                                         generator=torch.Generator().manual_seed(preset.train.seed))
     batches = cycle(loader)
     grad_clip = tcfg.optimizer.grad_clip_norm
     policy.train()
@@ -131,13 +140,13 @@ def train(
     with store.publish(out, kind="checkpoint", stage="train", parents=parents,
                        config=preset.model_dump(mode="json")) as pub:
         shutil.copytree(last.resolve() / build.PRETRAINED_DIR, pub.path / build.PRETRAINED_DIR)
-        meta = {
+        info = {
             "preset": preset.name, "steps": step, "final_loss": loss_value, "step_s": step_s,
             "dataset": [str(p) for p in parents] or str(root), "vocabulary": vocabulary(data.meta),
             "image_size": preset.train.image_size, "init_from": str(init_dir) if init_dir else None,
         }
-        (pub.path / META_FILE).write_text(json.dumps(meta, indent=2))
-        pub.extra.update(meta)
+        (pub.path / META_FILE).write_text(json.dumps(info, indent=2))
+        pub.extra.update(info)
     return store.path(pub.ref)
 
 

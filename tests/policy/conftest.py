@@ -56,3 +56,41 @@ def build_dataset(root, episodes: int = 3):
 @pytest.fixture(scope="session")
 def tiny_dataset(tmp_path_factory):
     return build_dataset(tmp_path_factory.mktemp("data") / "tiny")
+
+
+class PointEnv:
+    """A minimal RobotEnv: the end effector moves along x; cameras show its position."""
+
+    control_hz = 20.0
+
+    def __init__(self) -> None:
+        self.x, self.t, self.gripper = 0.0, 0, 0.0
+
+    def _obs(self):
+        from insight.robots.base import Observation
+
+        state = np.array([self.x, 0, 0.2, 0, 0, 0, self.gripper], dtype=np.float32)
+        return Observation(state=state, images={"scene": scene_image(self.x), "wrist": scene_image(self.x, 1)},
+                           time_s=self.t / self.control_hz)
+
+    def reset(self, seed=None):
+        self.x, self.t, self.gripper = float(np.random.default_rng(seed).uniform(-0.02, 0.02)), 0, 0.0
+        return self._obs()
+
+    def step(self, action):
+        from insight.robots.base import StepResult
+
+        a = np.clip(np.asarray(action, dtype=np.float32), -0.02, 0.02)
+        self.x = float(np.clip(self.x + a[0], -0.2, 0.2))
+        self.gripper = float(np.clip(action[6], 0, 1))
+        self.t += 1
+        return StepResult(observation=self._obs())
+
+    def observe(self):
+        return self._obs()
+
+    def home(self):
+        return self.reset(0)
+
+    def close(self) -> None:
+        pass

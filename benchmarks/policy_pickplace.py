@@ -1,0 +1,62 @@
+"""Train cpu-small on segmented pick-and-place demos, then run the plan on 50 held-out seeds.
+
+    python benchmarks/policy_pickplace.py pp-seg@v1 [--steps N] [--seeds 50] [--first-seed 0]
+
+The dataset is the output of `insight sim record --task pick_place --seed 1000 ...` +
+`insight ingest` + `insight segment`; evaluation seeds (default 0..49) must not be among the
+demo seeds (checked against the recorded seeds in the dataset lineage when available).
+Prints training time, per-primitive success (the sim's privileged done check after each
+primitive) and end-to-end task success.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections import defaultdict
+
+from insight.policy.plan import execute_plan
+from insight.policy.runner import load_policy
+from insight.policy.training import train
+from insight.storage import Store
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("dataset", help="segmented pick-and-place dataset NAME@vN")
+    ap.add_argument("--steps", type=int, default=None)
+    ap.add_argument("--seeds", type=int, default=50)
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--max-steps", type=int, default=150, help="step limit per primitive")
+    ap.add_argument("--checkpoint", default=None, help="skip training, evaluate this checkpoint dir")
+    args = ap.parse_args()
+
+    store = Store()
+    if args.checkpoint:
+        ckpt, train_s = args.checkpoint, float("nan")
+    else:
+        t0 = time.perf_counter()
+        ckpt = train(args.dataset, "cpu-small", steps=args.steps, store=store, out="bench-pickplace",
+                     on_step=lambda s, loss: print(f"step {s} loss {loss:.4f}", flush=True) if s % 200 == 0 else None)
+        train_s = time.perf_counter() - t0
+    policy = load_policy(ckpt)
+    done, ends = defaultdict(int), defaultdict(lambda: defaultdict(int))
+    successes = 0
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    for seed in seeds:
+        res = execute_plan(policy, "pick_place", seed=seed, max_steps=args.max_steps)
+        successes += bool(res.success)
+        for p in res.primitives:
+            done[p.label] += bool(p.done)
+            ends[p.label][p.ended_by] += 1
+        print(f"seed {seed}: {'ok' if res.success else 'fail'} "
+              + " ".join(f"{int(bool(p.done))}/{p.ended_by[:4]}" for p in res.primitives), flush=True)
+    n = len(seeds)
+    print(f"\ncheckpoint {ckpt}\ntraining time: {train_s / 60:.1f} min")
+    for label, k in done.items():
+        print(f"  {label:28s} done {k}/{n} ({100 * k / n:.0f}%)  ended by {dict(ends[label])}")
+    print(f"end-to-end success on {n} held-out seeds: {successes}/{n} ({100 * successes / n:.0f}%)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,116 @@
+"""cpu-small end to end: train on a tiny dataset, publish, resume after a crash, LoRA retraining
+from a checkpoint, load, and run primitives (steered by label) in an env and in the sim."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from insight.policy.presets import load_policy_preset
+from insight.policy.runner import load_policy, run_primitive
+from insight.policy.training import train
+from tests.policy.conftest import LABELS, PointEnv
+
+STEERING_STEPS = 150
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    from insight.storage import Store
+
+    return Store(tmp_path_factory.mktemp("store"))
+
+
+@pytest.fixture(scope="module")
+def trained(tiny_dataset, store):
+    return train(tiny_dataset, "cpu-small", steps=STEERING_STEPS, store=store, out="tiny-policy")
+
+
+def test_published_checkpoint_lineage(trained, store):
+    rec = store.lineage("tiny-policy")
+    assert rec.kind == "checkpoint" and rec.stage == "train"
+    assert rec.extra["steps"] == STEERING_STEPS and rec.extra["preset"] == "cpu-small"
+    assert rec.extra["vocabulary"] == sorted(LABELS)
+    assert np.isfinite(rec.extra["final_loss"])
+    assert (trained / "pretrained_model" / "model.safetensors").is_file()
+    assert (trained / "pretrained_model" / "backbone" / "tokenizer.json").is_file()
+
+
+def test_label_steers_motion_and_progress_ends_it(trained):
+    """Same start, two prompts: the policy must move the opposite ways the demos did."""
+    policy = load_policy(trained)
+    moved = {}
+    for label in LABELS:
+        env = PointEnv()
+        env.reset(3)
+        roll = run_primitive(policy, env, label, max_steps=40)
+        assert roll.actions.shape == (roll.outcome.steps, 7)
+        assert roll.states.shape == (roll.outcome.steps + 1, 7)
+        moved[label] = float(roll.states[-1, 0] - roll.states[0, 0])
+    assert moved["move left"] < -0.02 and moved["move right"] > 0.02, moved
+
+
+def test_end_conditions(trained):
+    policy = load_policy(trained)
+    env = PointEnv()
+    env.reset(0)
+    roll = run_primitive(policy, env, "move left", max_steps=3, progress_threshold=2.0)
+    assert roll.outcome.ended_by == "step_limit" and roll.outcome.steps == 3
+    env.reset(0)
+    calls = []
+    roll = run_primitive(policy, env, "move left", progress_threshold=2.0,
+                         completion_check=lambda label, obs: calls.append(label) or len(calls) >= 2)
+    assert roll.outcome.ended_by == "completion_check" and roll.outcome.steps == 2
+    env.reset(0)
+    roll = run_primitive(policy, env, "move left", progress_threshold=2.0, stall_speed=1.0, stall_steps=4)
+    assert roll.outcome.ended_by == "stall" and roll.outcome.steps == 4
+
+    class Broken(PointEnv):
+        def step(self, action):
+            raise RuntimeError("arm fault")
+
+    broken = Broken()
+    broken.reset(0)
+    roll = run_primitive(policy, broken, "move left")
+    assert roll.outcome.ended_by == "error" and "arm fault" in roll.outcome.error
+
+
+def test_resume_after_crash_matches_uninterrupted(tiny_dataset, store):
+    preset = load_policy_preset("cpu-small")
+    preset = preset.model_copy(update={"train": preset.train.model_copy(update={"save_freq": 2, "batch_size": 4})})
+    full = train(tiny_dataset, preset, steps=6, store=store, out="full-run")
+
+    def crash(step, loss):
+        if step == 3:
+            raise KeyboardInterrupt("simulated crash")
+
+    with pytest.raises(KeyboardInterrupt):
+        train(tiny_dataset, preset, steps=6, store=store, out="crashed-run", on_step=crash)
+    seen = []
+    resumed = train(tiny_dataset, preset, steps=6, store=store, out="crashed-run", resume=True,
+                    on_step=lambda s, loss: seen.append(s))
+    assert seen == [3, 4, 5, 6]  # continued from the step-2 checkpoint
+    a = json.loads((full / "insight_policy.json").read_text())
+    b = json.loads((resumed / "insight_policy.json").read_text())
+    assert a["steps"] == b["steps"] == 6
+    assert b["final_loss"] == pytest.approx(a["final_loss"], rel=1e-4)
+
+
+def test_lora_retrain_from_checkpoint(trained, tiny_dataset, store):
+    """LoRA on a local base (the cpu-small checkpoint), then --init-from the adapter."""
+    preset = load_policy_preset("smolvla-lora").model_copy(update={
+        "pretrained": None, "needs": [],
+        "policy": {}, "train": load_policy_preset("cpu-small").train,
+    })
+    first = train(tiny_dataset, preset, steps=2, init_from=trained, store=store, out="lora")
+    model = first / "pretrained_model"
+    assert (model / "adapter_config.json").is_file() and not (model / "model.safetensors").exists()
+    second = train(tiny_dataset, preset, steps=2, init_from="lora@v1", store=store, out="lora")
+    assert json.loads((second / "insight_policy.json").read_text())["init_from"].endswith("pretrained_model")
+    policy = load_policy(second)
+    env = PointEnv()
+    env.reset(0)
+    action, progress = policy.act(env.observe(), "move left")
+    assert action.shape == (7,) and np.isfinite(progress)
