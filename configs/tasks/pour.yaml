@@ -26,7 +26,7 @@ plan:
     direction: 1
     done: {lifted: {object: bottle, height: 0.05}}
     script: {move: {delta: [0, 0, 0.08]}}
-  - label: move gripper to the side of the bowl
+  - label: move gripper to the target
     dominant_axis: xy
     done: {near_xy: {site: bowl, tol: 0.06, min_z: 0.1}}
     script: {move_to: {site: bowl, offset: [0, 0.045, 0], z: 0.13}}

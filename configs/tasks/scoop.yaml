@@ -8,7 +8,7 @@ objects:
     place: {x: [-0.12, 0.12], y: [-0.1, 0.1]}
 success: {count_above: {prefix: bin_rock, z: 0.06, min_count: 1}}
 plan:
-  - label: move gripper above the bin
+  - label: move gripper above the rocks
     dominant_axis: xy
     done: {near_xy: {site: bin, tol: 0.015, min_z: 0.08}}
     script: {reach: {site: bin, offset: [0, 0, 0.1], approach: [0, 0, 0]}}

@@ -9,7 +9,7 @@ objects:
     place: {x: [-0.12, 0.12], y: [-0.05, 0.08]}
 success: {fraction_off: {prefix: panel_debris, site: panel, half_x: 0.08, half_y: 0.06, min_fraction: 0.8}}
 plan:
-  - label: move gripper above the panel
+  - label: move gripper above the rocks
     dominant_axis: xy
     done: {near_xy: {site: panel, tol: 0.12, min_z: 0.06}}
     script: {reach: {site: panel, offset: [0, -0.11, 0.06], approach: [0, 0, 0]}}

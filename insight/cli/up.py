@@ -32,6 +32,7 @@ def up(
     serve: bool = typer.Option(True, help="Serve the project's deployments."),
 ) -> None:
     """Start a Prefect server on 127.0.0.1 and serve all deployments; Ctrl-C stops both."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started with SIGINT ignored
     api = f"http://127.0.0.1:{port}/api"
     env = dict(os.environ, PREFECT_SERVER_ANALYTICS_ENABLED="false", DO_NOT_TRACK="1",
                PREFECT_SERVER_UI_SHOW_PROMOTIONAL_CONTENT="false", PREFECT_UI_API_URL=api)
@@ -42,15 +43,17 @@ def up(
     try:
         _wait_healthy(api, server)
         typer.echo(f"Prefect UI: http://127.0.0.1:{port}  (API {api})")
-        os.environ["PREFECT_API_URL"] = api
+        os.environ["PREFECT_API_URL"] = api  # for flow-run subprocesses the runner starts
         if serve:
             from prefect import serve as prefect_serve
+            from prefect.settings import PREFECT_API_URL, temporary_settings
 
             from insight.flows.deployments import build_deployments
 
-            deployments = build_deployments()
-            typer.echo(f"serving {len(deployments)} deployment(s); Ctrl-C to stop")
-            prefect_serve(*deployments, print_starting_message=False)
+            with temporary_settings({PREFECT_API_URL: api}):  # settings were read at import
+                deployments = build_deployments()
+                typer.echo(f"serving {len(deployments)} deployment(s); Ctrl-C to stop")
+                prefect_serve(*deployments, print_starting_message=False)
         else:
             server.wait()
     except KeyboardInterrupt:

@@ -34,6 +34,8 @@ def deployment_specs() -> list[DeploymentSpec]:
     for skill in _flywheel_skills():
         specs.append(DeploymentSpec("insight.flows.flywheel:flywheel", skill, {"skill": skill},
                                     f"acquire, merge, retrain and evaluate the {skill} skill"))
+    specs.append(DeploymentSpec("insight.flows.demo:demo", "quick", {"quick": True},
+                                "the whole pipeline on embedded defaults (small sizes)"))
     for stage in ("acquire", "merge", "evaluate"):
         specs.append(DeploymentSpec(f"insight.flows.flywheel:{stage}", "default",
                                     description=f"flywheel stage '{stage}' on its own"))

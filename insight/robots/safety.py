@@ -27,11 +27,14 @@ class SafetyLimits:
 
 
 def clip_action(
-    action: np.ndarray, position: np.ndarray, limits: SafetyLimits, control_hz: float
+    action: np.ndarray, position: np.ndarray, limits: SafetyLimits, control_hz: float,
+    log_level: int = logging.WARNING,
 ) -> tuple[np.ndarray, list[str]]:
     """Clip an EE-delta action so the target stays in the box and under the speed caps.
 
     Returns the clipped action and a list of human-readable reasons (empty when untouched).
+    Every clip is logged at `log_level` (a simulator, where a policy pressing on the table
+    clips every step, may log below WARNING; hardware keeps WARNING).
     """
     a = np.asarray(action, dtype=np.float64).copy()
     if a.shape != (7,) or not np.all(np.isfinite(a)):
@@ -59,5 +62,5 @@ def clip_action(
         reasons.append(f"gripper command {a[6]:.3f} outside [0, 1]")
         a[6] = g
     for r in reasons:
-        log.warning("safety clip: %s", r)
+        log.log(log_level, "safety clip: %s", r)
     return a.astype(np.float32), reasons

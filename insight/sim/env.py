@@ -9,6 +9,8 @@ tunnel through thin parts.
 
 from __future__ import annotations
 
+import logging
+
 import mujoco
 import numpy as np
 
@@ -79,7 +81,8 @@ class SimEnv:
         return self.observe()
 
     def step(self, action: np.ndarray) -> StepResult:
-        a, reasons = clip_action(np.asarray(action, dtype=np.float64), self._target_pos, self.limits, self.control_hz)
+        a, reasons = clip_action(np.asarray(action, dtype=np.float64), self._target_pos, self.limits,
+                                 self.control_hz, log_level=logging.INFO)
         a = a.astype(np.float64)
         self._target_pos = self._target_pos + a[:3]
         self._target_quat = geo.quat_mul(self._target_quat, geo.quat_from_rotvec(a[3:6]))

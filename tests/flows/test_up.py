@@ -31,7 +31,8 @@ def _get(url: str, data: dict | None = None):
 def test_up_serves_ui_and_deployments(tmp_path):
     from insight.flows.deployments import build_deployments
 
-    expected = {d.name for d in build_deployments()}
+    expected = {f"{d.flow_name}/{d.name}" for d in build_deployments(skip_missing=False)}
+    assert "flywheel/flip" in expected and "ingest/default" in expected
     port = _free_port()
     env = dict(os.environ, PREFECT_HOME=str(tmp_path / "prefect"), INSIGHT_HOME=str(tmp_path / "store"))
     env.pop("PREFECT_API_URL", None)
@@ -46,7 +47,9 @@ def test_up_serves_ui_and_deployments(tmp_path):
             try:
                 status, _ = _get(f"{base}/api/health")
                 _, body = _get(f"{base}/api/deployments/filter", {})
-                names = {d["name"] for d in json.loads(body)}
+                _, flows = _get(f"{base}/api/flows/filter", {})
+                flow_names = {f["id"]: f["name"] for f in json.loads(flows)}
+                names = {f"{flow_names.get(d['flow_id'])}/{d['name']}" for d in json.loads(body)}
                 if status == 200 and expected <= names:
                     break
             except OSError:
