@@ -31,7 +31,7 @@ class TrialBuffer:
         d = self._dir("staged", result.seed)
         shutil.rmtree(d, ignore_errors=True)
         d.mkdir(parents=True)
-        for k, ep in enumerate(episodes):
+        for k, ep in enumerate(e for e in episodes if len(e)):  # an already-complete gap has no frames
             arrays = {"states": np.stack(ep.states), "actions": np.stack(ep.actions)}
             arrays.update({f"image_{cam}": np.stack(frames) for cam, frames in ep.images.items()})
             np.savez_compressed(d / f"episode-{k:02d}.npz", label=np.array(ep.label), **arrays)

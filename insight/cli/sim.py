@@ -42,38 +42,16 @@ def record(
     max_attempts: int = typer.Option(0, help="Give up after this many rollouts (default 2x episodes)."),
 ) -> None:
     """Record scripted demos (oracle rollouts for acquisition tasks) as one MCAP each; failures are dropped."""
-    from insight.robots.recorder import DemoRecorder
-    from insight.sim.scripted import run_scripted
-    from insight.sim.tasks.registry import make_env
+    from insight.sim.recording import record_demos
 
-    env = make_env(task, width=width, height=height)
-    out.mkdir(parents=True, exist_ok=True)
-    limit = max_attempts or 2 * episodes
-    kept = failed = 0
-    who = "oracle" if env.task.kind == "acquisition" else "demo"
     columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                TextColumn("failed {task.fields[failed]}"), TimeRemainingColumn())
     with Progress(*columns, console=console) as bar:
-        job = bar.add_task(f"{env.task.name} ({who})", total=episodes, failed=0)
-        s = seed
-        while kept < episodes and kept + failed < limit:
-            path = out / f"{env.task.name}_{s:05d}.mcap"
-            meta = {"task_name": env.task.name, "seed": s, "robot": "sim", "scripted": who}
-            with DemoRecorder(path, task=env.task.instruction, metadata=meta, control_hz=env.control_hz) as rec:
-                rollout = run_scripted(env, s, on_step=rec.write)
-                if rollout.success:
-                    rec.write_ground_truth(rollout.segments)
-            if rollout.success:
-                kept += 1
-            else:
-                path.unlink(missing_ok=True)
-                failed += 1
-            bar.update(job, completed=kept, failed=failed)
-            s += 1
-    env.close()
-    console.print(f"wrote {kept} demo(s) to {out}; {failed} failed rollout(s) discarded")
-    if kept < episodes:
-        raise ValueError(f"only {kept} of {episodes} demos succeeded within {limit} attempts")
+        job = bar.add_task(f"{task}", total=episodes, failed=0)
+        summary = record_demos(task, episodes, out, seed=seed, width=width, height=height,
+                               max_attempts=max_attempts,
+                               on_progress=lambda kept, failed: bar.update(job, completed=kept, failed=failed))
+    console.print(f"wrote {summary.kept} demo(s) to {out}; {summary.failed} failed rollout(s) discarded")
 
 
 @app.command("play")

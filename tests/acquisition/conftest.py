@@ -14,36 +14,17 @@ from insight.storage import Store
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def record(task: str, n: int, out: Path, seed: int = 0) -> None:
-    from insight.robots.recorder import DemoRecorder
-    from insight.sim.scripted import run_scripted
-    from insight.sim.tasks.registry import make_env
-
-    env = make_env(task)
-    out.mkdir(parents=True, exist_ok=True)
-    kept, s = 0, seed
-    while kept < n:
-        path = out / f"{task}_{s:05d}.mcap"
-        with DemoRecorder(path, task=env.task.instruction, metadata={"task_name": task, "seed": s}) as rec:
-            rollout = run_scripted(env, s, on_step=rec.write)
-            rec.write_ground_truth(rollout.segments)
-        kept += rollout.success
-        if not rollout.success:
-            path.unlink()
-        s += 1
-    env.close()
-
-
 @pytest.fixture(scope="session")
 def base_store(tmp_path_factory) -> Store:
     from insight.ingest.pipeline import ingest_files
     from insight.policy.training import train
     from insight.segmentation import segment_dataset
+    from insight.sim.recording import record_demos
     from insight.vlm import load_vlm_preset, make_vlm
 
     root = tmp_path_factory.mktemp("acq")
     store = Store(root / "store")
-    record("pick_place", 2, root / "demos")
+    record_demos("pick_place", 2, root / "demos")
     ingest_files([root / "demos"], "pick_place-demos", store=store)
     vlm = make_vlm(load_vlm_preset("sim"), store=store)
     segment_dataset(store, "pick_place-demos", "pick_place-primitives", method="vlm", vlm=vlm)
