@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-
-from lerobot.datasets.lerobot_dataset import LeRobotDataset
+from typing import TYPE_CHECKING
 
 from insight.ingest.cache import FileManifest, load_episode
 from insight.robots.base import ACTION_NAMES, STATE_NAMES
+
+if TYPE_CHECKING:
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
 ROBOT_TYPE = "insight_ee"
 
@@ -34,6 +36,8 @@ def write_dataset(root: Path, repo_id: str, fps: int, manifests: list[FileManife
     Frames go straight to lerobot's streaming encoder (no PNG round-trip). Its queue holds a whole
     episode, because a full queue drops frames: offline ingest must never lose one.
     """
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset  # heavy: not at CLI start-up
+
     ds = LeRobotDataset.create(repo_id=repo_id, fps=fps, features=dataset_features(manifests[0].cameras),
                                root=root, robot_type=ROBOT_TYPE, use_videos=True,
                                streaming_encoding=True, encoder_queue_maxsize=max(m.frames for m in manifests) + 1)
