@@ -114,3 +114,21 @@ def test_lora_retrain_from_checkpoint(trained, tiny_dataset, store):
     env.reset(0)
     action, progress = policy.act(env.observe(), "move left")
     assert action.shape == (7,) and np.isfinite(progress)
+
+
+def test_run_plan_in_sim_with_recording(trained, tmp_path, tmp_store):
+    """The real MuJoCo sim: every plan label runs, outcomes are scored, a rerun file is written."""
+    from typer.testing import CliRunner
+
+    from insight.cli.main import app
+
+    rrd = tmp_path / "plan.rrd"
+    r = CliRunner().invoke(app, ["run-plan", "--checkpoint", str(trained), "--task", "pick_place",
+                                 "--seed", "0", "--max-steps", "3", "--record", str(rrd)])
+    assert r.exit_code == 0, r.output
+    from insight.sim.tasks.registry import load_task_spec
+
+    for label in load_task_spec("pick_place").labels():
+        assert label in r.output
+    assert "task pick_place seed 0:" in r.output
+    assert rrd.stat().st_size > 1000
