@@ -38,6 +38,10 @@ class TrialBuffer:
         (d / "trial.json").write_text(result.model_dump_json(indent=2))
         return d
 
+    def restate(self, result: TrialResult) -> None:
+        """Rewrite a staged trial's record (e.g. after an operator overrides the verdict)."""
+        (self._dir("staged", result.seed) / "trial.json").write_text(result.model_dump_json(indent=2))
+
     def _move(self, seed: int, where: str) -> Path:
         """Idempotent: a trial already moved (e.g. a cached re-run) stays where it is."""
         src, dst = self._dir("staged", seed), self._dir(where, seed)

@@ -57,10 +57,12 @@ def completion_checks(vlm, config: CompletionCheckConfig) -> Callable[[str], Cal
 
 
 @lru_cache(maxsize=4)
-def _env(task: str) -> RobotEnv:
-    from insight.sim.tasks.registry import make_env
+def _env(task: str, robot: str) -> RobotEnv:
+    """The skill's robot: the sim builds the task's scene; a real robot's scene is physical."""
+    from insight.robots.factory import load_robot_config, make_robot
 
-    return make_env(task)
+    cfg = load_robot_config(robot)
+    return make_robot(cfg, task=task) if cfg.get("type") == "sim" else make_robot(cfg)
 
 
 @lru_cache(maxsize=4)
@@ -74,7 +76,7 @@ def runtime(skill: SkillConfig, task: str, checkpoint_dir: str, store_root: str)
     """(env, vlm, known-runner) for this worker; env and policy are built once per process."""
     from insight.vlm import load_vlm_preset, make_vlm
 
-    env = _env(task)
+    env = _env(task, skill.robot)
     vlm = make_vlm(load_vlm_preset(skill.vlm), store=Path(store_root), grounding=env)
     known = PolicyRunner(_policy(checkpoint_dir), max_steps=skill.max_primitive_steps)
     return env, vlm, known

@@ -34,6 +34,7 @@ class SkillConfig(BaseModel):
     train_preset: str = "cpu-small"
     retrain_steps: int = 2000
     vlm: str = "sim"  # configs/vlm preset
+    robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True
     step_m: float = 0.01
     step_rad: float = 0.08

@@ -47,6 +47,7 @@ class TrialResult(BaseModel):
     plan: Plan
     primitives: list[PrimitiveRecord] = Field(default_factory=list)
     verdict: OracleVerdict | None = None
+    operator_override: bool = False  # a person replaced the oracle's verdict (real robot)
     truth_success: bool | None = None  # sim only: what actually happened, to score the oracle
     error: str | None = None
     vlm_s: float = 0.0

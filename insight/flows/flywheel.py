@@ -27,6 +27,7 @@ from insight.acquisition.report import CurvePoint, FlywheelSummary, markdown, pl
 from insight.acquisition.runtime import completion_checks, runtime
 from insight.acquisition.skill import SkillConfig, load_skill
 from insight.acquisition.trial import TrialResult, run_trial
+from insight.robots.operator import make_operator
 from insight.flows.train import train_task
 from insight.schemas import DatasetRef
 from insight.storage import Store, StoreError
@@ -35,7 +36,7 @@ from insight.tasks.options import cache_version, task_options
 
 #: SkillConfig fields that change what a trial does; budgets and evaluation settings do not, so
 #: changing those keeps completed trials cached
-TRIAL_FIELDS = {"task", "vlm", "completion_check", "step_m", "step_rad", "max_primitive_steps",
+TRIAL_FIELDS = {"task", "vlm", "robot", "completion_check", "step_m", "step_rad", "max_primitive_steps",
                 "trial_seed_offset"}
 
 
@@ -134,8 +135,12 @@ def publish_episodes_task(buffer_root: str, where: str, name: str, base: str, pa
 
 @flow(name="acquire", log_prints=True)
 def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, max_trials: int | None = None,
-            target_successes: int | None = None, store: str | None = None) -> AcquireManifest:
-    """Run trials of `skill` until `target_successes` accepted or `max_trials`, then publish."""
+            target_successes: int | None = None, store: str | None = None, operator: str = "auto") -> AcquireManifest:
+    """Run trials of `skill` until `target_successes` accepted or `max_trials`, then publish.
+
+    `operator`: "auto" (sim resets itself, the oracle decides) or "cli" (a person confirms each
+    reset and may override the oracle's verdict; overrides are kept in the trial records).
+    """
     log = get_run_logger()
     st = Store(store)
     cfg = load_skill(skill, max_trials=max_trials, target_successes=target_successes)
@@ -148,12 +153,20 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
     run = trial_task.with_options(**task_options(
         st.root, retries=1, cache_policy=(_NOT_KEYS - "buffer_root" - "checkpoint_dir") + TASK_SOURCE))
     results: list[TrialResult] = []
+    person = make_operator(operator)
     for i in range(cfg.max_trials):
         if sum(r.accepted for r in results) >= cfg.target_successes:
             break
         seed = cfg.trial_seed_offset + i
+        if not person.confirm_reset(i):
+            log.info("trial %d (seed %d) marked invalid by the operator; not run", i, seed)
+            continue
         with transaction() as txn:
             r = run(cfg, str(ck_dir), vocab, seed, str(buffer_root), str(st.root), f"{version}|{ck_ref}")
+            override = person.override_verdict(r.verdict) if r.verdict is not None else None
+            if override is not None:
+                r = r.model_copy(update={"verdict": override, "operator_override": True})
+                buf.restate(r)
             if not r.accepted:
                 txn.rollback()
         results.append(r)
@@ -279,7 +292,7 @@ def publish_report(st: Store, summary: FlywheelSummary, trials: list[TrialResult
 def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None, max_trials: int | None = None,
              target_successes: int | None = None, retrain_steps: int | None = None,
              eval_episodes: int | None = None, retention_episodes: int | None = None,
-             store: str | None = None) -> FlywheelSummary:
+             store: str | None = None, operator: str = "auto") -> FlywheelSummary:
     """Acquire the skill's gaps, merge, retrain and evaluate; publish a report."""
     from insight.vlm import Ledger
     from insight.vlm.ledger import current_flow_run_id
@@ -292,7 +305,7 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
     opts = task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE)
     manifest, trials, acquired_labels, acquired_eps = None, [], [], 0
     if cfg.acquire:
-        manifest = acquire(skill, ck, base, cfg.max_trials, cfg.target_successes, str(st.root))
+        manifest = acquire(skill, ck, base, cfg.max_trials, cfg.target_successes, str(st.root), operator)
         trials = TrialBuffer(Path(manifest.buffer)).results("accepted") + TrialBuffer(Path(manifest.buffer)).results("failed")
         if manifest.acquired is None:  # evaluate and report the base policy; nothing to merge
             get_run_logger().warning("no accepted trial in %d: no retraining (see %s-failed)",

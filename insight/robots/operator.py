@@ -54,3 +54,11 @@ class CliOperator:
             if a in ("s", "f"):
                 why = self._ask("Reason (optional): ").strip()
                 return OracleVerdict(completed=a == "s", reasoning=f"operator override: {why}".rstrip(": "))
+
+
+def make_operator(name: str) -> Operator:
+    """"auto" for the simulator, "cli" for a person at the terminal next to the robot."""
+    operators = {"auto": AutoOperator, "cli": CliOperator}
+    if name not in operators:
+        raise ValueError(f"unknown operator {name!r}; expected one of {sorted(operators)}")
+    return operators[name]()
