@@ -65,6 +65,13 @@ class Publication:
 
 
 class Store:
+    def __new__(cls, root: str | Path | None = None) -> Store:
+        """An `s3://` root (or the local cache dir of one) opens an object-store-backed store."""
+        from insight.storage.remote import RemoteStore, is_remote
+
+        remote = cls is Store and is_remote(root or os.environ.get("INSIGHT_HOME"))
+        return super().__new__(RemoteStore if remote else cls)
+
     def __init__(self, root: str | Path | None = None) -> None:
         root = root or os.environ.get("INSIGHT_HOME") or DEFAULT_ROOT
         self.root = Path(root).expanduser().resolve()
@@ -199,11 +206,34 @@ class Store:
         finally:
             shutil.rmtree(staging, ignore_errors=True)
 
-    def _commit(self, pub, stage, parents, config, flow_run_id) -> None:
+    @staticmethod
+    def _count(pub: Publication) -> None:
         if pub.kind == "dataset" and (pub.path / "meta" / "info.json").is_file():
             info = json.loads((pub.path / "meta" / "info.json").read_text())
             pub.num_episodes = pub.num_episodes or int(info.get("total_episodes", 0))
             pub.num_frames = pub.num_frames or int(info.get("total_frames", 0))
+
+    @staticmethod
+    def _record(pub: Publication, ref: DatasetRef, stage, parents, config, flow_run_id,
+                content_hash: str) -> LineageRecord:
+        return LineageRecord(
+            ref=ref,
+            kind=pub.kind,
+            parents=parents,
+            sources=pub.sources,
+            stage=stage,
+            flow_run_id=flow_run_id,
+            code_version=code_version(),
+            config_hash=config_hash(config) if config is not None else "none",
+            content_hash=content_hash,
+            created=datetime.now(timezone.utc),
+            num_episodes=pub.num_episodes,
+            num_frames=pub.num_frames,
+            extra=pub.extra,
+        )
+
+    def _commit(self, pub, stage, parents, config, flow_run_id) -> None:
+        self._count(pub)
         content_hash = tree_sha256(pub.path)
         lock = FileLock(self.root / "locks" / f"{pub.name}.lock")
         try:
@@ -218,21 +248,7 @@ class Store:
                     raise StoreError(f"name {pub.name!r} already holds {other}s, not {pub.kind}s")
             version = (existing[-1] if existing else 0) + 1
             ref = DatasetRef(name=pub.name, version=version)
-            record = LineageRecord(
-                ref=ref,
-                kind=pub.kind,
-                parents=parents,
-                sources=pub.sources,
-                stage=stage,
-                flow_run_id=flow_run_id,
-                code_version=code_version(),
-                config_hash=config_hash(config) if config is not None else "none",
-                content_hash=content_hash,
-                created=datetime.now(timezone.utc),
-                num_episodes=pub.num_episodes,
-                num_frames=pub.num_frames,
-                extra=pub.extra,
-            )
+            record = self._record(pub, ref, stage, parents, config, flow_run_id, content_hash)
             (pub.path / "lineage.json").write_text(record.model_dump_json(indent=2))
             final = self._version_dir(pub.kind, pub.name, version)
             if final.exists():  # left by a crash between rename and catalog insert

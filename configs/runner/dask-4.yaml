@@ -1,0 +1,2 @@
+type: dask
+n_workers: 4
