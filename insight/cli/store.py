@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import typer
 from rich.console import Console
 from rich.table import Table
@@ -10,7 +12,7 @@ from rich.tree import Tree
 from insight.cli.common import StoreOpt, get_store, user_errors
 
 app = typer.Typer(help="Inspect and maintain the versioned dataset/checkpoint store.", no_args_is_help=True)
-console = Console()
+console = Console(width=None if sys.stdout.isatty() else 160)  # piped output: do not cut names
 
 
 @app.command("ls")
