@@ -48,11 +48,15 @@ def record_task(task_name: str, episodes: int, out: str, seed: int, version: str
 
 
 @flow(name="demo", log_prints=True)
-def demo(skill: str = "flip", quick: bool = False, store: str | None = None, workdir: str | None = None) -> FlywheelSummary:
-    """Record -> ingest -> segment -> train -> flywheel(skill), on embedded defaults."""
+def demo(skill: str = "flip", quick: bool = False, store: str | None = None, workdir: str | None = None,
+         size: dict | None = None) -> FlywheelSummary:
+    """Record -> ingest -> segment -> train -> flywheel(skill), on embedded defaults.
+
+    `size` (DemoSize fields) overrides the quick/full presets, e.g. for benchmarks.
+    """
     log = get_run_logger()
     st = Store(store)
-    size = QUICK if quick else FULL
+    size = DemoSize.model_validate(size) if size else (QUICK if quick else FULL)
     cfg = load_skill(skill)
     base_task = cfg.base_tasks[0]
     work = Path(workdir or tempfile.mkdtemp(prefix="insight-demo-"))

@@ -1,0 +1,52 @@
+"""Flywheel benchmark: base demos -> policy -> acquire the skill's gaps -> retrain -> evaluate.
+
+    python benchmarks/flywheel.py --skill flip [--demos 50] [--train-steps 3000] [--max-trials 250]
+                                  [--target 120] [--retrain-steps 3000] [--eval 25] [--retention 10]
+
+Prints, next to the paper's figures: trials, acquired primitives, acquisition yield, end-to-end
+success over held-out seeds (>= 25 by default, disjoint from demo and trial seeds) and retention on
+the base skill. Runs the same `demo` flow as `insight demo`, with the sizes given here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+from insight.cli.demo import PAPER, show_summary
+from insight.flows import demo as demo_flows
+from insight.storage import Store
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--skill", default="flip")
+    ap.add_argument("--demos", type=int, default=50)
+    ap.add_argument("--train-steps", type=int, default=3000)
+    ap.add_argument("--max-trials", type=int, default=250)
+    ap.add_argument("--target", type=int, default=120, help="accepted trials to stop at")
+    ap.add_argument("--retrain-steps", type=int, default=3000)
+    ap.add_argument("--eval", type=int, default=25)
+    ap.add_argument("--retention", type=int, default=10)
+    ap.add_argument("--store", default=os.environ.get("INSIGHT_HOME"))
+    a = ap.parse_args()
+    size = demo_flows.DemoSize(demos=a.demos, train_steps=a.train_steps, max_trials=a.max_trials,
+                               target_successes=a.target, retrain_steps=a.retrain_steps,
+                               eval_episodes=a.eval, retention_episodes=a.retention)
+    st = Store(a.store)
+    t0 = time.perf_counter()
+    summary = demo_flows.demo(skill=a.skill, size=size.model_dump(), store=str(st.root))
+    wall = time.perf_counter() - t0
+    show_summary(summary, st.root)
+    e = summary.evaluation
+    print(f"\n{a.skill}: trials {summary.trials}, accepted {summary.accepted} "
+          f"(yield {100 * summary.yield_rate:.0f}%), acquired episodes {summary.acquired_episodes}, "
+          f"end-to-end {e.successes}/{e.episodes} ({100 * e.success_rate:.0f}%), retention "
+          + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention)
+          + f", wall {wall / 60:.1f} min")
+    print(f"paper: {PAPER.get(a.skill, '-')}")
+
+
+if __name__ == "__main__":
+    main()
