@@ -15,7 +15,7 @@ from pathlib import Path
 
 from prefect import flow, get_run_logger, task
 from prefect.artifacts import create_markdown_artifact
-from prefect.cache_policies import INPUTS, TASK_SOURCE
+from prefect.cache_policies import INPUTS, NO_CACHE, TASK_SOURCE
 from prefect.transactions import get_transaction, transaction
 from pydantic import BaseModel
 
@@ -33,6 +33,7 @@ from insight.schemas import DatasetRef
 from insight.storage import Store, StoreError
 from insight.tasks.artifacts import artifact_key, publish_lineage_artifact
 from insight.tasks.options import cache_version, task_options
+from insight.tasks.runners import process_slots, task_runner_scope
 
 #: SkillConfig fields that change what a trial does; budgets and evaluation settings do not, so
 #: changing those keeps completed trials cached
@@ -133,13 +134,27 @@ def publish_episodes_task(buffer_root: str, where: str, name: str, base: str, pa
     return str(pub.ref)
 
 
+def _settle(r: TrialResult, person, buf: TrialBuffer, txn) -> TrialResult:
+    """The operator may override the verdict; a rejected trial rolls its transaction back."""
+    override = person.override_verdict(r.verdict) if r.verdict is not None else None
+    if override is not None:
+        r = r.model_copy(update={"verdict": override, "operator_override": True})
+        buf.restate(r)
+    if not r.accepted:
+        txn.rollback()
+    return r
+
+
 @flow(name="acquire", log_prints=True)
 def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, max_trials: int | None = None,
-            target_successes: int | None = None, store: str | None = None, operator: str = "auto") -> AcquireManifest:
+            target_successes: int | None = None, store: str | None = None, operator: str = "auto",
+            runner: str = "default") -> AcquireManifest:
     """Run trials of `skill` until `target_successes` accepted or `max_trials`, then publish.
 
     `operator`: "auto" (sim resets itself, the oracle decides) or "cli" (a person confirms each
     reset and may override the oracle's verdict; overrides are kept in the trial records).
+    `runner`: a configs/runner preset; on process workers (Dask) trials run in waves of one per
+    worker and are settled in seed order, so N workers commit exactly the trials one would.
     """
     log = get_run_logger()
     st = Store(store)
@@ -152,26 +167,43 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
     buf.discard_staged()
     run = trial_task.with_options(**task_options(
         st.root, retries=1, cache_policy=(_NOT_KEYS - "buffer_root" - "checkpoint_dir") + TASK_SOURCE))
+    # a worker process cannot join this process's transaction: remote trials only run and stage
+    # (uncached, hook-free), and the flow settles them below with the same commit/rollback hooks
+    remote = run.with_options(cache_policy=NO_CACHE, persist_result=False)
+    remote.on_commit_hooks, remote.on_rollback_hooks = [], []
     results: list[TrialResult] = []
     person = make_operator(operator)
-    for i in range(cfg.max_trials):
-        if sum(r.accepted for r in results) >= cfg.target_successes:
-            break
-        seed = cfg.trial_seed_offset + i
-        if not person.confirm_reset(i):
-            log.info("trial %d (seed %d) marked invalid by the operator; not run", i, seed)
-            continue
-        with transaction() as txn:
-            r = run(cfg, str(ck_dir), vocab, seed, str(buffer_root), str(st.root), f"{version}|{ck_ref}")
-            override = person.override_verdict(r.verdict) if r.verdict is not None else None
-            if override is not None:
-                r = r.model_copy(update={"verdict": override, "operator_override": True})
-                buf.restate(r)
-            if not r.accepted:
-                txn.rollback()
-        results.append(r)
-        log.info("trial %d (seed %d): %s%s", i, seed, "accepted" if r.accepted else "rejected",
-                 "" if r.accepted else f" ({r.failure_cause()})")
+    args = (cfg, str(ck_dir), vocab)
+    with task_runner_scope(runner) as tr:
+        slots, i = process_slots(tr), 0
+        while i < cfg.max_trials and sum(r.accepted for r in results) < cfg.target_successes:
+            wave: list[tuple[int, int]] = []
+            while i < cfg.max_trials and len(wave) < slots:
+                seed = cfg.trial_seed_offset + i
+                if person.confirm_reset(i):
+                    wave.append((i, seed))
+                else:
+                    log.info("trial %d (seed %d) marked invalid by the operator; not run", i, seed)
+                i += 1
+            rest = (str(buffer_root), str(st.root), f"{version}|{ck_ref}")
+            futures = [remote.submit(*args, seed, *rest) for _, seed in wave] if slots > 1 else [None]
+            for (k, seed), fut in zip(wave, futures):
+                if sum(r.accepted for r in results) >= cfg.target_successes:
+                    log.info("trial %d (seed %d) ran past the target; discarded", k, seed)
+                    continue
+                with transaction() as txn:
+                    if fut is None:
+                        r = run(*args, seed, *rest)
+                    else:
+                        r = fut.result()
+                        txn.set("buffer", str(buffer_root))
+                        txn.set("seed", seed)
+                        txn.stage(r, on_commit_hooks=[_commit_trial], on_rollback_hooks=[_reject_trial])
+                    r = _settle(r, person, buf, txn)
+                results.append(r)
+                log.info("trial %d (seed %d): %s%s", k, seed, "accepted" if r.accepted else "rejected",
+                         "" if r.accepted else f" ({r.failure_cause()})")
+    buf.discard_staged()  # trials that ran past the target
     accepted = sorted(r.seed for r in results if r.accepted)
     failed = sorted(r.seed for r in results if not r.accepted)
     pub = publish_episodes_task.with_options(**task_options(
@@ -181,10 +213,12 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
                        str(st.root), version) if accepted else None
     failed_ref = pub(str(buffer_root), "failed", f"{cfg.name}-failed", str(base_ref), parents, failed,
                      str(st.root), version) if failed else None
-    from insight.vlm import Ledger
+    from insight.vlm import Ledger, publish_ledger_artifact
     from insight.vlm.ledger import current_flow_run_id
 
-    calls = Ledger.in_store(st.root).for_run(current_flow_run_id())
+    ledger = Ledger.in_store(st.root)
+    calls = ledger.for_run(current_flow_run_id())
+    publish_ledger_artifact(ledger)
     judged = [r for r in results if r.verdict is not None and r.truth_success is not None]
     agreement = (sum(r.verdict.completed == r.truth_success for r in judged) / len(judged)) if judged else None
     return AcquireManifest(
@@ -292,9 +326,9 @@ def publish_report(st: Store, summary: FlywheelSummary, trials: list[TrialResult
 def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None, max_trials: int | None = None,
              target_successes: int | None = None, retrain_steps: int | None = None,
              eval_episodes: int | None = None, retention_episodes: int | None = None,
-             store: str | None = None, operator: str = "auto") -> FlywheelSummary:
+             store: str | None = None, operator: str = "auto", runner: str = "default") -> FlywheelSummary:
     """Acquire the skill's gaps, merge, retrain and evaluate; publish a report."""
-    from insight.vlm import Ledger
+    from insight.vlm import Ledger, publish_ledger_artifact
     from insight.vlm.ledger import current_flow_run_id
 
     t0 = time.perf_counter()
@@ -305,7 +339,7 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
     opts = task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE)
     manifest, trials, acquired_labels, acquired_eps = None, [], [], 0
     if cfg.acquire:
-        manifest = acquire(skill, ck, base, cfg.max_trials, cfg.target_successes, str(st.root), operator)
+        manifest = acquire(skill, ck, base, cfg.max_trials, cfg.target_successes, str(st.root), operator, runner)
         trials = TrialBuffer(Path(manifest.buffer)).results("accepted") + TrialBuffer(Path(manifest.buffer)).results("failed")
         if manifest.acquired is None:  # evaluate and report the base policy; nothing to merge
             get_run_logger().warning("no accepted trial in %d: no retraining (see %s-failed)",
@@ -323,7 +357,9 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
     ev = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))
     evaluation = ev(cfg, ck, cfg.task, cfg.eval_episodes, str(st.root), version)
     retention = [ev(cfg, ck, t, cfg.retention_episodes, str(st.root), version) for t in cfg.base_tasks]
-    records = Ledger.in_store(st.root).for_run(current_flow_run_id())  # planner calls of evaluation
+    ledger = Ledger.in_store(st.root)
+    records = ledger.for_run(current_flow_run_id())  # planner calls of evaluation
+    publish_ledger_artifact(ledger)
     n_trials = manifest.trials if manifest else 0
     history = _curve_history(st, f"{cfg.name}-report")
     prior = history[-1].trials if history else 0
