@@ -22,6 +22,7 @@ from insight.schemas import DatasetRef, SourceFile
 from insight.storage import Store
 from insight.tasks.artifacts import artifact_key
 from insight.tasks.options import task_options
+from insight.tasks.runners import task_runner_scope
 
 
 @task(name="decode-mcap", task_run_name="decode {path.name}")
@@ -55,8 +56,11 @@ def _manifest(f: Path, fut, decode, prof: Profile, fps: int, task: str | None, r
 
 @flow(name="ingest", log_prints=True)
 def ingest(inputs: list[str], dataset: str, profile: str = "insight", fps: int | None = None,
-           strict: bool = False, task: str | None = None, store: str | None = None) -> IngestReport:
-    """Ingest MCAP files / directories into a new version of `dataset` (see insight.ingest)."""
+           strict: bool = False, task: str | None = None, store: str | None = None,
+           runner: str = "default") -> IngestReport:
+    """Ingest MCAP files / directories into a new version of `dataset` (see insight.ingest).
+
+    `runner`: the configs/runner preset the per-file decode tasks run on."""
     log = get_run_logger()
     st = Store(store)
     DatasetRef(name=dataset)
@@ -66,10 +70,10 @@ def ingest(inputs: list[str], dataset: str, profile: str = "insight", fps: int |
     version = decode_version(prof, fps, task)
     opts = task_options(st.root, cache_policy=(INPUTS - "path" - "cache_root") + TASK_SOURCE)
     decode = decode_task.with_options(**opts)
-    futures = [decode.submit(f, source_files(f, prof), prof, fps, task, cache_dir(st.root), version)
-               for f in files]
     results: list[FileManifest | str] = []
-    with progress_bar(sys.stderr.isatty()) as bar:
+    with task_runner_scope(runner), progress_bar(sys.stderr.isatty()) as bar:
+        futures = [decode.submit(f, source_files(f, prof), prof, fps, task, cache_dir(st.root), version)
+                   for f in files]
         tid = bar.add_task("decoding files", total=len(files)) if bar else None
         for f, fut in zip(files, futures):
             results.append(_manifest(f, fut, decode, prof, fps, task, st.root, version))

@@ -21,6 +21,7 @@ from insight.segmentation.models import EpisodeSegmentation
 from insight.storage import Store
 from insight.tasks.artifacts import artifact_key, publish_lineage_artifact
 from insight.tasks.options import cache_version, task_options
+from insight.tasks.runners import task_runner_scope
 
 
 def _open(path: str):
@@ -53,9 +54,11 @@ def segment_episode_task(
 @flow(name="segment", log_prints=True)
 def segment(
     source: str, out: str, method: str = "aligner", keep_whole: bool = False,
-    preset: str = "default", vlm: str = "sim", store: str | None = None,
+    preset: str = "default", vlm: str = "sim", store: str | None = None, runner: str = "default",
 ) -> str:
-    """Segment dataset `source` (NAME[@vN]) into primitive episodes published as `out`."""
+    """Segment dataset `source` (NAME[@vN]) into primitive episodes published as `out`.
+
+    `runner`: the configs/runner preset the per-episode tasks run on."""
     from insight.vlm import load_vlm_preset
 
     log = get_run_logger()
@@ -72,13 +75,14 @@ def segment(
     run = segment_episode_task.with_options(**opts)
     version = cache_version(cfg, vlm_config)
     episodes = read_episodes(ds)
-    futures = [
-        run.submit(path, ep.index, episode_hash(ds, ep), method, cfg.prompt_version,
-                   planning.primitives(ep.instruction), cfg, vlm_config, str(st.root), version)
-        for ep in episodes
-    ]
-    results = [f.result().model_copy(update={"episode_index": ep.index})
-               for ep, f in zip(episodes, futures)]
+    with task_runner_scope(runner):
+        futures = [
+            run.submit(path, ep.index, episode_hash(ds, ep), method, cfg.prompt_version,
+                       planning.primitives(ep.instruction), cfg, vlm_config, str(st.root), version)
+            for ep in episodes
+        ]
+        results = [f.result().model_copy(update={"episode_index": ep.index})
+                   for ep, f in zip(episodes, futures)]
     publish = task(name="publish-segments")(publish_segmented).with_options(
         **task_options(st.root, cache=False, retries=0))
     new = publish(st, ref, out, ds, results, cfg, planning, keep_whole=keep_whole)

@@ -120,13 +120,19 @@ class RemoteStore(Store):
         final = self._version_dir(rec.kind, rec.ref.name, rec.ref.version)
         if final.is_dir():
             return final
+        from botocore.exceptions import ClientError
+
         manifest = self._manifest(rec.ref.name, rec.ref.version)
         tmp = self.root / "staging" / f"download-{uuid.uuid4().hex[:12]}"
         try:
             for rel in manifest["files"]:
                 dst = tmp / rel
                 dst.parent.mkdir(parents=True, exist_ok=True)
-                self._s3.download_file(self.bucket, f"{manifest['objects']}/{rel}", str(dst))
+                try:
+                    self._s3.download_file(self.bucket, f"{manifest['objects']}/{rel}", str(dst))
+                except ClientError as e:
+                    raise StoreError(f"cannot download {rel} of {rec.ref} from {self.url}: "
+                                     f"{e.response['Error'].get('Message') or e}") from e
             (tmp / "lineage.json").write_text(rec.model_dump_json(indent=2))
             final.parent.mkdir(parents=True, exist_ok=True)
             try:
