@@ -35,8 +35,10 @@ def test_gap_trial_runs_on_xarm_within_limits(config, arm, cams, clock):
     assert len(out.gap_episodes) == 1
     moves = [c[2] for c in arm.calls if c[0] == "set_position" and not c[2]["wait"]]
     steps = np.diff([400.0] + [m["x"] for m in moves])
-    # the controller's 10 mm steps (0.2 m/s) are capped to 100 mm/s = 5 mm per step
-    assert len(moves) == 5 + 3 and np.all(steps <= 100 / 20 + 1e-3) and steps.max() > 4.9
+    # the controller sizes its steps from the 100 mm/s cap (< 5 mm per step at 20 Hz), so the
+    # whole 50 mm is travelled without a clip: 11 steps + 3 settle steps
+    assert len(moves) == 11 + 3 and np.all(steps <= 100 / 20 + 1e-3) and steps.max() > 4.5
+    assert abs(moves[-1]["x"] - 450.0) < 0.5
     assert arm.names()[-2:] == ["set_state", "disconnect"]
 
 
