@@ -1,7 +1,9 @@
-# Twisting a bottle cap open, from bottle pick-and-place demos (paper, sec. 4.3): a drz gap.
+# Twisting a bottle cap open, from bottle pick-and-place demos (top and side grasps; paper,
+# sec. 4.3): one drz gap ("twist open the cap").
 name: twist
 task: twist
-base_tasks: [bottle_pick_place]
+base_tasks: [bottle_pick_place_top, bottle_pick_place_side]
+base_dataset: bottle_pick_place-primitives
 target_successes: 20
 max_trials: 40
 eval_episodes: 25

@@ -58,14 +58,16 @@ def demo(skill: str = "flip", quick: bool = False, store: str | None = None, wor
     st = Store(store)
     size = DemoSize.model_validate(size) if size else (QUICK if quick else FULL)
     cfg = load_skill(skill)
-    base_task = cfg.base_tasks[0]
     work = Path(workdir or tempfile.mkdtemp(prefix="insight-demo-"))
-    out = work / f"{base_task}-mcap"
-    rec = record_task.with_options(**task_options(st.root))(base_task, size.demos, str(out), 0,
-                                                             cache_version())
-    log.info("recorded %d %s demos (%d scripted failures dropped) in %s", rec.kept, base_task, rec.failed, out)
-    demos = f"{base_task}-demos"
-    ingest([rec.out], demos, store=str(st.root))
+    record = record_task.with_options(**task_options(st.root))
+    dirs = []
+    for base_task in cfg.base_tasks:  # e.g. top and side bottle grasps: one demo set each
+        rec = record(base_task, size.demos, str(work / f"{base_task}-mcap"), 0, cache_version())
+        log.info("recorded %d %s demos (%d scripted failures dropped) in %s", rec.kept, base_task,
+                 rec.failed, rec.out)
+        dirs.append(rec.out)
+    demos = cfg.base_dataset_name.removesuffix("-primitives") + "-demos"
+    ingest(dirs, demos, store=str(st.root))
     prims = segment(demos, cfg.base_dataset_name, store=str(st.root))
     ckpt = train_flow(prims, steps=size.train_steps, out=cfg.base_checkpoint_name, store=str(st.root))
     return flywheel(skill, checkpoint=ckpt, base=prims, max_trials=size.max_trials,

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 import statistics
-import warnings
 import pytest
 
 from insight.config import CONFIG_ROOT, load_yaml
@@ -103,9 +102,9 @@ def test_every_acquisition_task_gets_its_gaps(skill_file):
     assert plan.skill_gaps == list(dict.fromkeys(lab for lab in labels if lab not in base))
     defined = [step["label"] for step in task["plan"] if step.get("gap")]
     assert defined and set(defined) <= set(plan.skill_gaps)
-    if extra := [g for g in plan.skill_gaps if g not in defined]:
-        warnings.warn(f"{skill['task']}: {extra} are outside the {skill['base_tasks']} vocabulary "
-                      "but have no gap motion; the flywheel cannot execute them")
+    extra = [g for g in plan.skill_gaps if g not in defined]
+    assert not extra, (f"{skill['task']}: {extra} are outside the {skill['base_tasks']} vocabulary "
+                       "but have no gap motion; the flywheel cannot execute them")
 
 
 def test_flip_against_the_real_sim_env():
