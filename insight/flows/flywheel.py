@@ -89,6 +89,9 @@ def _instruction(task_name: str) -> str:
 def trial_task(cfg: SkillConfig, checkpoint_dir: str, vocabulary: list[str], seed: int, buffer_root: str,
                store_root: str, version: str) -> TrialResult:
     """One trial; its gap episodes are staged, and land only if the transaction commits."""
+    from lerobot.utils.random_utils import set_seed
+
+    set_seed(seed)  # the policy samples noise: a trial's result must not depend on its worker's history
     env, vlm, known = runtime(cfg, cfg.task, checkpoint_dir, store_root)
     out = run_trial(env, vlm, known, instruction=_instruction(cfg.task), vocabulary=set(vocabulary), seed=seed,
                     controller=ControllerConfig(step_m=cfg.step_m, step_rad=cfg.step_rad),
