@@ -44,6 +44,9 @@ def up(
         _wait_healthy(api, server)
         typer.echo(f"Prefect UI: http://127.0.0.1:{port}  (API {api})")
         os.environ["PREFECT_API_URL"] = api  # for flow-run subprocesses the runner starts
+        from insight.tasks.runners import ensure_gpu_limit
+
+        ensure_gpu_limit(api)  # one GPU task (training, GPU policy server) at a time
         if serve:
             from prefect import serve as prefect_serve
             from prefect.settings import PREFECT_API_URL, temporary_settings
