@@ -87,46 +87,50 @@ def segment_ends(episode: np.ndarray, task: np.ndarray, progress: np.ndarray) ->
 
 
 class ProgressChunks(torch.utils.data.Dataset):
-    """LeRobot frames with 8-D action chunks; decoded frames are cached (uint8) after first use."""
+    """Frames with 8-D action chunks, all in memory: tables as arrays, videos decoded once.
+
+    LeRobot's item reader seeks into the video for every sample, which on a CPU costs more than
+    the training step itself; a small primitive dataset's frames fit in RAM as uint8, so every
+    video is decoded once, sequentially, with the same timestamps LeRobot's reader would use.
+    """
 
     def __init__(self, root: Path, chunk_size: int, image_size: int | None) -> None:
+        from insight.segmentation.episodes import decode_episode, read_episodes
+
         self.meta = open_meta(root)
-        dt = [i / self.meta.fps for i in range(chunk_size)]
-        self.ds = LeRobotDataset(
-            repo_id=self.meta.repo_id, root=root,
-            delta_timestamps={ACTION: dt, PROGRESS: dt},
-        )
-        cols = self.ds.hf_dataset.with_format("numpy")[:]
-        self._seg_end = segment_ends(
-            np.asarray(cols["episode_index"]), np.asarray(cols["task_index"]),
-            np.asarray(cols[PROGRESS], dtype=np.float64).reshape(-1),
-        )
+        ds = LeRobotDataset(repo_id=self.meta.repo_id, root=root)
+        cols = ds.hf_dataset.with_format("numpy")[:]
+        self._state = torch.as_tensor(np.stack(cols[STATE]), dtype=torch.float32)
+        progress = np.asarray(cols[PROGRESS], dtype=np.float64).reshape(-1)
+        self._action = torch.cat([torch.as_tensor(np.stack(cols[ACTION]), dtype=torch.float32),
+                                  torch.as_tensor(progress, dtype=torch.float32).reshape(-1, 1)], dim=-1)
+        task_index = np.asarray(cols["task_index"])
+        tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
+        self._task = [tasks[int(i)] for i in task_index]
+        self._seg_end = torch.as_tensor(segment_ends(np.asarray(cols["episode_index"]), task_index, progress))
         self._offsets = torch.arange(chunk_size)
         self.image_size = image_size
         self.camera_keys = list(self.meta.camera_keys)
-        self._cache: dict[int, dict] = {}
+        self._frames: dict[str, torch.Tensor] = {}
+        for key in self.camera_keys:
+            decoded = [decode_episode(ds, ep, key) for ep in read_episodes(ds)]
+            frames = torch.from_numpy(np.concatenate(decoded)).permute(0, 3, 1, 2)  # (N, 3, H, W) uint8
+            if len(frames) != len(self._task):
+                raise ValueError(f"{root}: {key} decodes to {len(frames)} frames, the tables have {len(self._task)}")
+            if image_size is not None and frames.shape[-2:] != (image_size, image_size):
+                frames = (resize_images(frames.float() / 255.0, image_size) * 255).round().to(torch.uint8)
+            self._frames[key] = frames
 
     def __len__(self) -> int:
-        return len(self.ds)
-
-    def _load(self, idx: int) -> dict:
-        item = self.ds[idx]
-        pad = item[f"{ACTION}_is_pad"] | (idx + self._offsets >= int(self._seg_end[idx]))
-        out = {
-            STATE: item[STATE].float(),
-            ACTION: torch.cat([item[ACTION], item[PROGRESS].reshape(-1, 1)], dim=-1).float(),
-            f"{ACTION}_is_pad": pad,
-            "task": item["task"],
-        }
-        for key in self.camera_keys:
-            img = resize_images(item[key].float(), self.image_size)
-            out[key] = (img * 255).round().to(torch.uint8)
-        return out
+        return len(self._task)
 
     def __getitem__(self, idx: int) -> dict:
-        if idx not in self._cache:
-            self._cache[idx] = self._load(idx)
-        item = dict(self._cache[idx])
+        end = int(self._seg_end[idx])
+        rows = idx + self._offsets
+        pad = rows >= end
+        rows = rows.clamp(max=end - 1)  # padded entries repeat the segment's last action
+        item = {STATE: self._state[idx], ACTION: self._action[rows], f"{ACTION}_is_pad": pad,
+                "task": self._task[idx]}
         for key in self.camera_keys:
-            item[key] = item[key].float() / 255.0
+            item[key] = self._frames[key][idx].float() / 255.0
         return item
