@@ -192,6 +192,8 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
             futures = [remote.submit(*args, seed, *rest) for _, seed in wave] if slots > 1 else [None]
             for (k, seed), fut in zip(wave, futures):
                 if sum(r.accepted for r in results) >= cfg.target_successes:
+                    if fut is not None:
+                        fut.wait()  # let it finish staging, so the discard below removes it
                     log.info("trial %d (seed %d) ran past the target; discarded", k, seed)
                     continue
                 with transaction() as txn:
