@@ -59,12 +59,11 @@ def plot_curve(points: list[CurvePoint], path: Path) -> Path:
 
 def plot_funnel(report: EvalReport, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(6, 0.4 * max(3, len(report.funnel)) + 1))
-    labels = [f.label for f in report.funnel][::-1]
-    rates = [100 * f.succeeded / max(f.attempted, 1) if f.attempted else 0 for f in report.funnel][::-1]
-    rates_total = [100 * f.succeeded / max(report.episodes, 1) for f in report.funnel][::-1]
-    ax.barh(labels, rates_total, color="#9f1c1f")
-    for y, (r, rt) in enumerate(zip(rates, rates_total)):
-        ax.text(rt + 1, y, f"{rt:.0f}%", va="center", fontsize=8)
+    labels = [f"{i + 1}. {f.label}" for i, f in enumerate(report.funnel)][::-1]
+    rates = [100 * f.succeeded / max(report.episodes, 1) for f in report.funnel][::-1]
+    ax.barh(labels, rates, color="#9f1c1f")
+    for y, rate in enumerate(rates):
+        ax.text(rate + 1, y, f"{rate:.0f}%", va="center", fontsize=8)
     ax.set_xlim(0, 110)
     ax.set_xlabel(f"cumulative success over {report.episodes} episodes (%)")
     ax.set_title(f"Per-primitive funnel: {report.task}")
