@@ -43,5 +43,7 @@ def make_vlm(config: VLMConfig | dict[str, Any] | None, *, store=None, **backend
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise VLMError("config", f"unknown vlm.type {cfg.type!r} (known: "
                                  f"{', '.join(backend_names())}){hint}")
-    root = getattr(store, "root", store)
+    from insight.storage import Store
+
+    root = store.root if isinstance(store, Store) else store  # (a Path's own .root is "/")
     return _BACKENDS[cfg.type](cfg, store_root=Path(root) if root else None, **backend_kwargs)

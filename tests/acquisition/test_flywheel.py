@@ -29,6 +29,8 @@ def test_rejected_trial_leaves_training_data_unchanged(base_store, prefect_harne
     rec = base_store.lineage(m.failed)
     assert rec.extra["labels"] == ["rotate the block upright"]
     assert m.oracle_agreement == 1.0
+    assert m.vlm_calls == 3  # plan, gap proposal, oracle: recorded in this store's ledger
+    assert list((base_store.root / "vlm-ledger").glob("*.jsonl"))
 
 
 def test_accepted_trial_commits_and_merges(base_store, prefect_harness, tmp_path):
