@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from pydantic import ValidationError
 
 from insight import PROJECT_ROOT
 
@@ -46,6 +47,12 @@ def load_yaml(path: Path) -> dict[str, Any]:
     if not isinstance(data, dict):
         raise PresetError(f"{path}: expected a mapping at the top level, got {type(data).__name__}")
     return data
+
+
+def first_error(e: ValidationError, top: str) -> str:
+    """`loc: message` of a pydantic error's first entry, for one-line config errors."""
+    err = e.errors()[0]
+    return f"{'.'.join(str(x) for x in err['loc']) or top}: {err['msg']}"
 
 
 def config_hash(obj: Any) -> str:

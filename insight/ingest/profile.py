@@ -12,7 +12,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from insight.config import load_preset, load_yaml
+from insight.config import first_error, load_preset, load_yaml
 
 #: where a sample's time comes from: the MCAP log/publish time, or a stamp field in the message
 Stamp = str  # "log_time" | "publish_time" | field path to {sec,nanosec} / {seconds,nanos} / ns int
@@ -160,6 +160,4 @@ def load_profile(name_or_path: str | Path) -> Profile:
     try:
         return Profile.model_validate(data)
     except ValidationError as e:
-        err = e.errors()[0]
-        loc = ".".join(str(x) for x in err["loc"]) or "profile"
-        raise ValueError(f"ingest profile {name_or_path}: {loc}: {err['msg']}") from None
+        raise ValueError(f"ingest profile {name_or_path}: {first_error(e, 'profile')}") from None

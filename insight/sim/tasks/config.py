@@ -12,7 +12,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from insight.config import PresetError, load_yaml
+from insight.config import PresetError, first_error, load_yaml
 from insight.schemas import GripperEvent, MotionTag, PrimitiveSpec, TaskSpec
 from insight.sim.objects import BUILDERS
 
@@ -124,6 +124,4 @@ def load_task_file(path: Path) -> TaskConfig:
     try:
         return TaskConfig.model_validate(data)
     except ValidationError as e:
-        err = e.errors()[0]
-        loc = ".".join(str(p) for p in err["loc"]) or "(top level)"
-        raise PresetError(f"{path}: field {loc}: {err['msg']}") from None
+        raise PresetError(f"{path}: field {first_error(e, '(top level)')}") from None
