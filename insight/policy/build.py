@@ -10,6 +10,7 @@ from lerobot.configs import PolicyFeature, PreTrainedConfig
 from lerobot.policies import PreTrainedPolicy
 from lerobot.policies.factory import get_policy_class, make_policy_config
 
+import insight.policy.film_cnn  # noqa: F401 - registers the film_cnn policy type with LeRobot
 from insight.policy.backbone import backbone_dir
 from insight.policy.presets import PolicyPreset
 

@@ -35,7 +35,7 @@ def test_published_checkpoint_lineage(trained, store):
     assert rec.extra["vocabulary"] == sorted(LABELS)
     assert np.isfinite(rec.extra["final_loss"])
     assert (trained / "pretrained_model" / "model.safetensors").is_file()
-    assert (trained / "pretrained_model" / "backbone" / "tokenizer.json").is_file()
+    assert json.loads((trained / "pretrained_model" / "config.json").read_text())["type"] == "film_cnn"
 
 
 def test_label_steers_motion_and_progress_ends_it(trained):
@@ -98,13 +98,15 @@ def test_resume_after_crash_matches_uninterrupted(tiny_dataset, store):
     assert b["final_loss"] == pytest.approx(a["final_loss"], rel=1e-4)
 
 
-def test_lora_retrain_from_checkpoint(trained, tiny_dataset, store):
-    """LoRA on a local base (the cpu-small checkpoint), then --init-from the adapter."""
+def test_lora_retrain_from_checkpoint(tiny_dataset, store):
+    """LoRA on a local SmolVLA base (a cpu-smolvla checkpoint), then --init-from the adapter."""
+    base = train(tiny_dataset, "cpu-smolvla", steps=2, store=store, out="smolvla-base")
+    assert (base / "pretrained_model" / "backbone" / "tokenizer.json").is_file()  # loads without the cache
     preset = load_policy_preset("smolvla-lora").model_copy(update={
         "pretrained": None, "needs": [],
-        "policy": {}, "train": load_policy_preset("cpu-small").train,
+        "policy": {}, "train": load_policy_preset("cpu-smolvla").train,
     })
-    first = train(tiny_dataset, preset, steps=2, init_from=trained, store=store, out="lora")
+    first = train(tiny_dataset, preset, steps=2, init_from=base, store=store, out="lora")
     model = first / "pretrained_model"
     assert (model / "adapter_config.json").is_file() and not (model / "model.safetensors").exists()
     second = train(tiny_dataset, preset, steps=2, init_from="lora@v1", store=store, out="lora")

@@ -1,0 +1,60 @@
+"""The film_cnn parts: stable label hashing, keypoints that find a spot, exact pixel shifts, and
+LeRobot finding the plugin policy and processors by its registered type."""
+
+from __future__ import annotations
+
+import torch
+
+from lerobot.configs import FeatureType, PolicyFeature
+from lerobot.policies.factory import get_policy_class, make_policy_config, make_pre_post_processors
+
+from insight.policy.film_cnn.modeling_film_cnn import SpatialSoftmax, label_tokens, random_shift
+
+
+def test_label_tokens_are_stable_and_share_words():
+    a = label_tokens("Move gripper to the block", 4096)
+    assert a == label_tokens("move gripper to the block", 4096)  # crc32, not Python's salted hash()
+    assert len(a) == 5 + 4  # words + adjacent pairs
+    b = label_tokens("move gripper to the target", 4096)
+    assert set(a) & set(b) and set(a) != set(b)
+    assert label_tokens("", 16) == [0]
+
+
+def test_spatial_softmax_finds_the_hot_pixel():
+    maps = torch.zeros(1, 1, 16, 16)
+    maps[0, 0, 4, 12] = 50.0  # row 4, column 12
+    x, y = SpatialSoftmax()(maps)[0].tolist()
+    assert abs(x - (-1 + 2 * 12 / 15)) < 1e-3 and abs(y - (-1 + 2 * 4 / 15)) < 1e-3
+
+
+def test_random_shift_moves_whole_pixels_with_replicated_edges():
+    torch.manual_seed(0)
+    img = torch.zeros(64, 1, 8, 8)
+    img[:, 0, 4, 4] = 1.0
+    out = random_shift(img, 2)
+    assert out.shape == img.shape
+    spots = [tuple((o[0] == 1).nonzero()[0].tolist()) for o in out]
+    assert all(abs(r - 4) <= 2 and abs(c - 4) <= 2 for r, c in spots)
+    assert len(set(spots)) > 10  # different shifts per sample
+    ramp = torch.arange(8.0).repeat(8, 1)[None, None]
+    shifted = random_shift(ramp, 3)
+    assert shifted.min() >= 0 and shifted.max() <= 7  # edges repeat, no zeros padded in
+
+
+def test_lerobot_builds_film_cnn_from_its_type():
+    cfg = make_policy_config(
+        "film_cnn", device="cpu", conv_channels=[8, 8], num_keypoints=4, hidden_dim=16,
+        input_features={"observation.images.scene": PolicyFeature(FeatureType.VISUAL, (3, 32, 32)),
+                        "observation.state": PolicyFeature(FeatureType.STATE, (7,))},
+        output_features={"action": PolicyFeature(FeatureType.ACTION, (8,))},
+    )
+    policy = get_policy_class("film_cnn")(cfg)
+    stats = {"observation.state": {"mean": torch.zeros(7), "std": torch.ones(7)},
+             "action": {"mean": torch.zeros(8), "std": torch.ones(8)}}
+    pre, post = make_pre_post_processors(cfg, dataset_stats=stats)
+    batch = pre({"observation.images.scene": torch.rand(3, 32, 32), "observation.state": torch.zeros(7),
+                 "task": "close gripper"})
+    first = post(policy.select_action(batch))
+    assert first.shape == (1, 8)
+    queued = [policy.select_action(batch) for _ in range(cfg.n_action_steps - 1)]
+    assert len(policy._queue) == 0 and len(queued) == cfg.n_action_steps - 1
