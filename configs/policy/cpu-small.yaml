@@ -15,6 +15,7 @@ policy:
   num_keypoints: 32
   hidden_dim: 256
   shift_augment: 4
+  progress_index: 7  # progress (the 8th action dim) is learned past the segment end too
   optimizer_lr: 0.001
   scheduler_warmup_steps: 200
   scheduler_decay_steps: 8000

@@ -2,7 +2,11 @@
 
 The policy predicts an 8-D action: the dataset's 7-D `action` followed by its `progress` column.
 Chunks are cut at primitive boundaries (the label changes or progress restarts): entries after a
-boundary are marked as padding, so a chunk never teaches the next primitive's motion.
+boundary are marked as padding, so a chunk never teaches the next primitive's motion. Their
+progress target is 1.0 ("the primitive has ended by then"): labels inside a segment stay in
+[0, 1) as in the paper, and a policy that also learns progress on padded entries (film_cnn's
+`progress_index`) predicts where its primitive ends even when a short segment's last label,
+(n-1)/n, is below the 0.95 threshold.
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ from lerobot.utils.feature_utils import dataset_to_policy_features
 
 ACTION, PROGRESS, STATE = "action", "progress", "observation.state"
 ACTION_DIM = 8  # 7 robot action dims + progress
+PROGRESS_INDEX = ACTION_DIM - 1
 
 
 def open_meta(root: Path) -> LeRobotDatasetMetadata:
@@ -129,7 +134,9 @@ class ProgressChunks(torch.utils.data.Dataset):
         rows = idx + self._offsets
         pad = rows >= end
         rows = rows.clamp(max=end - 1)  # padded entries repeat the segment's last action
-        item = {STATE: self._state[idx], ACTION: self._action[rows], f"{ACTION}_is_pad": pad,
+        action = self._action[rows]  # a copy (advanced indexing)
+        action[pad, PROGRESS_INDEX] = 1.0
+        item = {STATE: self._state[idx], ACTION: action, f"{ACTION}_is_pad": pad,
                 "task": self._task[idx]}
         for key in self.camera_keys:
             item[key] = self._frames[key][idx].float() / 255.0

@@ -111,7 +111,8 @@ def run_primitive(
 ) -> Rollout:
     """Execute `label` on `env` from its current state until one of the end conditions fires.
 
-    Ends on predicted progress >= `progress_threshold`; end-effector translation below
+    Ends on predicted progress >= `progress_threshold` (before running that step's action, which
+    the policy places past the primitive's end); end-effector translation below
     `stall_speed` [m/step] (and an unchanged gripper) for `stall_steps` consecutive steps;
     `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`.
     """
@@ -119,10 +120,14 @@ def run_primitive(
     obs = env.observe()
     states, actions, progress, kept = [obs.state.copy()], [], [], [obs] if keep_observations else []
     ended: EndReason = "step_limit"
-    error, still = None, 0
+    error, still, last_prog = None, 0, 0.0
     try:
         for _ in range(max_steps):
             action, prog = policy.act(obs, label)
+            last_prog = prog
+            if prog >= progress_threshold:  # this step is past the primitive's end: do not run it
+                ended = "progress"
+                break
             obs = env.step(action).observation
             actions.append(action)
             progress.append(prog)
@@ -131,9 +136,6 @@ def run_primitive(
                 kept.append(obs)
             moved = np.linalg.norm(states[-1][:3] - states[-2][:3])
             still = still + 1 if moved < stall_speed and abs(states[-1][6] - states[-2][6]) < 1e-3 else 0
-            if prog >= progress_threshold:
-                ended = "progress"
-                break
             if still >= stall_steps:
                 ended = "stall"
                 break
@@ -143,6 +145,6 @@ def run_primitive(
     except Exception as e:  # noqa: BLE001 - a failed primitive is an outcome, not a crash
         ended, error = "error", f"{type(e).__name__}: {e}"
     outcome = PrimitiveOutcome(label=label, ended_by=ended, steps=len(actions),
-                               final_progress=progress[-1] if progress else 0.0, error=error)
+                               final_progress=last_prog, error=error)
     return Rollout(outcome, np.asarray(states, np.float32), np.asarray(actions, np.float32).reshape(-1, 7),
                    np.asarray(progress, np.float32), kept)

@@ -39,6 +39,7 @@ class FilmCnnConfig(PreTrainedConfig):
     hidden_dim: int = 256
     num_hidden: int = 2
     dropout: float = 0.0
+    progress_index: int | None = None  # action dim learned on padded chunk entries too (see policy.data)
     shift_augment: int = 4  # random image shift of up to +-N pixels while training (0: off)
 
     optimizer_lr: float = 1e-3

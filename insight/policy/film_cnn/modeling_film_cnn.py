@@ -169,8 +169,11 @@ class FilmCnnPolicy(PreTrainedPolicy):
 
     def forward(self, batch: dict) -> tuple[Tensor, dict]:
         pred = self._chunk(batch)
-        err = (pred - batch[ACTION]).abs().mean(dim=-1)  # (B, chunk)
+        err = (pred - batch[ACTION]).abs()  # (B, chunk, action_dim)
         pad = batch.get(f"{ACTION}_is_pad")
-        keep = torch.ones_like(err) if pad is None else (~pad).to(err.dtype)
+        keep = torch.ones_like(err[..., 0]) if pad is None else (~pad).to(err.dtype)
+        keep = keep[..., None].expand_as(err).clone()
+        if self.config.progress_index is not None:  # progress is defined past the segment end (1.0)
+            keep[..., self.config.progress_index] = 1.0
         loss = (err * keep).sum() / keep.sum().clamp(min=1.0)
         return loss, {"l1": float(loss.detach())}
