@@ -2,10 +2,14 @@
 
     python benchmarks/flywheel.py --skill flip [--demos 50] [--train-steps 3000] [--max-trials 250]
                                   [--target 120] [--retrain-steps 3000] [--eval 25] [--retention 10]
+                                  [--base NAME@vN --checkpoint NAME@vN]
 
 Prints, next to the paper's figures: trials, acquired primitives, acquisition yield, end-to-end
 success over held-out seeds (>= 25 by default, disjoint from demo and trial seeds) and retention on
-the base skill. Runs the same `demo` flow as `insight demo`, with the sizes given here.
+the base skill. Runs the same `demo` flow as `insight demo`, with the sizes given here; with
+`--base` and `--checkpoint` (a segmented base dataset and a policy trained on it, e.g. from
+benchmarks/policy_pickplace.py) it skips recording, ingest, segmentation and base training and
+runs the `flywheel` flow from them.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import time
 
 from insight.cli.demo import PAPER, show_summary
 from insight.flows import demo as demo_flows
+from insight.flows.flywheel import flywheel
 from insight.storage import Store
 
 
@@ -30,13 +35,22 @@ def main() -> None:
     ap.add_argument("--eval", type=int, default=25)
     ap.add_argument("--retention", type=int, default=10)
     ap.add_argument("--store", default=os.environ.get("INSIGHT_HOME"))
+    ap.add_argument("--base", help="segmented base dataset NAME@vN (with --checkpoint)")
+    ap.add_argument("--checkpoint", help="base policy NAME@vN trained on --base")
     a = ap.parse_args()
+    if bool(a.base) != bool(a.checkpoint):
+        ap.error("--base and --checkpoint go together")
     size = demo_flows.DemoSize(demos=a.demos, train_steps=a.train_steps, max_trials=a.max_trials,
                                target_successes=a.target, retrain_steps=a.retrain_steps,
                                eval_episodes=a.eval, retention_episodes=a.retention)
     st = Store(a.store)
     t0 = time.perf_counter()
-    summary = demo_flows.demo(skill=a.skill, size=size.model_dump(), store=str(st.root))
+    if a.base:
+        summary = flywheel(a.skill, checkpoint=a.checkpoint, base=a.base, max_trials=a.max_trials,
+                           target_successes=a.target, retrain_steps=a.retrain_steps, eval_episodes=a.eval,
+                           retention_episodes=a.retention, store=str(st.root))
+    else:
+        summary = demo_flows.demo(skill=a.skill, size=size.model_dump(), store=str(st.root))
     wall = time.perf_counter() - t0
     show_summary(summary, st.root)
     e = summary.evaluation

@@ -29,6 +29,7 @@ def main() -> None:
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--max-steps", type=int, default=150, help="step limit per primitive")
     ap.add_argument("--checkpoint", default=None, help="skip training, evaluate this checkpoint dir")
+    ap.add_argument("--n-action-steps", type=int, default=None, help="override the checkpoint's")
     args = ap.parse_args()
 
     store = Store()
@@ -39,7 +40,7 @@ def main() -> None:
         ckpt = train(args.dataset, "cpu-small", steps=args.steps, store=store, out="bench-pickplace",
                      on_step=lambda s, loss: print(f"step {s} loss {loss:.4f}", flush=True) if s % 200 == 0 else None)
         train_s = time.perf_counter() - t0
-    policy = load_policy(ckpt)
+    policy = load_policy(ckpt, n_action_steps=args.n_action_steps)
     done, ends = defaultdict(int), defaultdict(lambda: defaultdict(int))
     successes = 0
     seeds = range(args.first_seed, args.first_seed + args.seeds)
@@ -52,7 +53,8 @@ def main() -> None:
         print(f"seed {seed}: {'ok' if res.success else 'fail'} "
               + " ".join(f"{int(bool(p.done))}/{p.ended_by[:4]}" for p in res.primitives), flush=True)
     n = len(seeds)
-    print(f"\ncheckpoint {ckpt}\ntraining time: {train_s / 60:.1f} min")
+    print(f"\ncheckpoint {ckpt} (n_action_steps {policy.config.n_action_steps})\n"
+          f"training time: {train_s / 60:.1f} min")
     for label, k in done.items():
         print(f"  {label:28s} done {k}/{n} ({100 * k / n:.0f}%)  ended by {dict(ends[label])}")
     print(f"end-to-end success on {n} held-out seeds: {successes}/{n} ({100 * successes / n:.0f}%)")

@@ -10,7 +10,7 @@ description: film_cnn, label-FiLM conv encoders + spatial-softmax keypoints, two
 type: film_cnn
 policy:
   chunk_size: 10
-  n_action_steps: 5
+  n_action_steps: 2  # re-plan every 2 steps: 16/20 pick-and-place vs 10/20 at 5 (same checkpoint)
   conv_channels: [32, 32, 32]
   num_keypoints: 32
   hidden_dim: 256

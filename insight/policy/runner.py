@@ -50,9 +50,15 @@ class Rollout:
 class LoadedPolicy:
     """A trained checkpoint behind `reset()` / `act(observation, label) -> (action7, progress)`."""
 
-    def __init__(self, model_dir: Path, device: str = "cpu") -> None:
+    def __init__(self, model_dir: Path, device: str = "cpu", n_action_steps: int | None = None) -> None:
         self.policy, self.config = build.load_checkpoint_policy(model_dir, trainable=False, device=device)
         self.policy.eval()
+        if n_action_steps is not None:  # how many actions of each chunk run before re-planning
+            chunk = int(getattr(self.config, "chunk_size", 1))
+            if not 1 <= n_action_steps <= chunk:
+                raise ValueError(f"n_action_steps must be in [1, {chunk}] (the chunk size), got {n_action_steps}")
+            self.config.n_action_steps = n_action_steps
+            self.policy.reset()
         self.pre, self.post = make_pre_post_processors(
             self.config, pretrained_path=str(model_dir),
             preprocessor_overrides=build.processor_overrides(self.config, model_dir),
@@ -88,13 +94,14 @@ def _meta_name() -> str:
     return META_FILE
 
 
-def load_policy(checkpoint: str | Path, device: str = "cpu") -> LoadedPolicy:
-    """Load a published checkpoint dir (or its `pretrained_model` dir) for execution."""
+def load_policy(checkpoint: str | Path, device: str = "cpu", n_action_steps: int | None = None) -> LoadedPolicy:
+    """Load a published checkpoint dir (or its `pretrained_model` dir) for execution;
+    `n_action_steps` overrides the checkpoint's (actions run per predicted chunk)."""
     path = Path(checkpoint)
     model = path / build.PRETRAINED_DIR if (path / build.PRETRAINED_DIR).is_dir() else path
     if not (model / "config.json").is_file():
         raise FileNotFoundError(f"no policy checkpoint (config.json) under {path}")
-    return LoadedPolicy(model, device)
+    return LoadedPolicy(model, device, n_action_steps)
 
 
 def run_primitive(

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from insight.sim import geometry as geo
+from insight.sim.scene import FINGER_TRAVEL
 from insight.sim.tasks.config import split_call
 
 
@@ -27,9 +28,11 @@ def near_xy(env, site: str, tol: float = 0.02, min_z: float | None = None) -> bo
     return bool(ok and (min_z is None or tcp[2] >= min_z))
 
 
-def gripper_closed(env, min_state: float = 0.2) -> bool:
-    """Fingers have been commanded shut and stopped (on an object or on each other)."""
-    return env._finger_goal < 1e-6 and env.gripper_state() >= min_state and env.finger_speed() < 0.01
+def gripper_closed(env, min_state: float = 0.2, min_command: float = 0.9) -> bool:
+    """Fingers have been commanded (at least `min_command`) shut and stopped, on an object or on
+    each other. A learned policy's gripper command is continuous: 0.97 is a close command."""
+    commanded = env._finger_goal <= (1.0 - min_command) * FINGER_TRAVEL + 1e-9
+    return bool(commanded and env.gripper_state() >= min_state and env.finger_speed() < 0.01)
 
 
 def gripper_open(env, max_state: float = 0.1) -> bool:
