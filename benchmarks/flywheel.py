@@ -1,6 +1,6 @@
 """Flywheel benchmark: base demos -> policy -> acquire the skill's gaps -> retrain -> evaluate.
 
-    python benchmarks/flywheel.py --skill flip [--demos 50] [--train-steps 3000] [--max-trials 250]
+    python benchmarks/flywheel.py --skill flip [--demos 50] [--train-steps 8000] [--max-trials 250]
                                   [--target 120] [--retrain-steps 3000] [--eval 25] [--retention 10]
                                   [--base NAME@vN --checkpoint NAME@vN]
 
@@ -28,7 +28,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--skill", default="flip")
     ap.add_argument("--demos", type=int, default=50)
-    ap.add_argument("--train-steps", type=int, default=3000)
+    ap.add_argument("--train-steps", type=int, default=8000)
     ap.add_argument("--max-trials", type=int, default=250)
     ap.add_argument("--target", type=int, default=120, help="accepted trials to stop at")
     ap.add_argument("--retrain-steps", type=int, default=3000)

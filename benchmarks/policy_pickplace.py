@@ -4,7 +4,8 @@
 
 The dataset is the output of `insight sim record --task pick_place --seed 1000 ...` +
 `insight ingest` + `insight segment`; evaluation seeds (default 0..49) must not be among the
-demo seeds (checked against the recorded seeds in the dataset lineage when available).
+demo seeds: the seeds recorded in the source MCAP files (found through the dataset's lineage) are
+read, an overlap is an error, and a dataset whose sources cannot be read is reported unverified.
 Prints training time, per-primitive success (the sim's privileged done check after each
 primitive) and end-to-end task success.
 """
@@ -15,10 +16,33 @@ import argparse
 import time
 from collections import defaultdict
 
+from insight.ingest.sources import episode_sources
 from insight.policy.plan import execute_plan
 from insight.policy.runner import load_policy
 from insight.policy.training import train
 from insight.storage import Store
+
+
+def demo_seeds(store: Store, dataset: str) -> list[int] | None:
+    """Seeds of the demos behind `dataset` (from its ingest ancestor's MCAP metadata), or None."""
+    from mcap.reader import make_reader
+
+    from insight.robots.recorder import METADATA_NAME
+
+    rec = store.lineage(dataset)
+    while rec.stage != "ingest":
+        if not rec.parents:
+            return None
+        rec = store.lineage(str(rec.parents[0]))
+    seeds = []
+    for ep in episode_sources(store, rec.ref):
+        try:
+            with open(ep["source"], "rb") as f:
+                meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
+            seeds.append(int(meta[METADATA_NAME]["seed"]))
+        except (OSError, KeyError, ValueError):
+            return None
+    return seeds
 
 
 def main() -> None:
@@ -33,6 +57,15 @@ def main() -> None:
     args = ap.parse_args()
 
     store = Store()
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    known = demo_seeds(store, args.dataset)
+    if known is None:
+        print(f"demo seeds of {args.dataset}: unverified (sources unreadable)")
+    else:
+        if overlap := sorted(set(known) & set(seeds)):
+            raise SystemExit(f"evaluation seeds {overlap[:5]}... are demo seeds of {args.dataset}")
+        print(f"demo seeds of {args.dataset}: {len(known)} demos, {len(set(known))} distinct, "
+              f"none among the evaluation seeds")
     if args.checkpoint:
         ckpt, train_s = args.checkpoint, float("nan")
     else:
@@ -43,7 +76,6 @@ def main() -> None:
     policy = load_policy(ckpt, n_action_steps=args.n_action_steps)
     done, ends = defaultdict(int), defaultdict(lambda: defaultdict(int))
     successes = 0
-    seeds = range(args.first_seed, args.first_seed + args.seeds)
     for seed in seeds:
         res = execute_plan(policy, "pick_place", seed=seed, max_steps=args.max_steps)
         successes += bool(res.success)

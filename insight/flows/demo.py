@@ -36,9 +36,9 @@ class DemoSize(BaseModel):
 
 #: `--quick` is sized to finish in about ten minutes on 2 CPU cores; the full size follows the
 #: skill preset's budgets with enough demos and steps for the policy to learn something.
-QUICK = DemoSize(demos=8, train_steps=300, max_trials=6, target_successes=3, retrain_steps=150,
+QUICK = DemoSize(demos=20, train_steps=1500, max_trials=6, target_successes=3, retrain_steps=300,
                  eval_episodes=5, retention_episodes=3)
-FULL = DemoSize(demos=50, train_steps=3000, max_trials=60, target_successes=20, retrain_steps=2000,
+FULL = DemoSize(demos=50, train_steps=8000, max_trials=60, target_successes=20, retrain_steps=2000,
                 eval_episodes=25, retention_episodes=10)
 
 
