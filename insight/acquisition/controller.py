@@ -21,6 +21,7 @@ from insight.robots.safety import SafetyLimits
 from insight.schemas import AXES, GapProposal
 
 log = logging.getLogger(__name__)
+HOLDING_STATE = 0.1  # gripper state (0 open, 1 fingers touching) above which the fingers hold something
 
 
 @dataclass(frozen=True)
@@ -65,8 +66,14 @@ def execute_gap(
     limits: SafetyLimits | None,
     config: ControllerConfig = ControllerConfig(),
     completion_check: Callable[[Observation], bool] | None = None,
+    gripper_command: float | None = None,
 ) -> tuple[PrimitiveEpisode, GapOutcome, Observation]:
-    """Drive one axis by the proposed signed magnitude; stop early when the check fires."""
+    """Drive one axis by the proposed signed magnitude; stop early when the check fires.
+
+    The gripper holds `gripper_command` (the last one sent before the gap). Without it, any
+    finger closure reads as holding: fingers stopped on an object read partly closed (a 4 cm
+    block ~0.5), so a "closed past half-way" guess would drop what is held.
+    """
     episode = PrimitiveEpisode(label=label)
     mag, clamped = clamp_to_box(proposal, obs.state[:3], limits)
     if proposal.already_complete:
@@ -78,7 +85,9 @@ def execute_gap(
         per_step = min(per_step, 0.999 * cap / env.control_hz)
     n = max(1, math.ceil(abs(mag) / per_step - 1e-9))
     delta = mag / n
-    gripper_cmd = 1.0 if obs.state[6] > 0.5 else 0.0
+    if gripper_command is None:
+        gripper_command = 1.0 if obs.state[6] > HOLDING_STATE else 0.0
+    gripper_cmd = float(gripper_command)
     i = AXES.index(proposal.axis)
     ended_by, done = "magnitude", 0.0
     for _ in range(n):
