@@ -44,6 +44,7 @@ def test_getter_error_code_is_raised(make_env, arm):
 
 
 def test_ctrl_c_during_motion_sends_stop(make_env, arm, clock):
+    previous = signal.getsignal(signal.SIGINT)  # SIG_IGN in a background job, else the default
     clock.on_sleep = lambda n: os.kill(os.getpid(), signal.SIGINT) if n == 3 else None
     steps = 0
     with pytest.raises(KeyboardInterrupt):
@@ -53,7 +54,7 @@ def test_ctrl_c_during_motion_sends_stop(make_env, arm, clock):
                 steps += 1
     assert steps == 2
     _assert_stopped_then_disconnected(arm)
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) == previous
 
 
 def test_sigterm_is_handled_like_ctrl_c(make_env, arm, clock):
