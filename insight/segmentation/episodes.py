@@ -27,8 +27,13 @@ class SourceEpisode:
 
 
 def read_episodes(ds, indices: list[int] | None = None) -> list[SourceEpisode]:
-    """Episodes of a LeRobotDataset (all by default), tables only."""
-    cols = ds.hf_dataset.with_format("numpy").select_columns(
+    """Episodes of a LeRobotDataset (all by default), tables only.
+
+    Read as Arrow, not through `datasets`' numpy formatter: that formatter imports torchcodec
+    when it is in sys.modules, and a torchcodec import that fails (no system FFmpeg) while
+    another thread is mid-import raises in segmentation's task threads.
+    """
+    cols = ds.hf_dataset.with_format("arrow").select_columns(
         ["observation.state", "action", "timestamp", "episode_index", "task_index"])
     if indices is None:
         table = cols[:]
@@ -37,17 +42,25 @@ def read_episodes(ds, indices: list[int] | None = None) -> list[SourceEpisode]:
                                                   int(ds.meta.episodes[i]["dataset_to_index"]))]
         table = cols[rows]
     tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
-    ep_col = np.asarray(table["episode_index"])
-    state = np.stack(table["observation.state"]).astype(np.float32)
-    action = np.stack(table["action"]).astype(np.float32)
-    task_col = np.asarray(table["task_index"])
-    stamp = np.asarray(table["timestamp"], dtype=np.float64)
+    ep_col = _column(table, "episode_index")
+    state = _column(table, "observation.state").astype(np.float32)
+    action = _column(table, "action").astype(np.float32)
+    task_col = _column(table, "task_index")
+    stamp = _column(table, "timestamp").astype(np.float64)
     out = []
     for ep in sorted(set(ep_col.tolist())):
         rows = np.nonzero(ep_col == ep)[0]
         task = tasks[int(task_col[rows[0]])]
         out.append(SourceEpisode(int(ep), task, state[rows], action[rows], stamp[rows]))
     return out
+
+
+def _column(table, name: str) -> np.ndarray:
+    """An Arrow column as numpy: (rows,) for scalars, (rows, dim) for fixed-size vectors."""
+    col = table.column(name).combine_chunks()
+    if hasattr(col, "flatten") and hasattr(col.type, "value_type"):  # list / fixed-size list
+        return col.flatten().to_numpy(zero_copy_only=False).reshape(len(col), -1)
+    return col.to_numpy(zero_copy_only=False)
 
 
 def decode_episode(ds, ep: SourceEpisode, key: str, frames: list[int] | None = None) -> np.ndarray:
