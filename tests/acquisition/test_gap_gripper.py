@@ -3,6 +3,8 @@ closed, and a gap must not read that as "open" and drop what the policy grasped.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -23,19 +25,24 @@ def _grasped(env, seed: int = 0):
     return obs
 
 
-@pytest.mark.parametrize("command", [1.0, 0.97, None])  # scripted, a policy's, none given (state)
-def test_gap_keeps_a_grasp_whose_fingers_read_half_closed(command):
+# scripted (1.0) and policy (0.97) commands are held as sent; with none given, the fingers' reading
+# decides, and a policy's grasp reads ~0.39 (measured on flip trials; the scripted one reads 0.59)
+@pytest.mark.parametrize("command, reads, held", [(1.0, None, 1.0), (0.97, None, 0.97), (None, 0.39, 1.0)])
+def test_gap_keeps_a_grasp_whose_fingers_read_half_closed(command, reads, held):
     env = make_env("flip", width=32, height=32)
     try:
         obs = _grasped(env)
         assert env.is_primitive_done("lift upward")
         state = float(obs.state[6])
         assert 0.1 < state < 0.9, state  # stopped on the block, not touching each other
+        if reads is not None:
+            obs = dataclasses.replace(obs, state=np.concatenate([obs.state[:6], [reads]]).astype(np.float32))
         proposal = GapProposal(axis="dry", signed_magnitude_deg=float(np.degrees(env.gap_motion(
             "rotate the block upright").magnitude)))
-        _, outcome, obs = execute_gap(env, "rotate the block upright", proposal, obs, limits=env.limits,
-                                      gripper_command=command)
+        episode, outcome, obs = execute_gap(env, "rotate the block upright", proposal, obs, limits=env.limits,
+                                            gripper_command=command)
         assert outcome.ended_by == "magnitude"
+        assert np.allclose(np.stack(episode.actions)[:, 6], held)
         assert env.is_primitive_done("lift upward"), "the block fell out of the grasp"
         assert env.is_primitive_done("rotate the block upright")
         assert abs(float(obs.state[6]) - state) < 0.1
