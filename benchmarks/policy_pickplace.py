@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import time
 from collections import defaultdict
+from pathlib import Path
 
 from insight.ingest.sources import episode_sources
 from insight.policy.plan import execute_plan
@@ -25,8 +26,7 @@ from insight.storage import Store
 
 def demo_seeds(store: Store, dataset: str) -> list[int] | None:
     """Seeds of the demos behind `dataset` (from its ingest ancestor's MCAP metadata), or None."""
-    from mcap.reader import make_reader
-
+    from insight.ingest.mcapio import read_mcap
     from insight.robots.recorder import METADATA_NAME
 
     rec = store.lineage(dataset)
@@ -37,10 +37,8 @@ def demo_seeds(store: Store, dataset: str) -> list[int] | None:
     seeds = []
     for ep in episode_sources(store, rec.ref):
         try:
-            with open(ep["source"], "rb") as f:
-                meta = {m.name: m.metadata for m in make_reader(f).iter_metadata()}
-            seeds.append(int(meta[METADATA_NAME]["seed"]))
-        except (OSError, KeyError, ValueError):
+            seeds.append(int(read_mcap(Path(ep["source"]), set()).metadata[METADATA_NAME]["seed"]))
+        except (KeyError, ValueError):  # an unreadable file raises IngestError, a ValueError
             return None
     return seeds
 

@@ -100,19 +100,19 @@ class ProgressChunks(torch.utils.data.Dataset):
     """
 
     def __init__(self, root: Path, chunk_size: int, image_size: int | None) -> None:
-        from insight.segmentation.episodes import decode_episode, read_episodes
+        from insight.segmentation.episodes import arrow_column, decode_episode, read_episodes
 
         self.meta = open_meta(root)
         ds = LeRobotDataset(repo_id=self.meta.repo_id, root=root)
-        cols = ds.hf_dataset.with_format("numpy")[:]
-        self._state = torch.as_tensor(np.stack(cols[STATE]), dtype=torch.float32)
-        progress = np.asarray(cols[PROGRESS], dtype=np.float64).reshape(-1)
-        self._action = torch.cat([torch.as_tensor(np.stack(cols[ACTION]), dtype=torch.float32),
+        cols = ds.hf_dataset.with_format("arrow")[:]
+        self._state = torch.as_tensor(arrow_column(cols, STATE), dtype=torch.float32)
+        progress = arrow_column(cols, PROGRESS).astype(np.float64).reshape(-1)
+        self._action = torch.cat([torch.as_tensor(arrow_column(cols, ACTION), dtype=torch.float32),
                                   torch.as_tensor(progress, dtype=torch.float32).reshape(-1, 1)], dim=-1)
-        task_index = np.asarray(cols["task_index"])
+        task_index = arrow_column(cols, "task_index")
         tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
         self._task = [tasks[int(i)] for i in task_index]
-        self._seg_end = torch.as_tensor(segment_ends(np.asarray(cols["episode_index"]), task_index, progress))
+        self._seg_end = torch.as_tensor(segment_ends(arrow_column(cols, "episode_index"), task_index, progress))
         self._offsets = torch.arange(chunk_size)
         self.image_size = image_size
         self.camera_keys = list(self.meta.camera_keys)

@@ -42,11 +42,11 @@ def read_episodes(ds, indices: list[int] | None = None) -> list[SourceEpisode]:
                                                   int(ds.meta.episodes[i]["dataset_to_index"]))]
         table = cols[rows]
     tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
-    ep_col = _column(table, "episode_index")
-    state = _column(table, "observation.state").astype(np.float32)
-    action = _column(table, "action").astype(np.float32)
-    task_col = _column(table, "task_index")
-    stamp = _column(table, "timestamp").astype(np.float64)
+    ep_col = arrow_column(table, "episode_index")
+    state = arrow_column(table, "observation.state").astype(np.float32)
+    action = arrow_column(table, "action").astype(np.float32)
+    task_col = arrow_column(table, "task_index")
+    stamp = arrow_column(table, "timestamp").astype(np.float64)
     out = []
     for ep in sorted(set(ep_col.tolist())):
         rows = np.nonzero(ep_col == ep)[0]
@@ -55,7 +55,7 @@ def read_episodes(ds, indices: list[int] | None = None) -> list[SourceEpisode]:
     return out
 
 
-def _column(table, name: str) -> np.ndarray:
+def arrow_column(table, name: str) -> np.ndarray:
     """An Arrow column as numpy: (rows,) for scalars, (rows, dim) for fixed-size vectors."""
     col = table.column(name).combine_chunks()
     if hasattr(col, "flatten") and hasattr(col.type, "value_type"):  # list / fixed-size list
