@@ -1,11 +1,13 @@
-# Base skill: grasp the drawer handle from above and pull the drawer open (-y).
+# Base skill: grasp the drawer handle from above and pull the drawer open (-y). The cabinet stands
+# anywhere over 19 cm along y: a policy trained from scratch on 64x64 frames only goes where it saw
+# handles, and with the 5 cm range it had, it reached for a closed drawer's handle on an open one.
 name: drawer_open
 instruction: open the drawer
 kind: base
 objects:
   cabinet:
     builder: drawer
-    place: {x: [-0.1, 0.1], y: [0.12, 0.17]}
+    place: {x: [-0.1, 0.1], y: [-0.02, 0.17]}
 success: {joint_above: {joint: cabinet_slide, value: 0.1}}
 plan:
   - label: move gripper to the drawer handle

@@ -19,6 +19,7 @@ class ObjectPart:
     excludes: list[tuple[str, str]] = field(default_factory=list)
     free: bool = True  # the root body has a free joint (placed through qpos, not body_pos)
     rest_z: float = 0.0  # height of the root above the table when resting upright
+    side_z: float | None = None  # ... when lying on its side (local +z horizontal); None: rest_z
     sites: dict[str, str] = field(default_factory=dict)  # role -> site name
     # free bodies placed with the root: body name -> position in the root frame at reset
     followers: dict[str, tuple[float, float, float]] = field(default_factory=dict)
@@ -32,19 +33,25 @@ def _f(v) -> str:
     return " ".join(f"{float(x):.5g}" for x in np.atleast_1d(v))
 
 
-def block(name: str, half: float = 0.02, mass: float = 0.05, rgba=(0.85, 0.2, 0.2, 1),
+def block(name: str, half: float = 0.02, length: float = 0.052, mass: float = 0.05, rgba=(0.85, 0.2, 0.2, 1),
           peg_radius: float = 0.008, peg_half: float = 0.006) -> ObjectPart:
-    """A cube with a cylindrical peg on its local +z face (a one-stud Lego-like block)."""
+    """A square brick `length` long along local z with a cylindrical peg on its +z end (a Lego-like block).
+
+    Why a brick, not a cube: lying on its side, the outline's long axis shows the peg axis. On a cube
+    only the peg (about one pixel in a 64x64 wrist view) tells the peg axis from the one 90 degrees off,
+    and the flip needs the grasp's closing axis across the peg.
+    """
+    hz = length / 2
     xml = f"""
-<body name="{name}" pos="0 0 {half}">
+<body name="{name}" pos="0 0 {hz}">
   <freejoint name="{name}_free"/>
-  <geom name="{name}_geom" type="box" size="{half} {half} {half}" mass="{mass}" rgba="{_f(rgba)}"
+  <geom name="{name}_geom" type="box" size="{half} {half} {hz}" mass="{mass}" rgba="{_f(rgba)}"
         friction="1 0.02 0.001"/>
-  <geom name="{name}_peg" type="cylinder" size="{peg_radius} {peg_half}" pos="0 0 {half + peg_half}"
+  <geom name="{name}_peg" type="cylinder" size="{peg_radius} {peg_half}" pos="0 0 {hz + peg_half}"
         mass="{mass * 0.05}" rgba="0.95 0.85 0.1 1"/>
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
 </body>"""
-    return ObjectPart(xml=xml, rest_z=half, sites={"grasp": name})
+    return ObjectPart(xml=xml, rest_z=hz, side_z=half, sites={"grasp": name})
 
 
 def target(name: str, radius: float = 0.03, rgba=(0.2, 0.8, 0.3, 0.6)) -> ObjectPart:
