@@ -66,11 +66,10 @@ def execute_gap(
     limits: SafetyLimits | None,
     config: ControllerConfig = ControllerConfig(),
     completion_check: Callable[[Observation], bool] | None = None,
-    gripper_command: float | None = None,
 ) -> tuple[PrimitiveEpisode, GapOutcome, Observation]:
     """Drive one axis by the proposed signed magnitude; stop early when the check fires.
 
-    The gripper holds `gripper_command` (the last one sent before the gap). Without it, any
+    The gripper holds the command in force (`env.gripper_command`). Before any command, any
     finger closure reads as holding: fingers stopped on an object read partly closed (a 4 cm
     block ~0.5), so a "closed past half-way" guess would drop what is held.
     """
@@ -85,9 +84,9 @@ def execute_gap(
         per_step = min(per_step, 0.999 * cap / env.control_hz)
     n = max(1, math.ceil(abs(mag) / per_step - 1e-9))
     delta = mag / n
-    if gripper_command is None:
-        gripper_command = 1.0 if obs.state[6] > HOLDING_STATE else 0.0
-    gripper_cmd = float(gripper_command)
+    gripper_cmd = env.gripper_command
+    if gripper_cmd is None:
+        gripper_cmd = 1.0 if obs.state[6] > HOLDING_STATE else 0.0
     i = AXES.index(proposal.axis)
     ended_by, done = "magnitude", 0.0
     for _ in range(n):

@@ -35,8 +35,7 @@ class PolicyRunner:
         out = rollout.outcome
         if out.ended_by == "error":
             raise RuntimeError(f"primitive '{label}' failed: {out.error}")
-        grip = float(rollout.actions[-1, 6]) if len(rollout.actions) else None
-        return KnownOutcome(ended_by=out.ended_by, steps=out.steps, gripper_command=grip), env.observe()
+        return KnownOutcome(ended_by=out.ended_by, steps=out.steps), env.observe()
 
 
 def completion_checks(vlm, config: CompletionCheckConfig) -> Callable[[str], Callable[[Observation], bool] | None]:

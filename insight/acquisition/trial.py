@@ -23,7 +23,6 @@ from insight.schemas import GapProposal, OracleVerdict, Plan
 class KnownOutcome(BaseModel):
     ended_by: str
     steps: int
-    gripper_command: float | None = None  # the last gripper command sent (None: no step ran)
 
 
 class KnownRunner(Protocol):
@@ -117,7 +116,6 @@ def run_trial(
     result = TrialResult(seed=seed, plan=plan)
     out = TrialOutput(result=result)
     previous: GapProposal | None = None
-    grip: float | None = None  # the gripper command in force: a gap holds it, whatever the fingers read
     try:
         for label in plan.primitive_sequence:
             check = completion_check_for(label)
@@ -125,7 +123,6 @@ def run_trial(
                 t = time.perf_counter()
                 outcome, obs = known(env, label, obs, check)
                 exec_s += time.perf_counter() - t
-                grip = outcome.gripper_command if outcome.gripper_command is not None else grip
                 rec = PrimitiveRecord(label=label, known=True, ended_by=outcome.ended_by, steps=outcome.steps)
             elif not allow_gaps:
                 raise RuntimeError(f"plan step '{label}' is not in the policy's vocabulary")
@@ -136,7 +133,7 @@ def run_trial(
                 previous = proposal
                 t = time.perf_counter()
                 episode, gap, obs = execute_gap(env, label, proposal, obs, limits=limits, config=controller,
-                                                completion_check=check, gripper_command=grip)
+                                                completion_check=check)
                 exec_s += time.perf_counter() - t
                 out.gap_episodes.append(episode)
                 rec = PrimitiveRecord(label=label, known=False, ended_by=gap.ended_by, steps=gap.steps,

@@ -48,6 +48,15 @@ class RobotEnv(Protocol):
     control_hz: float
     limits: SafetyLimits  # workspace box + speed caps every command is clipped to
 
+    @property
+    def gripper_command(self) -> float | None:
+        """The gripper command in force (the last one sent; None before any).
+
+        Not the same as the state's finger reading: fingers stopped on a held block read about
+        half closed, and whoever continues the motion must keep sending the command, not the reading.
+        """
+        ...
+
     def reset(self, seed: int | None = None) -> Observation: ...
 
     def step(self, action: np.ndarray) -> StepResult: ...

@@ -312,6 +312,11 @@ class XArmEnv:
     def read_gripper(self) -> float:
         return from_gripper_pulse(self._call("get_gripper_position"))
 
+    @property
+    def gripper_command(self) -> float | None:
+        """The closure last sent (commands inside the deadband are not sent, so not counted)."""
+        return None if self._last_gripper_pulse is None else from_gripper_pulse(self._last_gripper_pulse)
+
     # -- RobotEnv --
 
     def observe(self) -> Observation:

@@ -160,6 +160,10 @@ class SimEnv:
         q = float(self.data.qpos[self._finger_qadr])
         return float(np.clip(1.0 - q / FINGER_TRAVEL, 0.0, 1.0))
 
+    @property
+    def gripper_command(self) -> float:
+        return 1.0 - self._finger_goal / FINGER_TRAVEL
+
     def finger_speed(self) -> float:
         return abs(float(self.data.qvel[self.model.joint("finger_l").dofadr[0]]))
 

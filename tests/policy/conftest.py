@@ -89,6 +89,10 @@ class PointEnv:
     def observe(self):
         return self._obs()
 
+    @property
+    def gripper_command(self) -> float:  # the fingers follow the command at once here
+        return self.gripper
+
     def home(self):
         return self.reset(0)
 

@@ -63,7 +63,9 @@ def test_rotation_delta_is_gripper_local(make_env, arm):
 
 def test_gripper_command_in_pulses(make_env, arm):
     with make_env() as env:
+        assert env.gripper_command is None  # nothing sent yet
         env.step(np.array([0, 0, 0, 0, 0, 0, 1.0], dtype=np.float32))
         env.step(np.array([0, 0, 0, 0, 0, 0, 0.5], dtype=np.float32))
+        assert env.gripper_command == pytest.approx(0.5)  # what was sent, not what the fingers read
     sent = [c[1][0] for c in arm.calls if c[0] == "set_gripper_position"]
     assert sent == [0.0, 425.0]
