@@ -105,9 +105,9 @@ class ProgressChunks(torch.utils.data.Dataset):
         self.meta = open_meta(root)
         ds = LeRobotDataset(repo_id=self.meta.repo_id, root=root)
         cols = ds.hf_dataset.with_format("arrow")[:]
-        self._state = torch.as_tensor(arrow_column(cols, STATE), dtype=torch.float32)
+        self._state = torch.tensor(arrow_column(cols, STATE), dtype=torch.float32)  # a copy: Arrow's is read-only
         progress = arrow_column(cols, PROGRESS).astype(np.float64).reshape(-1)
-        self._action = torch.cat([torch.as_tensor(arrow_column(cols, ACTION), dtype=torch.float32),
+        self._action = torch.cat([torch.tensor(arrow_column(cols, ACTION), dtype=torch.float32),
                                   torch.as_tensor(progress, dtype=torch.float32).reshape(-1, 1)], dim=-1)
         task_index = arrow_column(cols, "task_index")
         tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
@@ -117,8 +117,9 @@ class ProgressChunks(torch.utils.data.Dataset):
         self.image_size = image_size
         self.camera_keys = list(self.meta.camera_keys)
         self._frames: dict[str, torch.Tensor] = {}
+        episodes = read_episodes(ds)
         for key in self.camera_keys:
-            decoded = [decode_episode(ds, ep, key) for ep in read_episodes(ds)]
+            decoded = [decode_episode(ds, ep, key) for ep in episodes]
             frames = torch.from_numpy(np.concatenate(decoded)).permute(0, 3, 1, 2)  # (N, 3, H, W) uint8
             if len(frames) != len(self._task):
                 raise ValueError(f"{root}: {key} decodes to {len(frames)} frames, the tables have {len(self._task)}")
