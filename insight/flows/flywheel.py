@@ -10,6 +10,7 @@ transaction, on the oracle's verdict.
 from __future__ import annotations
 
 import json
+import re
 import time
 from pathlib import Path
 
@@ -165,7 +166,10 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
     ck_ref, ck_dir, vocab = _checkpoint(st, checkpoint or cfg.base_checkpoint_name)
     base_ref = st.resolve(base or cfg.base_dataset_name)
     version = _trial_version(cfg)
-    buffer_root = st.root / "acquisition" / cfg.name / f"{ck_ref.name}-v{ck_ref.version}" / version.split("|")[-1]
+    # keyed by code version too: a rerun of the same code resumes this buffer (its trials are cached),
+    # a changed controller or policy runner starts a fresh one instead of mixing in trials it did not run
+    buffer_root = (st.root / "acquisition" / cfg.name / f"{ck_ref.name}-v{ck_ref.version}"
+                   / re.sub(r"[^A-Za-z0-9._-]+", "-", version))
     buf = TrialBuffer(buffer_root)
     buf.discard_staged()
     run = trial_task.with_options(**task_options(
