@@ -31,7 +31,7 @@ plan:
     script: {move: {delta: [0, 0, 0.08]}}
   - label: move gripper to the target
     dominant_axis: xy
-    done: {near_xy: {site: target, tol: 0.015, min_z: 0.1}}
+    done: {near_xy: {site: target, tol: 0.03, min_z: 0.1}}  # what the success check allows
     script: {move_to: {site: target}}
   - label: lower gripper
     dominant_axis: z
