@@ -346,12 +346,16 @@ class XArmEnv:
                           info={"clip_reasons": reasons, "frame_time_s": dict(self.frame_times)})
 
     def home(self) -> Observation:
-        """Straight line to `home_mm_deg` at the speed cap (blocking), gripper open."""
+        """Open the gripper, rise straight up to the home height, then a straight line to
+        `home_mm_deg`, all at the speed cap and blocking (a closed hand would drag what it holds)."""
         self._require_motion()
         with self._failsafe():
-            pos, rpy = from_sdk_pose(self.config.home_mm_deg)
-            self._move_to(pos, rpy, wait=True)
             self._command_gripper(0.0, wait=True)
+            pos, rpy = from_sdk_pose(self.config.home_mm_deg)
+            now, now_rpy = self.read_pose()
+            if now[2] < pos[2]:
+                self._move_to(np.array([now[0], now[1], pos[2]]), now_rpy, wait=True)
+            self._move_to(pos, rpy, wait=True)
             self._next_tick = None
         return self.observe()
 

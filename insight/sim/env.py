@@ -97,7 +97,20 @@ class SimEnv:
         return Observation(state=state, images=self.render(), time_s=float(self.data.time))
 
     def home(self, max_steps: int = 120) -> Observation:
-        """Drive (not teleport) back to the home pose with the gripper open."""
+        """Drive (not teleport) back to the home pose: release, rise straight up, then return.
+
+        Releasing and rising first matters: a hand still closed on a drawer handle would drag the
+        drawer along on its way home, and a low sideways path sweeps through what it just placed.
+        """
+        for _ in range(max_steps // 4):  # release in place
+            if self.gripper_command <= 0.0 and self.gripper_state() < 0.05:
+                break
+            self.step(np.zeros(7))
+        for _ in range(max_steps):  # rise to the home height
+            dz = HOME_POS[2] - self.tcp_pose()[0][2]
+            if dz < 0.003:
+                break
+            self.step(np.array([0.0, 0.0, dz, 0.0, 0.0, 0.0, 0.0]))
         for _ in range(max_steps):
             pos, quat = self.tcp_pose()
             dp = HOME_POS - pos

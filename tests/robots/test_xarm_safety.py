@@ -67,6 +67,10 @@ def test_home_moves_at_cap_inside_box_and_opens_gripper(make_env, arm):
     arm.gripper = 0
     with make_env() as env:
         obs = env.home()
+    names = arm.names()
+    assert names.index("set_gripper_position") < names.index("set_position")  # release first
+    rise = _moves(arm)[0]
+    assert [rise[k] for k in ("x", "y", "z")] == [300, 100, 250]  # straight up to the home height
     m = _moves(arm)[-1]
     assert [m[k] for k in ("x", "y", "z", "roll", "pitch", "yaw")] == [400, 0, 250, 180, 0, 0]
     assert m["speed"] == 100 and m["wait"] is True

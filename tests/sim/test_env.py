@@ -100,6 +100,25 @@ def test_home_is_driven_not_teleported(env):
     assert obs.state[3] == pytest.approx(np.pi, abs=0.03) and obs.state[6] < 0.05
 
 
+def test_home_releases_before_it_leaves():
+    """After pulling a drawer open the hand still grips the handle: going home must not drag the
+    drawer back in (it did: drawer_open retention scored 3/10 with every primitive done)."""
+    from insight.sim.scripted import run_scripted
+
+    e = make_env("drawer_open", width=32, height=32)
+    try:
+        roll = run_scripted(e, 3)
+        e.reset(3)
+        for action in roll.actions:
+            e.step(action)
+        assert e.is_success() and e.gripper_command == 1.0
+        e.home()
+        assert e.is_success(), f"drawer dragged to {e.joint_q('cabinet_slide'):.3f}"
+        assert np.linalg.norm(e.tcp_pose()[0] - HOME_POS) < 0.005 and e.gripper_state() < 0.05
+    finally:
+        e.close()
+
+
 def test_observation_has_two_cameras_and_no_privileged_state():
     e = make_env("pick_place", width=32, height=24)
     obs = e.reset(0)
