@@ -13,6 +13,7 @@ policy:
   n_action_steps: 2  # re-plan every 2 steps: 16/20 pick-and-place vs 10/20 at 5 (same checkpoint)
   conv_channels: [32, 32, 32]
   num_keypoints: 32
+  keypoint_moments: true  # keypoint spread + orientation: the grasp yaw needs which way the block lies
   hidden_dim: 256
   shift_augment: 4
   progress_index: 7  # progress (the 8th action dim) is learned past the segment end too

@@ -27,6 +27,26 @@ def test_spatial_softmax_finds_the_hot_pixel():
     assert abs(x - (-1 + 2 * 12 / 15)) < 1e-3 and abs(y - (-1 + 2 * 4 / 15)) < 1e-3
 
 
+def test_keypoint_moments_read_which_way_a_bar_lies():
+    """A bar's orientation comes out as the double angle: the same for t and t + 180 degrees,
+    opposite for t and t + 90 (what the grasp yaw of a parallel gripper needs)."""
+    ys, xs = torch.meshgrid(torch.linspace(-1, 1, 32), torch.linspace(-1, 1, 32), indexing="ij")
+
+    def bar(deg: float) -> torch.Tensor:
+        t = torch.tensor(deg).deg2rad()
+        along, across = xs * t.cos() + ys * t.sin(), -xs * t.sin() + ys * t.cos()
+        return (-(along / 0.5) ** 2 - (across / 0.1) ** 2)[None, None] * 4.0  # logits of an elongated spot
+
+    out = SpatialSoftmax(moments=True)
+    for deg in (0.0, 30.0, 75.0, -60.0):
+        spread, a, c = out(bar(deg))[0, 2:].tolist()
+        assert abs(0.5 * torch.atan2(torch.tensor(c), torch.tensor(a)).rad2deg().item() - deg) < 2.0
+        assert a * a + c * c > 0.5 and spread > 0.05  # elongated, not a point
+    assert torch.allclose(out(bar(20.0)), out(bar(200.0)), atol=1e-4)
+    assert torch.allclose(out(bar(20.0))[0, 3:], -out(bar(110.0))[0, 3:], atol=1e-3)
+    assert SpatialSoftmax()(bar(0.0)).shape == (1, 2)
+
+
 def test_random_shift_moves_whole_pixels_with_replicated_edges():
     torch.manual_seed(0)
     img = torch.zeros(64, 1, 8, 8)

@@ -33,6 +33,7 @@ class FilmCnnConfig(PreTrainedConfig):
 
     conv_channels: tuple[int, ...] = (32, 32, 32)  # first layer has stride 2, the others stride 1
     num_keypoints: int = 32
+    keypoint_moments: bool = False  # also read each keypoint's spread and orientation (see SpatialSoftmax)
     label_buckets: int = 4096  # hashed word / word-pair vocabulary
     label_dim: int = 64
     state_dim: int = 64

@@ -50,10 +50,17 @@ class LabelEncoder(nn.Module):
 
 
 class SpatialSoftmax(nn.Module):
-    """(B, K, H, W) feature maps -> (B, 2K) expected (x, y) in [-1, 1] per map."""
+    """(B, K, H, W) feature maps -> per map the expected (x, y) in [-1, 1]: (B, 2K).
 
-    def __init__(self) -> None:
+    With `moments`, also each attention's shape: spread sqrt(var_x + var_y) and orientation
+    ((var_x - var_y), 2 cov_xy) / (var_x + var_y), (B, 5K). Why: a mean says where the block is, not
+    which way it lies; the orientation pair is the double angle (cos 2t, sin 2t) scaled by elongation,
+    so it is continuous and symmetric under a half turn, exactly like a parallel-jaw grasp's yaw.
+    """
+
+    def __init__(self, moments: bool = False) -> None:
         super().__init__()
+        self.moments = moments
         self.log_temperature = nn.Parameter(torch.zeros(()))
 
     def forward(self, x: Tensor) -> Tensor:
@@ -61,16 +68,22 @@ class SpatialSoftmax(nn.Module):
         attn = torch.softmax(x.reshape(b, k, h * w) / self.log_temperature.exp(), dim=-1)
         ys = torch.linspace(-1.0, 1.0, h, device=x.device, dtype=x.dtype)
         xs = torch.linspace(-1.0, 1.0, w, device=x.device, dtype=x.dtype)
-        grid_y, grid_x = torch.meshgrid(ys, xs, indexing="ij")
-        ex = attn @ grid_x.reshape(-1, 1)
-        ey = attn @ grid_y.reshape(-1, 1)
-        return torch.cat([ex, ey], dim=-1).reshape(b, 2 * k)
+        grid_y, grid_x = (g.reshape(-1, 1) for g in torch.meshgrid(ys, xs, indexing="ij"))
+        ex, ey = attn @ grid_x, attn @ grid_y
+        if not self.moments:
+            return torch.cat([ex, ey], dim=-1).reshape(b, 2 * k)
+        vx = (attn @ grid_x.square() - ex.square()).clamp(min=0.0)
+        vy = (attn @ grid_y.square() - ey.square()).clamp(min=0.0)
+        cxy = attn @ (grid_x * grid_y) - ex * ey
+        total = vx + vy + 1e-6
+        return torch.cat([ex, ey, total.sqrt(), (vx - vy) / total, 2.0 * cxy / total], dim=-1).reshape(b, 5 * k)
 
 
 class FilmEncoder(nn.Module):
     """One camera: conv layers (the first with stride 2), each FiLM-modulated by the label."""
 
-    def __init__(self, channels: tuple[int, ...], num_keypoints: int, label_dim: int) -> None:
+    def __init__(self, channels: tuple[int, ...], num_keypoints: int, label_dim: int,
+                 moments: bool = False) -> None:
         super().__init__()
         self.convs, self.norms, self.films = nn.ModuleList(), nn.ModuleList(), nn.ModuleList()
         c_in = 3
@@ -83,8 +96,8 @@ class FilmEncoder(nn.Module):
             self.films.append(film)
             c_in = c
         self.keypoints = nn.Conv2d(c_in, num_keypoints, 1)
-        self.softmax = SpatialSoftmax()
-        self.out_dim = 2 * num_keypoints + c_in
+        self.softmax = SpatialSoftmax(moments)
+        self.out_dim = (5 if moments else 2) * num_keypoints + c_in
 
     def forward(self, img: Tensor, label: Tensor) -> Tensor:
         x = img * 2.0 - 1.0
@@ -118,7 +131,8 @@ class FilmCnnPolicy(PreTrainedPolicy):
         self.camera_keys = sorted(config.image_features)
         self.label = LabelEncoder(config.label_buckets, config.label_dim)
         self.encoders = nn.ModuleList(
-            FilmEncoder(config.conv_channels, config.num_keypoints, config.label_dim) for _ in self.camera_keys
+            FilmEncoder(config.conv_channels, config.num_keypoints, config.label_dim, config.keypoint_moments)
+            for _ in self.camera_keys
         )
         state = config.robot_state_feature
         self.state = nn.Linear(state.shape[0], config.state_dim) if state is not None else None
