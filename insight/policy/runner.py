@@ -17,6 +17,7 @@ from lerobot.policies.factory import make_pre_post_processors
 from insight.policy import build
 from insight.policy.data import ACTION_DIM, resize_images
 from insight.robots.base import Observation, RobotEnv
+from insight.robots.rotations import local_delta
 
 EndReason = Literal["progress", "stall", "completion_check", "step_limit", "error"]
 #: a completion check gets (label, observation) and returns True once it votes the primitive done
@@ -111,6 +112,7 @@ def run_primitive(
     *,
     progress_threshold: float = 0.95,
     stall_speed: float = 1e-3,
+    stall_rot: float = 5e-3,
     stall_steps: int = 10,
     completion_check: CompletionCheck | None = None,
     max_steps: int = 200,
@@ -120,7 +122,9 @@ def run_primitive(
 
     Ends on predicted progress >= `progress_threshold` (before running that step's action, which
     the policy places past the primitive's end); end-effector translation below
-    `stall_speed` [m/step] (and an unchanged gripper) for `stall_steps` consecutive steps;
+    `stall_speed` [m/step], rotation below `stall_rot` [rad/step] and an unchanged gripper for
+    `stall_steps` consecutive steps (a rotation in place is motion: turning a held block upright
+    moves no position);
     `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`.
     """
     policy.reset()
@@ -142,7 +146,9 @@ def run_primitive(
             if keep_observations:
                 kept.append(obs)
             moved = np.linalg.norm(states[-1][:3] - states[-2][:3])
-            still = still + 1 if moved < stall_speed and abs(states[-1][6] - states[-2][6]) < 1e-3 else 0
+            turned = np.linalg.norm(local_delta(states[-2][3:6], states[-1][3:6]))
+            idle = moved < stall_speed and turned < stall_rot and abs(states[-1][6] - states[-2][6]) < 1e-3
+            still = still + 1 if idle else 0
             if still >= stall_steps:
                 ended = "stall"
                 break

@@ -1,0 +1,33 @@
+"""How a primitive run ends: a rotation in place is motion, not a stall."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from insight.policy.runner import run_primitive
+from insight.sim.tasks.registry import make_env
+
+
+class _Constant:
+    """Stands in for a loaded policy: the same action, progress 0, every step."""
+
+    def __init__(self, action) -> None:
+        self.action = np.asarray(action, dtype=np.float32)
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs, label):
+        return self.action, 0.0
+
+
+def test_turning_in_place_is_not_a_stall_but_standing_still_is():
+    env = make_env("flip", width=32, height=32)
+    try:
+        env.reset(0)
+        turn = run_primitive(_Constant([0, 0, 0, 0, 0.05, 0, 0]), env, "rotate", max_steps=25)
+        assert turn.outcome.ended_by == "step_limit" and turn.outcome.steps == 25
+        hold = run_primitive(_Constant(np.zeros(7)), env, "hold", max_steps=25)
+        assert hold.outcome.ended_by == "stall" and hold.outcome.steps < 25  # 10 still steps, once settled
+    finally:
+        env.close()
