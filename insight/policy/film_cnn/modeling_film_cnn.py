@@ -164,7 +164,10 @@ class FilmCnnPolicy(PreTrainedPolicy):
                 img = random_shift(img, self.config.shift_augment)
             feats.append(encoder(img, label))
         if self.state is not None:
-            feats.append(F.relu(self.state(batch[OBS_STATE])))
+            state = batch[OBS_STATE]
+            if self.config.state_clip is not None:
+                state = state.clamp(-self.config.state_clip, self.config.state_clip)
+            feats.append(F.relu(self.state(state)))
         out = self.head(torch.cat(feats, dim=-1))
         return out.reshape(-1, self.config.chunk_size, self.action_dim)
 
