@@ -78,3 +78,27 @@ def test_lerobot_builds_film_cnn_from_its_type():
     assert first.shape == (1, 8)
     queued = [policy.select_action(batch) for _ in range(cfg.n_action_steps - 1)]
     assert len(policy._queue) == 0 and len(queued) == cfg.n_action_steps - 1
+
+
+def test_state_far_outside_the_training_range_reads_as_its_edge():
+    """A normalized state 150 std out (a flip's pitch in pick-and-place units) acts like one 5 std out."""
+    torch.manual_seed(0)
+    features = dict(
+        input_features={"observation.images.scene": PolicyFeature(FeatureType.VISUAL, (3, 16, 16)),
+                        "observation.state": PolicyFeature(FeatureType.STATE, (7,))},
+        output_features={"action": PolicyFeature(FeatureType.ACTION, (8,))})
+    img = torch.rand(1, 3, 16, 16)
+
+    def chunk(policy, pitch: float) -> torch.Tensor:
+        state = torch.zeros(1, 7)
+        state[0, 4] = pitch
+        return policy.predict_action_chunk({"observation.images.scene": img, "observation.state": state,
+                                            "task": "lower gripper"})
+
+    for clip in (5.0, None):
+        cfg = make_policy_config("film_cnn", device="cpu", conv_channels=[4], num_keypoints=2, hidden_dim=8,
+                                 state_clip=clip, **features)
+        policy = get_policy_class("film_cnn")(cfg)
+        same = torch.allclose(chunk(policy, 150.0), chunk(policy, 5.0))
+        assert same == (clip is not None)
+        assert not torch.allclose(chunk(policy, 2.0), chunk(policy, 0.0))  # inside the range it still counts
