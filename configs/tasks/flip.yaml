@@ -32,7 +32,9 @@ plan:
   - label: lower gripper
     dominant_axis: z
     direction: -1
-    done: {tcp_below: {z: 0.03}}
+    # the block within 2 cm of the table (a short drop on release is harmless): a standing brick
+    # held at its middle keeps the hand above the pick-and-place check's 3 cm
+    done: {not: {lifted: {object: block, height: 0.02}}}
     script: {lower_to: {z: 0.024}}
   - label: open gripper
     gripper_event: open
