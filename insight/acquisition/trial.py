@@ -132,8 +132,8 @@ def run_trial(
                 vlm_s += time.perf_counter() - t
                 previous = proposal
                 t = time.perf_counter()
-                episode, gap, obs = execute_gap(env, label, proposal, obs, limits=limits, config=controller,
-                                                completion_check=check)
+                episode, gap, obs = execute_gap(env, label, proposal, obs, limits=limits,
+                                                config=controller, completion_check=check)
                 exec_s += time.perf_counter() - t
                 out.gap_episodes.append(episode)
                 rec = PrimitiveRecord(label=label, known=False, ended_by=gap.ended_by, steps=gap.steps,

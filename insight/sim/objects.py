@@ -28,6 +28,10 @@ class ObjectPart:
     equalities: str = ""  # MJCF <equality> children
     pairs: str = ""  # MJCF <contact><pair> children (explicit contacts with their own friction)
 
+    def rest_height(self, side: bool = False) -> float:
+        """Height of the root above the table at rest, upright or lying on its side."""
+        return self.side_z if side and self.side_z is not None else self.rest_z
+
 
 def _f(v) -> str:
     return " ".join(f"{float(x):.5g}" for x in np.atleast_1d(v))

@@ -27,8 +27,7 @@ def place_objects(env, rng: np.random.Generator) -> None:
         quat = geo.quat_from_rotvec([0.0, 0.0, yaw])
         if p.side:  # local +z onto world +x first, then yaw about world z
             quat = geo.quat_mul(quat, geo.quat_from_rotvec([0.0, math.pi / 2, 0.0]))
-        part = env.parts[name]
-        z = p.z if p.z is not None else part.side_z if p.side and part.side_z is not None else part.rest_z
+        z = env.parts[name].rest_height(p.side) if p.z is None else p.z
         pos = np.array([xy[0], xy[1], z])
         placed[name] = pos
         if env.parts[name].free:
