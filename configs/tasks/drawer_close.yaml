@@ -18,4 +18,7 @@ plan:
     dominant_axis: xy
     direction: 1
     done: {joint_below: {joint: cabinet_slide, value: 0.01}}
-    gap: {joint_travel: {joint: cabinet_slide, to: 0.0, axis: dy, scale: -1.0, extra: 0.015}}
+    # extra: the approach ends with the bar between the open fingers, so the front finger meets it
+    # ~3 cm into the push; 4 cm more than the drawer's travel closes it by contact, not by coasting
+    # (at 1.5 cm, 1 of 8 pushes left the drawer 0.7 cm open, and the learned push stopped earlier still).
+    gap: {joint_travel: {joint: cabinet_slide, to: 0.0, axis: dy, scale: -1.0, extra: 0.04}}
