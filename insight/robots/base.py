@@ -25,6 +25,12 @@ ACTION_NAMES = ("dx", "dy", "dz", "drx", "dry", "drz", "gripper_cmd")
 CAMERAS = ("scene", "wrist")
 
 
+class HomeBlocked(RuntimeError):
+    """Going home, the straight rise did not reach the home height: something holds the hand
+    (fingers hooked under a drawer bar). The robot stops there instead of travelling sideways
+    low, which drags whatever it is caught on; a person (or a sim reset) must free it."""
+
+
 @dataclass
 class Observation:
     """What a policy may see. Privileged simulator state is never stored here."""
@@ -64,7 +70,9 @@ class RobotEnv(Protocol):
     def observe(self) -> Observation: ...
 
     def home(self) -> Observation:
-        """Move to the canonical home pose (gripper open) and return the observation there."""
+        """Move to the canonical home pose (gripper open) and return the observation there.
+
+        Release, rise straight up, then return; raises `HomeBlocked` if the rise is held back."""
         ...
 
     def close(self) -> None: ...

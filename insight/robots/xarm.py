@@ -23,7 +23,7 @@ import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from insight.robots.base import CAMERAS, Observation, StepResult
+from insight.robots.base import CAMERAS, HomeBlocked, Observation, StepResult
 from insight.robots.cameras import Camera, CameraConfig, CaptureFactory, open_cameras
 from insight.robots.rotations import apply_local_delta
 from insight.robots.safety import SafetyLimits, clip_action
@@ -35,6 +35,7 @@ MODE_TEACH, MODE_ONLINE_CARTESIAN = 2, 7  # SDK set_mode values
 STATE_READY, STATE_STOP = 0, 4
 BOX_TOLERANCE_M = 0.005  # measured pose may sit this far outside the box (tracking overshoot)
 _GRIPPER_DEADBAND_PULSE = 8.0
+_HOME_RISE_TOL_M = 0.005  # a rise ending further below the home height than this was held back
 
 #: SDK API return codes (xarm/x3/code.py APIState; meanings from the SDK's xarm_api_code.md)
 API_CODES: dict[int, str] = {
@@ -347,7 +348,8 @@ class XArmEnv:
 
     def home(self) -> Observation:
         """Open the gripper, rise straight up to the home height, then a straight line to
-        `home_mm_deg`, all at the speed cap and blocking (a closed hand would drag what it holds)."""
+        `home_mm_deg`, all at the speed cap and blocking (a closed hand would drag what it holds).
+        A rise that ends short of the home height raises `HomeBlocked` before any sideways move."""
         self._require_motion()
         with self._failsafe():
             self._command_gripper(0.0, wait=True)
@@ -355,6 +357,10 @@ class XArmEnv:
             now, now_rpy = self.read_pose()
             if now[2] < pos[2]:
                 self._move_to(np.array([now[0], now[1], pos[2]]), now_rpy, wait=True)
+                reached = self.read_pose()[0][2]
+                if reached < pos[2] - _HOME_RISE_TOL_M:
+                    raise HomeBlocked(f"xArm home: the rise stopped at z={reached:.3f} m (home {pos[2]:.3f} m); "
+                                      "stopped instead of moving sideways this low")
             self._move_to(pos, rpy, wait=True)
             self._next_tick = None
         return self.observe()

@@ -14,7 +14,7 @@ import logging
 import mujoco
 import numpy as np
 
-from insight.robots.base import CAMERAS, Observation, StepResult
+from insight.robots.base import CAMERAS, HomeBlocked, Observation, StepResult
 from insight.robots.safety import SafetyLimits, clip_action
 from insight.schemas import GapMotion, TaskSpec
 from insight.sim import geometry as geo
@@ -28,6 +28,8 @@ MOCAP_LEASH_M = 0.02
 MOCAP_LEASH_RAD = 0.3
 FINGER_SPEED = 0.15  # m/s per finger
 MOCAP_CHUNK = 5  # substeps between mocap/finger target updates (10 ms)
+RISE_WINDOW = 10  # control steps over which a free rise climbs ~10 cm (at the speed cap)
+RISE_MIN_M = 0.005  # a rise that climbs less than this over the window is held back
 
 
 class SimEnv:
@@ -101,16 +103,23 @@ class SimEnv:
 
         Releasing and rising first matters: a hand still closed on a drawer handle would drag the
         drawer along on its way home, and a low sideways path sweeps through what it just placed.
+        A rise that stalls below the home height raises `HomeBlocked` (open fingers hooked under
+        a drawer bar once dragged the closed drawer 4 cm open on the way back).
         """
         for _ in range(max_steps // 4):  # release in place
             if self.gripper_command <= 0.0 and self.gripper_state() < 0.05:
                 break
             self.step(np.zeros(7))
+        heights: list[float] = []
         for _ in range(max_steps):  # rise to the home height
-            dz = HOME_POS[2] - self.tcp_pose()[0][2]
-            if dz < 0.003:
+            z = float(self.tcp_pose()[0][2])
+            if HOME_POS[2] - z < 0.003:
                 break
-            self.step(np.array([0.0, 0.0, dz, 0.0, 0.0, 0.0, 0.0]))
+            heights.append(z)
+            if len(heights) > RISE_WINDOW and z - heights[-1 - RISE_WINDOW] < RISE_MIN_M:
+                raise HomeBlocked(f"home: the rise is held back at z={z:.3f} m (home {HOME_POS[2]:.2f} m): "
+                                  f"stopped instead of moving sideways this low")
+            self.step(np.array([0.0, 0.0, HOME_POS[2] - z, 0.0, 0.0, 0.0, 0.0]))
         for _ in range(max_steps):
             pos, quat = self.tcp_pose()
             dp = HOME_POS - pos

@@ -43,6 +43,7 @@ class FakeXArmAPI:
     The pose moves toward the last `set_position` target at that call's `speed` (mm/s) as the
     clock advances; the gripper pulse (0 closed .. 850 open) moves toward its target.
     `fail` maps a method name to (n, code, controller_error): the n-th call returns `code`.
+    `ceiling_mm` (None: none) is an obstacle the tool cannot rise above: motion stops there.
     """
 
     def __init__(self, clock: FakeClock, pose=(400.0, 0.0, 250.0, 180.0, 0.0, 0.0), *,
@@ -60,6 +61,7 @@ class FakeXArmAPI:
         self.gripper_enabled = False
         self.calls: list[tuple[str, tuple, dict]] = []
         self.fail: dict[str, tuple[int, int, int]] = {}
+        self.ceiling_mm: float | None = None
         self.created_with: tuple[str, dict] | None = None
         clock.on_advance.append(self._advance)
 
@@ -79,6 +81,8 @@ class FakeXArmAPI:
             dist = float(np.linalg.norm(d))
             step = self.speed * dt
             self.pose[:3] = self.target[:3] if dist <= step else self.pose[:3] + d * step / dist
+            if self.ceiling_mm is not None:
+                self.pose[2] = min(self.pose[2], self.ceiling_mm)
             dr = (self.target[3:] - self.pose[3:] + 180.0) % 360.0 - 180.0
             self.pose[3:] += np.clip(dr, -ROT_DEG_PER_S * dt, ROT_DEG_PER_S * dt)
         if self.gripper_enabled:

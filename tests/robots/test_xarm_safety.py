@@ -7,6 +7,7 @@ import logging
 import numpy as np
 import pytest
 
+from insight.robots.base import HomeBlocked
 from insight.robots.xarm import SafetyError
 
 CAP_MM_PER_STEP = 100 / 20  # max_tcp_speed_mm_s / control_hz
@@ -76,6 +77,16 @@ def test_home_moves_at_cap_inside_box_and_opens_gripper(make_env, arm):
     assert m["speed"] == 100 and m["wait"] is True
     np.testing.assert_allclose(obs.state[:3], [0.4, 0.0, 0.25], atol=1e-6)
     assert obs.state[6] == pytest.approx(0.0)
+
+
+def test_home_stops_when_the_rise_is_held_back(make_env, arm):
+    """Caught under something, the arm must not go on sideways below the home height."""
+    arm.pose[:] = [300, 100, 100, 180, 0, 20]
+    arm.ceiling_mm = 160.0
+    with make_env() as env, pytest.raises(HomeBlocked, match="z=0.160"):
+        env.home()
+    assert len(_moves(arm)) == 1 and _moves(arm)[0]["z"] == 250  # the rise, and nothing after it
+    np.testing.assert_allclose(arm.pose[:2], [300, 100])
 
 
 def test_refuses_to_command_from_outside_box(make_env, arm):

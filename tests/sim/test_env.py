@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from insight.robots.base import GroundingSource, RobotEnv
+from insight.robots.base import GroundingSource, HomeBlocked, RobotEnv
 from insight.sim import make_env
 from insight.sim.scene import HOME_POS
 from insight.sim.scripted import _Driver
@@ -115,6 +115,29 @@ def test_home_releases_before_it_leaves():
         e.home()
         assert e.is_success(), f"drawer dragged to {e.joint_q('cabinet_slide'):.3f}"
         assert np.linalg.norm(e.tcp_pose()[0] - HOME_POS) < 0.005 and e.gripper_state() < 0.05
+    finally:
+        e.close()
+
+
+def test_home_stops_when_fingers_are_hooked_under_the_bar():
+    """A low push that runs the open hand under the handle bar hooks the fingers on it: the rise
+    stalls at ~0.13 m and the old return home dragged the closed drawer 7 cm open (a learned push
+    did the same on a fresh evaluation seed). Home must stop there instead."""
+    e = make_env("drawer_close", width=32, height=32)
+    try:
+        e.reset(1)
+        e.home()
+        bar = e.site_pos("cabinet_handle")
+        goal = np.array([bar[0] + 0.02, bar[1] - 0.10, 0.007])  # 10 cm in front of the bar, low
+        for _ in range(80):
+            e.step(np.concatenate([goal - e.tcp_pose()[0], np.zeros(4)]))
+        for _ in range(26):  # the push runs the hand under the bar, closing the drawer
+            e.step(np.array([0, 0.01, 0, 0, 0, 0, 0]))
+        assert e.is_success()
+        with pytest.raises(HomeBlocked, match="held back"):
+            e.home()
+        assert e.is_success(), f"drawer dragged to {e.joint_q('cabinet_slide'):.3f}"
+        assert e.tcp_pose()[0][2] < HOME_POS[2] - 0.05
     finally:
         e.close()
 
