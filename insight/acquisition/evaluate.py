@@ -6,10 +6,12 @@ measures the policy, and the oracle's own accuracy is reported separately from t
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from pydantic import BaseModel, Field
 
 from insight.acquisition.trial import KnownRunner, TrialResult, run_trial
-from insight.robots.base import RobotEnv
+from insight.robots.base import Observation, RobotEnv
 
 
 class FunnelStep(BaseModel):
@@ -48,11 +50,14 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
 
 
 def evaluate(env: RobotEnv, vlm, known: KnownRunner, *, task: str, instruction: str,
-             vocabulary: set[str], seeds: list[int], on_episode=None) -> EvalReport:
+             vocabulary: set[str], seeds: list[int], on_episode=None,
+             completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: None,
+             ) -> EvalReport:
+    """`completion_check_for` (label -> check or None) ends known primitives early as in trials."""
     results = []
     for seed in seeds:
         out = run_trial(env, vlm, known, instruction=instruction, vocabulary=vocabulary, seed=seed,
-                        allow_gaps=False, judge=False)
+                        allow_gaps=False, judge=False, completion_check_for=completion_check_for)
         results.append(out.result)
         if on_episode:
             on_episode(out.result)

@@ -10,9 +10,12 @@ from insight.vlm.config import CompletionConfig
 
 class CompletionCheckConfig(CompletionConfig):
     """VLM completion check with temporal voting, used for primitives whose label starts with
-    one of `labels` (the paper uses it for OOD "move to" primitives)."""
+    one of `labels` (the paper uses it for OOD "move to" primitives, in trials and in the final
+    evaluation of the skill's task; `in_evaluation: false` leaves evaluation to learned termination).
+    Retention on the base tasks never uses it: there the primitives run in distribution."""
 
     labels: list[str] = Field(default_factory=list)
+    in_evaluation: bool = True
 
 
 class SkillConfig(BaseModel):

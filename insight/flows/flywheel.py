@@ -285,7 +285,14 @@ def evaluate_task(cfg: SkillConfig, checkpoint: str, task_name: str, episodes: i
     env, vlm, known = runtime(cfg, task_name, str(ck_dir), store_root)
     seeds = [cfg.eval_seed_offset + i for i in range(episodes)]
     return evaluate(env, vlm, known, task=task_name, instruction=_instruction(task_name),
-                    vocabulary=set(vocab), seeds=seeds)
+                    vocabulary=set(vocab), seeds=seeds, completion_check_for=evaluation_checks(cfg, vlm, task_name))
+
+
+def evaluation_checks(cfg: SkillConfig, vlm, task_name: str):
+    """The skill's completion checks on its own task (if `in_evaluation`); none for retention."""
+    if cfg.completion_check.in_evaluation and task_name == cfg.task:
+        return completion_checks(vlm, cfg.completion_check)
+    return lambda _label: None
 
 
 @flow(name="evaluate", log_prints=True)

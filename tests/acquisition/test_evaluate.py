@@ -1,0 +1,44 @@
+"""Evaluation runs known primitives with the skill's completion check, on its own task only."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from insight.acquisition.evaluate import evaluate
+from insight.acquisition.skill import load_skill
+from insight.acquisition.trial import KnownOutcome
+from insight.flows.flywheel import evaluation_checks
+from insight.sim import make_env
+from insight.vlm import load_vlm_preset, make_vlm
+
+APPROACH, PUSH = "move gripper to the drawer handle", "push the drawer closed"
+
+
+def test_evaluation_ends_the_approach_by_the_completion_check(tmp_path):
+    env = make_env("drawer_close", width=32, height=32)
+    try:
+        vlm = make_vlm(load_vlm_preset("sim"), store=tmp_path, grounding=env)
+        cfg = load_skill("drawer_close")
+        ended = {}
+
+        def known(env, label, obs, check):  # drive straight to the handle; stop when the check fires
+            for step in range(60):
+                if check is not None and check(obs):
+                    ended[label] = ("completion_check", step)
+                    return KnownOutcome(ended_by="completion_check", steps=step), obs
+                target = env.site_pos("cabinet_handle") if label == APPROACH else env.tcp_pose()[0]
+                obs = env.step(np.concatenate([target - env.tcp_pose()[0], np.zeros(4)])).observation
+            ended[label] = ("step_limit", 60)
+            return KnownOutcome(ended_by="step_limit", steps=60), obs
+
+        report = evaluate(env, vlm, known, task="drawer_close", instruction="close the drawer",
+                          vocabulary={APPROACH, PUSH}, seeds=[0],
+                          completion_check_for=evaluation_checks(cfg, vlm, "drawer_close"))
+        assert report.episodes == 1 and not report.errors
+        assert ended[APPROACH][0] == "completion_check" and ended[APPROACH][1] < 60
+        assert ended[PUSH] == ("step_limit", 60)  # no check configured for the push
+        assert evaluation_checks(cfg, vlm, "drawer_open")(APPROACH) is None  # retention: learned termination
+        off = cfg.model_copy(update={"completion_check": cfg.completion_check.model_copy(update={"in_evaluation": False})})
+        assert evaluation_checks(off, vlm, "drawer_close")(APPROACH) is None
+    finally:
+        env.close()
