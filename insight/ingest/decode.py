@@ -12,7 +12,7 @@ import numpy as np
 
 from insight.ingest.align import active_span, make_clock, resample
 from insight.ingest.errors import IngestError
-from insight.ingest.geometry import matrix_to_rpy, quat_to_matrix, relative_rotvec
+from insight.rotations import local_delta, matrix_to_rpy, quat_to_matrix
 from insight.ingest.mcapio import Recording, Sample, as_bytes, get_field, read_mcap, stamp_ns
 from insight.ingest.profile import (
     ANGLE_TO_RAD, LENGTH_TO_M, CameraSpec, CommandSpec, GripperSpec, PoseSpec, Profile,
@@ -247,7 +247,7 @@ class _Decoder:
             target = np.concatenate([state[1:], state[-1:]])
             grip = target[:, 6]
         return np.concatenate([target[:, :3] - state[:, :3],
-                               relative_rotvec(state[:, 3:6], target[:, 3:6]), grip[:, None]], axis=1)
+                               local_delta(state[:, 3:6], target[:, 3:6]), grip[:, None]], axis=1)
 
     def instruction(self, task: str | None) -> str:
         if task:

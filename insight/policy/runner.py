@@ -17,7 +17,7 @@ from lerobot.policies.factory import make_pre_post_processors
 from insight.policy import build
 from insight.policy.data import ACTION_DIM, resize_images
 from insight.robots.base import Observation, RobotEnv
-from insight.robots.rotations import local_delta
+from insight.rotations import local_delta
 
 EndReason = Literal["progress", "stall", "completion_check", "step_limit", "error"]
 #: a completion check gets (label, observation) and returns True once it votes the primitive done

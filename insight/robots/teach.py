@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from insight.robots.recorder import DemoRecorder
-from insight.robots.rotations import local_delta
+from insight.rotations import local_delta
 from insight.robots.xarm import XArmEnv
 
 

@@ -15,7 +15,7 @@ from mcap.writer import Writer
 from mcap_protobuf.writer import Writer as ProtobufWriter
 from mcap_ros2.writer import Writer as Ros2Writer
 
-from insight.ingest.geometry import relative_rotvec, rpy_to_matrix
+from insight.rotations import local_delta, rpy_to_matrix
 from insight.robots.base import Observation
 from insight.robots.recorder import DemoRecorder, GroundTruthSegment
 
@@ -58,7 +58,7 @@ def write_insight(path: Path, n: int = 30, *, task: str = "pick up the cube", ca
     with DemoRecorder(path, task=task, start_ns=T0, metadata={"task_name": "pick"}) as rec:
         for k in range(n):
             nxt = s[min(k + 1, n - 1)]
-            action = np.r_[nxt[:3] - s[k, :3], relative_rotvec(s[k:k + 1, 3:6], nxt[None, 3:6])[0], nxt[6]]
+            action = np.r_[nxt[:3] - s[k, :3], local_delta(s[k:k + 1, 3:6], nxt[None, 3:6])[0], nxt[6]]
             rec.write(Observation(s[k].astype(np.float32), {c: image(k, c) for c in cameras}), action)
         rec.write_ground_truth([GroundTruthSegment("reach", 0, n // 2), GroundTruthSegment("grasp", n // 2, n)])
     return s

@@ -17,10 +17,10 @@ WRITERS = {"insight": rec.write_insight, "droid": rec.write_droid, "ros2": rec.w
 
 
 def _expected_actions(s: np.ndarray) -> np.ndarray:
-    from insight.ingest.geometry import relative_rotvec
+    from insight.rotations import local_delta
 
     nxt = np.concatenate([s[1:], s[-1:]])
-    return np.concatenate([nxt[:, :3] - s[:, :3], relative_rotvec(s[:, 3:6], nxt[:, 3:6]), nxt[:, 6:]], 1)
+    return np.concatenate([nxt[:, :3] - s[:, :3], local_delta(s[:, 3:6], nxt[:, 3:6]), nxt[:, 6:]], 1)
 
 
 @pytest.mark.parametrize("profile", list(WRITERS))

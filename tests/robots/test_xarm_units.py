@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from insight.robots.base import RobotEnv
-from insight.robots.rotations import apply_local_delta, local_delta, matrix_to_rpy, rpy_to_matrix
+from insight.rotations import apply_local_delta, local_delta, matrix_to_rpy, rpy_to_matrix
 from insight.robots.xarm import from_gripper_pulse, from_sdk_pose, to_gripper_pulse, to_sdk_pose
 
 
