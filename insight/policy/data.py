@@ -100,7 +100,7 @@ class ProgressChunks(torch.utils.data.Dataset):
     """
 
     def __init__(self, root: Path, chunk_size: int, image_size: int | None) -> None:
-        from insight.segmentation.episodes import arrow_column, decode_episode, read_episodes
+        from insight.segmentation.episodes import arrow_column, decode_episode, episodes_from_table
 
         self.meta = open_meta(root)
         ds = LeRobotDataset(repo_id=self.meta.repo_id, root=root)
@@ -117,7 +117,7 @@ class ProgressChunks(torch.utils.data.Dataset):
         self.image_size = image_size
         self.camera_keys = list(self.meta.camera_keys)
         self._frames: dict[str, torch.Tensor] = {}
-        episodes = read_episodes(ds)
+        episodes = episodes_from_table(ds, cols)
         for key in self.camera_keys:
             decoded = [decode_episode(ds, ep, key) for ep in episodes]
             frames = torch.from_numpy(np.concatenate(decoded)).permute(0, 3, 1, 2)  # (N, 3, H, W) uint8

@@ -41,6 +41,12 @@ def read_episodes(ds, indices: list[int] | None = None) -> list[SourceEpisode]:
         rows = [r for i in indices for r in range(int(ds.meta.episodes[i]["dataset_from_index"]),
                                                   int(ds.meta.episodes[i]["dataset_to_index"]))]
         table = cols[rows]
+    return episodes_from_table(ds, table)
+
+
+def episodes_from_table(ds, table) -> list[SourceEpisode]:
+    """Split an Arrow table of `ds`'s frames (with state, action, timestamp, episode and task
+    indices) into episodes; for a caller that already read the table for its own columns."""
     tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
     ep_col = arrow_column(table, "episode_index")
     state = arrow_column(table, "observation.state").astype(np.float32)
