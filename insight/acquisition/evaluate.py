@@ -27,6 +27,7 @@ class EvalReport(BaseModel):
     episodes: int
     funnel: list[FunnelStep] = Field(default_factory=list)
     errors: list[str] = Field(default_factory=list)
+    completion_checked: list[str] = Field(default_factory=list)  # label prefixes a VLM check could end
 
     @property
     def success_rate(self) -> float:

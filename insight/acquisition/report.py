@@ -109,7 +109,8 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
     ]
     if s.evaluation:
         e = s.evaluation
-        lines.append(f"| end-to-end success ({e.task}, {e.episodes} held-out seeds) | "
+        checked = f"; VLM completion check on: {', '.join(e.completion_checked)}" if e.completion_checked else ""
+        lines.append(f"| end-to-end success ({e.task}, {e.episodes} held-out seeds{checked}) | "
                      f"{100 * e.success_rate:.0f}% |")
     for r in s.retention:
         lines.append(f"| retention ({r.task}, {r.episodes} seeds) | {100 * r.success_rate:.0f}% |")

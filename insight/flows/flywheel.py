@@ -284,13 +284,20 @@ def evaluate_task(cfg: SkillConfig, checkpoint: str, task_name: str, episodes: i
     ck_ref, ck_dir, vocab = _checkpoint(st, checkpoint)
     env, vlm, known = runtime(cfg, task_name, str(ck_dir), store_root)
     seeds = [cfg.eval_seed_offset + i for i in range(episodes)]
-    return evaluate(env, vlm, known, task=task_name, instruction=_instruction(task_name),
-                    vocabulary=set(vocab), seeds=seeds, completion_check_for=evaluation_checks(cfg, vlm, task_name))
+    report = evaluate(env, vlm, known, task=task_name, instruction=_instruction(task_name), vocabulary=set(vocab),
+                      seeds=seeds, completion_check_for=evaluation_checks(cfg, vlm, task_name))
+    if _checks_in_evaluation(cfg, task_name):
+        report.completion_checked = list(cfg.completion_check.labels)
+    return report
+
+
+def _checks_in_evaluation(cfg: SkillConfig, task_name: str) -> bool:
+    return cfg.completion_check.in_evaluation and task_name == cfg.task and bool(cfg.completion_check.labels)
 
 
 def evaluation_checks(cfg: SkillConfig, vlm, task_name: str):
     """The skill's completion checks on its own task (if `in_evaluation`); none for retention."""
-    if cfg.completion_check.in_evaluation and task_name == cfg.task:
+    if _checks_in_evaluation(cfg, task_name):
         return completion_checks(vlm, cfg.completion_check)
     return lambda _label: None
 

@@ -42,3 +42,16 @@ def test_evaluation_ends_the_approach_by_the_completion_check(tmp_path):
         assert evaluation_checks(off, vlm, "drawer_close")(APPROACH) is None
     finally:
         env.close()
+
+
+def test_report_says_which_primitives_a_completion_check_could_end():
+    from insight.acquisition.evaluate import EvalReport
+    from insight.acquisition.report import FlywheelSummary, markdown
+
+    def summary(checked):
+        ev = EvalReport(task="drawer_close", seeds=[0], successes=1, episodes=1, completion_checked=checked)
+        return FlywheelSummary(skill="drawer_close", trials=1, accepted=1, acquired_episodes=1, acquired_primitives=[],
+                               vlm_calls=0, vlm_cache_hits=0, wall_s=1.0, oracle_agreement=1.0, evaluation=ev)
+
+    assert "VLM completion check on: move gripper to" in markdown(summary(["move gripper to"]), {})
+    assert "completion check" not in markdown(summary([]), {})
