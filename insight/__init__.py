@@ -15,12 +15,13 @@ _os.environ.setdefault("MUJOCO_GL", "egl")
 _os.environ.setdefault("SVT_LOG", "1")  # the AV1 encoder logs every episode at info level otherwise
 # a loaded 2-core machine can take longer than Prefect's default to start its ephemeral server
 _os.environ.setdefault("PREFECT_SERVER_EPHEMERAL_STARTUP_TIMEOUT_SECONDS", "180")
-if "PREFECT_HOME" not in _os.environ:
-    _os.environ["PREFECT_HOME"] = str(PROJECT_ROOT / ".insight" / "prefect")
-    try:
-        _Path(_os.environ["PREFECT_HOME"]).mkdir(parents=True, exist_ok=True)
-    except OSError:
-        pass  # read-only checkout: Prefect reports it if it matters
+# Prefect creates its home without parents, so on a fresh clone (no .insight/ yet) its sqlite
+# database cannot open and the temporary server never starts: create it, whoever set it.
+_os.environ.setdefault("PREFECT_HOME", str(PROJECT_ROOT / ".insight" / "prefect"))
+try:
+    _Path(_os.environ["PREFECT_HOME"]).expanduser().mkdir(parents=True, exist_ok=True)
+except OSError:
+    pass  # read-only location: Prefect reports it if it matters
 
 # torchcodec is installed with lerobot but needs system FFmpeg; lerobot falls back to PyAV and
 # says so with a full traceback on every dataset open. PyAV is the decoder we rely on.
