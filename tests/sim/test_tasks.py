@@ -60,7 +60,8 @@ def test_drawer_close_gap_and_predicates():
     q = env.joint_q("cabinet_slide")
     assert 0.1 <= q <= 0.14
     g = env.gap_motion("push the drawer closed")
-    assert g.axis == "dy" and g.magnitude == pytest.approx(q + 0.015, abs=1e-3)
+    # the drawer's travel plus 4 cm: open fingers meet the bar ~3 cm into the push
+    assert g.axis == "dy" and g.magnitude == pytest.approx(q + 0.04, abs=1e-3)
     assert not env.is_primitive_done("move gripper to the drawer handle")
     assert not env.is_primitive_done("push the drawer closed")
     run_oracle(env, 5)
