@@ -83,6 +83,26 @@ def test_pick_place_primitive_done_sequence():
         env.gap_motion("lift upward")
 
 
+def test_gripper_open_means_commanded_open_and_released():
+    """A learned "open gripper" commands ~0.15, not 0: that releases a held block and counts;
+    fingers still on their way out, or a close command, do not."""
+    from insight.sim.tasks.predicates import gripper_open
+
+    env = make_env("pick_place", cameras=())
+    env.reset(0)
+    assert gripper_open(env)  # reset leaves it open
+    for _ in range(10):
+        env.step(np.array([0, 0, 0, 0, 0, 0, 1.0]))  # closed on nothing
+    assert not gripper_open(env)
+    env.step(np.array([0, 0, 0, 0, 0, 0, 0.15]))
+    assert env.gripper_state() > 0.2 and not gripper_open(env)  # commanded, not there yet
+    for _ in range(10):
+        env.step(np.array([0, 0, 0, 0, 0, 0, 0.15]))
+    assert gripper_open(env) and env.gripper_state() == pytest.approx(0.15, abs=0.03)
+    env.step(np.array([0, 0, 0, 0, 0, 0, 0.3]))
+    assert not gripper_open(env)
+
+
 def test_spec_lookup():
     spec = load_task_spec("flip")
     assert spec.labels()[3] == "rotate the block upright"

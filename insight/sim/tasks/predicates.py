@@ -35,8 +35,12 @@ def gripper_closed(env, min_state: float = 0.2, min_command: float = 0.9) -> boo
     return bool(commanded and env.gripper_state() >= min_state and env.finger_speed() < 0.01)
 
 
-def gripper_open(env, max_state: float = 0.1) -> bool:
-    return env.gripper_state() <= max_state
+def gripper_open(env, max_closure: float = 0.2) -> bool:
+    """Fingers commanded open and there: both at most `max_closure` (0.2 = a 6.4 cm gap, wider than
+    any object here). A learned policy's command is continuous: 0.15 is an open command (the flip
+    policy's "open gripper" ended at 0.14-0.16 with the brick released; a 0.1 bound scored it failed)."""
+    command = env.gripper_command
+    return command is not None and command <= max_closure and env.gripper_state() <= max_closure
 
 
 def grasped(env, object: str) -> bool:
