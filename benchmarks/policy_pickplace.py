@@ -18,7 +18,7 @@ from collections import defaultdict
 from pathlib import Path
 
 from insight.ingest.sources import episode_sources
-from insight.policy.plan import execute_plan
+from insight.acquisition.task_plan import run_task_plan
 from insight.policy.runner import load_policy
 from insight.policy.training import train
 from insight.storage import Store
@@ -75,13 +75,15 @@ def main() -> None:
     done, ends = defaultdict(int), defaultdict(lambda: defaultdict(int))
     successes = 0
     for seed in seeds:
-        res = execute_plan(policy, "pick_place", seed=seed, max_steps=args.max_steps)
-        successes += bool(res.success)
+        res = run_task_plan(policy, "pick_place", seed=seed, max_steps=args.max_steps)
+        ok = bool(res.truth_success) and res.error is None
+        successes += ok
         for p in res.primitives:
-            done[p.label] += bool(p.done)
+            done[p.label] += bool(p.truth_done)
             ends[p.label][p.ended_by] += 1
-        print(f"seed {seed}: {'ok' if res.success else 'fail'} "
-              + " ".join(f"{int(bool(p.done))}/{p.ended_by[:4]}" for p in res.primitives), flush=True)
+        print(f"seed {seed}: {'ok' if ok else 'fail'} "
+              + " ".join(f"{int(bool(p.truth_done))}/{p.ended_by[:4]}" for p in res.primitives)
+              + (f" ({res.error})" if res.error else ""), flush=True)
     n = len(seeds)
     print(f"\ncheckpoint {ckpt} (n_action_steps {policy.config.n_action_steps})\n"
           f"training time: {train_s / 60:.1f} min")

@@ -23,6 +23,7 @@ from insight.schemas import GapProposal, OracleVerdict, Plan
 class KnownOutcome(BaseModel):
     ended_by: str
     steps: int
+    final_progress: float | None = None  # the policy's last predicted progress, if it predicts one
 
 
 class KnownRunner(Protocol):
@@ -37,6 +38,7 @@ class PrimitiveRecord(BaseModel):
     known: bool
     ended_by: str
     steps: int
+    final_progress: float | None = None
     proposal: GapProposal | None = None
     gap: GapOutcome | None = None
     truth_done: bool | None = None  # privileged check after the primitive (sim only; analysis only)
@@ -123,7 +125,8 @@ def run_trial(
                 t = time.perf_counter()
                 outcome, obs = known(env, label, obs, check)
                 exec_s += time.perf_counter() - t
-                rec = PrimitiveRecord(label=label, known=True, ended_by=outcome.ended_by, steps=outcome.steps)
+                rec = PrimitiveRecord(label=label, known=True, ended_by=outcome.ended_by, steps=outcome.steps,
+                                      final_progress=outcome.final_progress)
             elif not allow_gaps:
                 raise RuntimeError(f"plan step '{label}' is not in the policy's vocabulary")
             else:

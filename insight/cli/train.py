@@ -65,15 +65,18 @@ def run_plan(
     store: StoreOpt = None,
 ) -> None:
     """Execute a task's primitive plan with a trained policy on the sim; print per-primitive outcomes."""
-    from insight.policy.plan import execute_plan
+    from insight.acquisition.task_plan import run_task_plan
     from insight.policy.runner import load_policy
     from insight.policy.training import resolve_checkpoint
 
     st = get_store(store)
     policy = load_policy(resolve_checkpoint(st, checkpoint).parent)
-    result = execute_plan(policy, task, seed=seed, max_steps=max_steps, record=record)
+    result = run_task_plan(policy, task, seed=seed, max_steps=max_steps, record=record)
     for o in result.primitives:
-        typer.echo(f"{o.label:24s} {o.ended_by:16s} {o.steps:4d} steps  progress {o.final_progress:.2f}")
-    typer.echo(f"task {task} seed {seed}: {'success' if result.success else 'failure'}")
+        typer.echo(f"{o.label:28s} {o.ended_by:16s} {o.steps:4d} steps  progress {o.final_progress:.2f}  "
+                   f"{'done' if o.truth_done else 'not done'}")
+    if result.error:
+        typer.echo(f"stopped: {result.error}")
+    typer.echo(f"task {task} seed {seed}: {'success' if result.truth_success and not result.error else 'failure'}")
     if record:
         typer.echo(f"recording: {record}")
