@@ -125,8 +125,7 @@ def run_trial(
                 t = time.perf_counter()
                 outcome, obs = known(env, label, obs, check)
                 exec_s += time.perf_counter() - t
-                rec = PrimitiveRecord(label=label, known=True, ended_by=outcome.ended_by, steps=outcome.steps,
-                                      final_progress=outcome.final_progress)
+                rec = PrimitiveRecord(label=label, known=True, **outcome.model_dump())
             elif not allow_gaps:
                 raise RuntimeError(f"plan step '{label}' is not in the policy's vocabulary")
             else:
@@ -135,8 +134,8 @@ def run_trial(
                 vlm_s += time.perf_counter() - t
                 previous = proposal
                 t = time.perf_counter()
-                episode, gap, obs = execute_gap(env, label, proposal, obs, limits=limits,
-                                                config=controller, completion_check=check)
+                episode, gap, obs = execute_gap(env, label, proposal, obs, limits=limits, config=controller,
+                                                completion_check=check)
                 exec_s += time.perf_counter() - t
                 out.gap_episodes.append(episode)
                 rec = PrimitiveRecord(label=label, known=False, ended_by=gap.ended_by, steps=gap.steps,

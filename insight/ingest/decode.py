@@ -12,11 +12,11 @@ import numpy as np
 
 from insight.ingest.align import active_span, make_clock, resample
 from insight.ingest.errors import IngestError
-from insight.rotations import local_delta, matrix_to_rpy, quat_to_matrix
 from insight.ingest.mcapio import Recording, Sample, as_bytes, get_field, read_mcap, stamp_ns
 from insight.ingest.profile import (
     ANGLE_TO_RAD, LENGTH_TO_M, CameraSpec, CommandSpec, GripperSpec, PoseSpec, Profile,
 )
+from insight.rotations import local_delta, matrix_to_rpy, quat_to_matrix
 
 
 @dataclass

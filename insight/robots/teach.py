@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from insight.robots.recorder import DemoRecorder
-from insight.rotations import local_delta
 from insight.robots.xarm import XArmEnv
+from insight.rotations import local_delta
 
 
 def demo_action(state_from: np.ndarray, state_to: np.ndarray) -> np.ndarray:

@@ -25,8 +25,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 from insight.robots.base import CAMERAS, HomeBlocked, Observation, StepResult
 from insight.robots.cameras import Camera, CameraConfig, CaptureFactory, open_cameras
-from insight.rotations import apply_local_delta
 from insight.robots.safety import SafetyLimits, clip_action
+from insight.rotations import apply_local_delta
 
 log = logging.getLogger(__name__)
 

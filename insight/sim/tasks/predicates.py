@@ -12,7 +12,6 @@ from typing import Any
 import numpy as np
 
 from insight.sim import geometry as geo
-from insight.sim.scene import FINGER_TRAVEL
 from insight.sim.tasks.config import split_call
 
 
@@ -31,7 +30,7 @@ def near_xy(env, site: str, tol: float = 0.02, min_z: float | None = None) -> bo
 def gripper_closed(env, min_state: float = 0.2, min_command: float = 0.9) -> bool:
     """Fingers have been commanded (at least `min_command`) shut and stopped, on an object or on
     each other. A learned policy's gripper command is continuous: 0.97 is a close command."""
-    commanded = env._finger_goal <= (1.0 - min_command) * FINGER_TRAVEL + 1e-9
+    commanded = env.gripper_command >= min_command - 1e-9
     return bool(commanded and env.gripper_state() >= min_state and env.finger_speed() < 0.01)
 
 
@@ -39,8 +38,7 @@ def gripper_open(env, max_closure: float = 0.2) -> bool:
     """Fingers commanded open and there: both at most `max_closure` (0.2 = a 6.4 cm gap, wider than
     any object here). A learned policy's command is continuous: 0.15 is an open command (the flip
     policy's "open gripper" ended at 0.14-0.16 with the brick released; a 0.1 bound scored it failed)."""
-    command = env.gripper_command
-    return command is not None and command <= max_closure and env.gripper_state() <= max_closure
+    return env.gripper_command <= max_closure and env.gripper_state() <= max_closure
 
 
 def grasped(env, object: str) -> bool:
