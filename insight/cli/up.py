@@ -1,15 +1,29 @@
-"""`insight up`: a local Prefect server (UI included) plus the project's deployments, one command."""
+"""`insight up`: a local Prefect server (UI included) plus the project's deployments, one command.
+
+The server is locked to this machine's browser: Basic auth on the API (Prefect's
+`server.api.auth_string`, generated once into `$PREFECT_HOME/api-auth-string`), CSRF tokens on
+state-changing requests, CORS only for the UI's own origin, and a Host check (a DNS-rebinding
+page reaches 127.0.0.1 under a foreign Host name; Prefect has no setting for that, so the app runs
+inside Starlette's TrustedHostMiddleware here).
+"""
 
 from __future__ import annotations
 
 import os
+import secrets
 import signal
 import subprocess
 import sys
 import time
 import urllib.request
+from pathlib import Path
+from typing import Optional
 
 import typer
+
+HOST = "127.0.0.1"
+ALLOWED_HOSTS = (HOST, "localhost")
+AUTH_FILE = "api-auth-string"
 
 
 def _wait_healthy(url: str, proc: subprocess.Popen, timeout_s: float = 120.0) -> None:
@@ -27,38 +41,77 @@ def _wait_healthy(url: str, proc: subprocess.Popen, timeout_s: float = 120.0) ->
     raise RuntimeError(f"prefect server not healthy at {url} after {timeout_s:.0f}s")
 
 
+def stored_auth_string(prefect_home: Path) -> str:
+    """`insight:<random>` kept in `<PREFECT_HOME>/api-auth-string` (0600), created on first use."""
+    path = prefect_home / AUTH_FILE
+    if not path.is_file():
+        prefect_home.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        with os.fdopen(fd, "w") as f:
+            f.write(f"insight:{secrets.token_urlsafe(24)}")
+    text = path.read_text().strip()
+    if ":" not in text:
+        raise ValueError(f"{path}: expected an auth string USER:PASSWORD, got {len(text)} chars without ':'")
+    return text
+
+
+def server_env(port: int, auth: str) -> dict[str, str]:
+    """Prefect settings for the server process (and, for the client half, everything it starts)."""
+    origins = ",".join(f"http://{h}:{port}" for h in ALLOWED_HOSTS)
+    return dict(os.environ, PREFECT_SERVER_ANALYTICS_ENABLED="false", DO_NOT_TRACK="1",
+                PREFECT_SERVER_UI_SHOW_PROMOTIONAL_CONTENT="false",
+                PREFECT_UI_API_URL=f"http://{HOST}:{port}/api",
+                PREFECT_SERVER_API_AUTH_STRING=auth, PREFECT_API_AUTH_STRING=auth,
+                PREFECT_SERVER_API_CSRF_PROTECTION_ENABLED="true", PREFECT_CLIENT_CSRF_SUPPORT_ENABLED="true",
+                PREFECT_SERVER_API_CORS_ALLOWED_ORIGINS=origins)
+
+
+def _serve_api(port: int) -> None:
+    """The server process: Prefect's app (API, UI, services) behind a Host check."""
+    import uvicorn
+    from prefect.server.api.server import create_app
+    from starlette.middleware.trustedhost import TrustedHostMiddleware
+
+    app = TrustedHostMiddleware(create_app(final=True), allowed_hosts=list(ALLOWED_HOSTS))
+    uvicorn.run(app, host=HOST, port=port, log_level="warning")
+
+
 def up(
     port: int = typer.Option(4200, help="Port for the Prefect API and UI."),
     serve: bool = typer.Option(True, help="Serve the project's deployments."),
+    auth_string: Optional[str] = typer.Option(
+        None, "--auth-string", envvar="INSIGHT_API_AUTH_STRING",
+        help="API Basic auth USER:PASSWORD (default: generated once into $PREFECT_HOME/api-auth-string)."),
 ) -> None:
     """Start a Prefect server on 127.0.0.1 and serve all deployments; Ctrl-C stops both."""
     signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started with SIGINT ignored
-    api = f"http://127.0.0.1:{port}/api"
-    env = dict(os.environ, PREFECT_SERVER_ANALYTICS_ENABLED="false", DO_NOT_TRACK="1",
-               PREFECT_SERVER_UI_SHOW_PROMOTIONAL_CONTENT="false", PREFECT_UI_API_URL=api)
-    server = subprocess.Popen(
-        [sys.executable, "-m", "prefect", "server", "start", "--host", "127.0.0.1", "--port", str(port)],
-        env=env, start_new_session=True,
-    )
+    from prefect.settings import PREFECT_API_AUTH_STRING, PREFECT_API_URL, PREFECT_HOME, temporary_settings
+
+    if auth_string is not None and ":" not in auth_string:
+        raise typer.BadParameter("expected USER:PASSWORD", param_hint="--auth-string")
+    auth = auth_string or stored_auth_string(Path(PREFECT_HOME.value()))
+    api = f"http://{HOST}:{port}/api"
+    server = subprocess.Popen([sys.executable, "-m", "insight.cli.up", str(port)], env=server_env(port, auth),
+                              start_new_session=True)
     try:
         _wait_healthy(api, server)
-        typer.echo(f"Prefect UI: http://127.0.0.1:{port}  (API {api})")
-        os.environ["PREFECT_API_URL"] = api  # for flow-run subprocesses the runner starts
-        from insight.tasks.runners import ensure_gpu_limit
+        where = "--auth-string" if auth_string else f"{Path(PREFECT_HOME.value()) / AUTH_FILE}"
+        typer.echo(f"Prefect UI: http://{HOST}:{port}  (API {api}; auth string in {where})")
+        os.environ.update(PREFECT_API_URL=api, PREFECT_API_AUTH_STRING=auth)  # for flow-run subprocesses
+        with temporary_settings({PREFECT_API_URL: api, PREFECT_API_AUTH_STRING: auth}):  # read at import
+            from insight.tasks.runners import ensure_gpu_limit
 
-        ensure_gpu_limit(api)  # one GPU task (training, GPU policy server) at a time
-        if serve:
-            from prefect import serve as prefect_serve
-            from prefect.settings import PREFECT_API_URL, temporary_settings
+            ensure_gpu_limit(api)  # one GPU task (training, GPU policy server) at a time
+            if serve:
+                from prefect import serve as prefect_serve
 
-            from insight.flows.deployments import build_deployments
+                from insight.flows.deployments import build_deployments
 
-            with temporary_settings({PREFECT_API_URL: api}):  # settings were read at import
                 deployments = build_deployments()
                 typer.echo(f"serving {len(deployments)} deployment(s); Ctrl-C to stop")
                 prefect_serve(*deployments, print_starting_message=False)
-        else:
-            server.wait()
+            else:
+                server.wait()
     except KeyboardInterrupt:
         pass
     finally:
@@ -69,3 +122,7 @@ def up(
             except subprocess.TimeoutExpired:
                 os.killpg(server.pid, signal.SIGKILL)
         typer.echo("stopped")
+
+
+if __name__ == "__main__":
+    _serve_api(int(sys.argv[1]))
