@@ -1,10 +1,17 @@
-"""YAML presets under `configs/<kind>/<name>.yaml`, hashing, and a "did you mean" on typos."""
+"""YAML presets under `<config dir>/<kind>/<name>.yaml`, hashing, and a "did you mean" on typos.
+
+Config dirs are searched in order, the first file of a name winning: the entries of
+`$INSIGHT_CONFIG_PATH` (os.pathsep-separated; `insight --config-dir DIR` puts DIR first), then the
+packaged `configs/`. Each dir has the packaged layout: `tasks/`, `skills/`, `ingest/`, `policy/`, ...
+"""
 
 from __future__ import annotations
 
 import difflib
 import hashlib
 import json
+import os
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -14,29 +21,60 @@ from pydantic import ValidationError
 from insight import PROJECT_ROOT
 
 CONFIG_ROOT = PROJECT_ROOT / "configs"
+CONFIG_PATH_ENV = "INSIGHT_CONFIG_PATH"
 
 
 class PresetError(ValueError):
     pass
 
 
+def config_dirs() -> list[Path]:
+    """The search path: `$INSIGHT_CONFIG_PATH` entries, then the packaged configs/."""
+    extra = [Path(d).expanduser().resolve() for d in os.environ.get(CONFIG_PATH_ENV, "").split(os.pathsep) if d]
+    return list(dict.fromkeys([*extra, CONFIG_ROOT]))
+
+
+def prepend_config_dirs(dirs: Sequence[Path]) -> None:
+    """Search `dirs` first, in this process and the ones it starts (Prefect, Dask workers)."""
+    for d in dirs:
+        if not Path(d).is_dir():
+            raise PresetError(f"config dir {d} is not a directory")
+    old = [d for d in os.environ.get(CONFIG_PATH_ENV, "").split(os.pathsep) if d]
+    os.environ[CONFIG_PATH_ENV] = os.pathsep.join([*(str(Path(d).resolve()) for d in dirs), *old])
+
+
+def preset_files(kind: str) -> dict[str, Path]:
+    """name -> file of every `<dir>/<kind>/*.yaml` on the search path (the first dir wins a name)."""
+    found: dict[str, Path] = {}
+    for d in config_dirs():
+        for path in sorted((d / kind).glob("*.yaml")):
+            found.setdefault(path.stem, path)
+    return dict(sorted(found.items()))
+
+
 def list_presets(kind: str) -> list[str]:
-    return sorted(p.stem for p in (CONFIG_ROOT / kind).glob("*.yaml"))
+    return list(preset_files(kind))
+
+
+def preset_path(kind: str, name: str, what: str | None = None) -> Path:
+    """The file of preset `name`; an unknown name lists the known ones and suggests the closest."""
+    files = preset_files(kind)
+    if name in files:
+        return files[name]
+    close = difflib.get_close_matches(name, list(files), n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    searched = ", ".join(str(d / kind) for d in config_dirs())
+    raise PresetError(f"unknown {what or kind + ' preset'} {name!r} (known: {', '.join(files) or 'none'}; "
+                      f"searched {searched}){hint}")
 
 
 def load_preset(kind: str, name: str) -> dict[str, Any]:
-    """Load `configs/<kind>/<name>.yaml` (or a YAML file path); an unknown name suggests the closest one."""
+    """Load preset `name` of `kind` from the search path, or a YAML file path."""
     if str(name).endswith((".yaml", ".yml")):
         if not Path(name).is_file():
             raise PresetError(f"{kind} preset file not found: {name}")
         return load_yaml(Path(name))
-    path = CONFIG_ROOT / kind / f"{name}.yaml"
-    if not path.is_file():
-        known = list_presets(kind)
-        close = difflib.get_close_matches(name, known, n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise PresetError(f"unknown {kind} preset {name!r} (known: {', '.join(known) or 'none'}){hint}")
-    return load_yaml(path)
+    return load_yaml(preset_path(kind, name))
 
 
 def load_yaml(path: Path) -> dict[str, Any]:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated, Optional
+
 import typer
 
 from insight.cli import demo as demo_cli
@@ -19,6 +22,29 @@ app = typer.Typer(
     no_args_is_help=True,
     pretty_exceptions_enable=False,
 )
+
+
+def _version(value: bool) -> None:
+    if value:
+        from insight import __version__
+
+        typer.echo(f"insight {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def options(
+    config_dir: Annotated[Optional[list[Path]], typer.Option(
+        "--config-dir", exists=True, file_okay=False, metavar="DIR",
+        help="Dir with tasks/, skills/, ingest/, policy/, ... searched before $INSIGHT_CONFIG_PATH and "
+             "the packaged configs/ (repeatable).")] = None,
+    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
+                                          help="Print the version and exit.")] = False,
+) -> None:
+    """InSight: self-guided skill acquisition via steerable VLAs."""
+    from insight.config import prepend_config_dirs
+
+    prepend_config_dirs(config_dir or [])
 app.command("demo")(demo_cli.demo)
 app.add_typer(sim_cli.app, name="sim")
 app.command("ingest")(ingest)

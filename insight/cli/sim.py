@@ -20,13 +20,13 @@ console = Console()
 @app.command("tasks")
 @user_errors
 def tasks() -> None:
-    """List the YAML-defined sim tasks with their plans."""
-    from insight.sim.tasks.registry import list_tasks, load_task_config
+    """List the sim tasks on the config search path with their plans and files."""
+    from insight.sim.tasks.registry import load_task_config, task_files
 
-    table = Table("task", "kind", "instruction", "plan")
-    for name in list_tasks():
-        cfg = load_task_config(name)
-        table.add_row(name, cfg.kind, cfg.instruction, " → ".join(s.label for s in cfg.plan))
+    table = Table("task", "kind", "instruction", "plan", "file")
+    for name, path in task_files().items():
+        cfg = load_task_config(path)
+        table.add_row(name, cfg.kind, cfg.instruction, " → ".join(s.label for s in cfg.plan), str(path))
     console.print(table)
 
 

@@ -10,7 +10,7 @@ from typing import Protocol
 
 from filelock import FileLock
 
-from insight.config import CONFIG_ROOT, load_yaml
+from insight.config import load_yaml, preset_files
 from insight.schemas import Plan, Primitive, PrimitiveSpec, TaskSpec
 from insight.segmentation.signatures import from_spec, infer_signature
 
@@ -23,11 +23,11 @@ class Planner(Protocol):
     def segment_plan(self, instruction: str, example_primitives: list[str]) -> Plan: ...
 
 
-def task_specs(root: Path = CONFIG_ROOT / "tasks") -> list[TaskSpec]:
-    """TaskSpecs of `configs/tasks/*.yaml` (only name, instruction and plan signatures read)."""
+def task_specs() -> list[TaskSpec]:
+    """TaskSpecs of the tasks on the config search path (only name, instruction and plan signatures read)."""
     fields = set(PrimitiveSpec.model_fields)
     specs = []
-    for path in sorted(root.glob("*.yaml")):
+    for path in preset_files("tasks").values():
         data = load_yaml(path)
         try:
             plan = [PrimitiveSpec(**{k: v for k, v in s.items() if k in fields}) for s in data["plan"]]

@@ -1,4 +1,4 @@
-"""Task registry over `configs/tasks/*.yaml`: names, specs, instruction lookup, env factory."""
+"""Task registry over `tasks/*.yaml` on the config search path: names, specs, instruction lookup, env factory."""
 
 from __future__ import annotations
 
@@ -7,25 +7,24 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-from insight.config import CONFIG_ROOT, PresetError
+from insight.config import PresetError, list_presets, preset_files, preset_path
 from insight.schemas import TaskSpec
 from insight.sim.tasks.config import TaskConfig, load_task_file
 
-TASK_DIR = CONFIG_ROOT / "tasks"
+KIND = "tasks"
 
 
-def list_tasks(task_dir: Path = TASK_DIR) -> list[str]:
-    return sorted(p.stem for p in Path(task_dir).glob("*.yaml"))
+def list_tasks() -> list[str]:
+    return list_presets(KIND)
 
 
-def task_path(name: str, task_dir: Path = TASK_DIR) -> Path:
-    path = Path(task_dir) / f"{name}.yaml"
-    if not path.is_file():
-        known = list_tasks(task_dir)
-        close = difflib.get_close_matches(name, known, n=1)
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise PresetError(f"unknown sim task {name!r} (known: {', '.join(known) or 'none'}){hint}")
-    return path
+def task_files() -> dict[str, Path]:
+    """name -> YAML file of every task on the config search path."""
+    return preset_files(KIND)
+
+
+def task_path(name: str) -> Path:
+    return preset_path(KIND, name, "sim task")
 
 
 @lru_cache(maxsize=64)
@@ -55,7 +54,7 @@ def _norm(text: str) -> str:
 
 def spec_for_instruction(text: str) -> TaskSpec | None:
     """The task whose instruction matches `text` (exactly after normalisation, else closely)."""
-    specs = [load_task_spec(n) for n in list_tasks()]
+    specs = [load_task_config(p).task_spec() for p in task_files().values()]
     by_text = {_norm(s.instruction): s for s in specs}
     key = _norm(text)
     if key in by_text:
