@@ -39,6 +39,8 @@ def clip_action(
     a = np.asarray(action, dtype=np.float64).copy()
     if a.shape != (7,) or not np.all(np.isfinite(a)):
         raise ValueError(f"action must be 7 finite floats, got {action!r}")
+    if not np.all(np.isfinite(position)):
+        raise ValueError(f"measured position must be finite, got {position!r}")
     reasons: list[str] = []
     dt = 1.0 / control_hz
     max_step = limits.max_speed_m_s * dt
@@ -57,6 +59,8 @@ def clip_action(
     if not np.allclose(clipped_target, target):
         reasons.append(f"target {np.round(target, 4).tolist()} outside workspace box")
         a[:3] = clipped_target - np.asarray(position, dtype=np.float64)
+        if (n := float(np.linalg.norm(a[:3]))) > max_step:  # from outside the box: toward it, at the cap
+            a[:3] *= max_step / n
     g = float(np.clip(a[6], 0.0, 1.0))
     if g != a[6]:
         reasons.append(f"gripper command {a[6]:.3f} outside [0, 1]")

@@ -26,7 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from insight.robots.base import CAMERAS, HomeBlocked, Observation, StepResult
 from insight.robots.cameras import Camera, CameraConfig, CaptureFactory, open_cameras
 from insight.robots.safety import SafetyLimits, clip_action
-from insight.rotations import apply_local_delta
+from insight.rotations import apply_local_delta, local_delta
 
 log = logging.getLogger(__name__)
 
@@ -35,7 +35,10 @@ MODE_TEACH, MODE_ONLINE_CARTESIAN = 2, 7  # SDK set_mode values
 STATE_READY, STATE_STOP = 0, 4
 BOX_TOLERANCE_M = 0.005  # measured pose may sit this far outside the box (tracking overshoot)
 _GRIPPER_DEADBAND_PULSE = 8.0
-_HOME_RISE_TOL_M = 0.005  # a rise ending further below the home height than this was held back
+_HOME_TOL_M = 0.005  # home (or its rise) ending further than this short of its goal was held back
+_AT_GOAL = 0.0005  # servo: there (m; rotation counted at _RAD_AS_M per rad), and the least progress
+_RAD_AS_M = 0.1
+_STALL_TICKS = 5
 
 #: SDK API return codes (xarm/x3/code.py APIState; meanings from the SDK's xarm_api_code.md)
 API_CODES: dict[int, str] = {
@@ -286,15 +289,23 @@ class XArmEnv:
         if not self._motion:
             raise RuntimeError("this XArmEnv was opened read-only (enable_motion=False)")
 
-    def _move_to(self, position_m: np.ndarray, rpy_rad: np.ndarray, *, wait: bool = False) -> None:
-        box_lo, box_hi = np.asarray(self.limits.box_min), np.asarray(self.limits.box_max)
-        inside = np.clip(position_m, box_lo, box_hi)  # last line of defence, normally a no-op
-        if not np.allclose(inside, position_m, atol=1e-9):
-            log.warning("safety clip: move target %s outside workspace box", np.round(position_m, 4).tolist())
-        x, y, z, roll, pitch, yaw = to_sdk_pose(inside, rpy_rad)
+    def _move_to(self, position_m: np.ndarray, rpy_rad: np.ndarray, from_m: np.ndarray) -> None:
+        """Send one target (already through `clip_action`), refusing one that is not finite or is
+        outside the box and no nearer to it than `from_m`. No clip here: clipping a target again
+        could make its step longer than the speed cap."""
+        pose = np.concatenate([position_m, rpy_rad])
+        if not np.all(np.isfinite(pose)):
+            raise SafetyError(f"refusing a non-finite move target {pose.tolist()}")
+        if self._box_distance(position_m) > 1e-9 and self._box_distance(position_m) >= self._box_distance(from_m):
+            raise SafetyError(f"refusing move target {np.round(position_m * 1000, 1).tolist()} mm outside "
+                              f"workspace_mm {list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}")
+        x, y, z, roll, pitch, yaw = to_sdk_pose(position_m, rpy_rad)
         self._call("set_position", x=x, y=y, z=z, roll=roll, pitch=pitch, yaw=yaw,
                    speed=self.config.max_tcp_speed_mm_s, mvacc=self.config.tcp_acc_mm_s2,
-                   is_radian=False, wait=wait)
+                   is_radian=False, wait=False)
+
+    def _box_distance(self, p: np.ndarray) -> float:
+        return float(np.linalg.norm(p - np.clip(p, self.limits.box_min, self.limits.box_max)))
 
     def _command_gripper(self, closure: float, *, wait: bool = False) -> None:
         pulse = to_gripper_pulse(closure)
@@ -303,8 +314,12 @@ class XArmEnv:
             self._last_gripper_pulse = pulse
 
     def read_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """(position m, rpy rad) of the TCP in the base frame."""
-        return from_sdk_pose(self._call("get_position", is_radian=False))
+        """(position m, rpy rad) of the TCP in the base frame; a non-finite reading is a `SafetyError`."""
+        raw = self._call("get_position", is_radian=False)
+        pos, rpy = from_sdk_pose(raw)
+        if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rpy))):
+            raise SafetyError(f"xArm get_position returned a non-finite pose {list(raw)}; stopping")
+        return pos, rpy
 
     def controller_status(self) -> dict[str, int]:
         """Controller state, mode, error and warn codes as the SDK reports them."""
@@ -339,7 +354,7 @@ class XArmEnv:
             pos, rpy = self.read_pose()
             self._require_inside(pos)
             safe, reasons = clip_action(action, pos, self.limits, self.control_hz)
-            self._move_to(pos + safe[:3].astype(np.float64), apply_local_delta(rpy, safe[3:6]))
+            self._move_to(pos + safe[:3].astype(np.float64), apply_local_delta(rpy, safe[3:6]), pos)
             self._command_gripper(float(safe[6]))
             self.wait_tick()
             obs = self.observe()
@@ -348,22 +363,41 @@ class XArmEnv:
 
     def home(self) -> Observation:
         """Open the gripper, rise straight up to the home height, then a straight line to
-        `home_mm_deg`, all at the speed cap and blocking (a closed hand would drag what it holds).
-        A rise that ends short of the home height raises `HomeBlocked` before any sideways move."""
+        `home_mm_deg`, stepping at the control rate through `clip_action` like any command (box,
+        speed and rotation caps). A rise that ends short of the home height raises `HomeBlocked`
+        before any sideways move; so does a final approach that stops short."""
         self._require_motion()
         with self._failsafe():
             self._command_gripper(0.0, wait=True)
             pos, rpy = from_sdk_pose(self.config.home_mm_deg)
             now, now_rpy = self.read_pose()
             if now[2] < pos[2]:
-                self._move_to(np.array([now[0], now[1], pos[2]]), now_rpy, wait=True)
-                reached = self.read_pose()[0][2]
-                if reached < pos[2] - _HOME_RISE_TOL_M:
-                    raise HomeBlocked(f"xArm home: the rise stopped at z={reached:.3f} m (home {pos[2]:.3f} m); "
+                reached = self._servo_to(np.array([now[0], now[1], pos[2]]), now_rpy)
+                if reached[2] < pos[2] - _HOME_TOL_M:
+                    raise HomeBlocked(f"xArm home: the rise stopped at z={reached[2]:.3f} m (home {pos[2]:.3f} m); "
                                       "stopped instead of moving sideways this low")
-            self._move_to(pos, rpy, wait=True)
+            reached = self._servo_to(pos, rpy)
+            if np.linalg.norm(reached - pos) > _HOME_TOL_M:
+                raise HomeBlocked(f"xArm home: stopped at {np.round(reached * 1000, 1).tolist()} mm, "
+                                  f"short of home {list(self.config.home_mm_deg[:3])} mm")
             self._next_tick = None
         return self.observe()
+
+    def _servo_to(self, goal_m: np.ndarray, goal_rpy: np.ndarray) -> np.ndarray:
+        """Step toward a pose, one clipped command per control tick, until there or no step makes
+        progress for `_STALL_TICKS` ticks (held back); returns the position reached."""
+        best, stalled = np.inf, 0
+        while stalled < _STALL_TICKS:
+            pos, rpy = self.read_pose()
+            delta = np.concatenate([goal_m - pos, local_delta(rpy, goal_rpy), [0.0]])
+            dist = float(np.linalg.norm(delta[:3])) + float(np.linalg.norm(delta[3:6])) * _RAD_AS_M
+            if dist < _AT_GOAL:
+                break
+            best, stalled = (dist, 0) if dist < best - _AT_GOAL else (best, stalled + 1)
+            safe, _ = clip_action(delta, pos, self.limits, self.control_hz, log_level=logging.DEBUG)
+            self._move_to(pos + safe[:3].astype(np.float64), apply_local_delta(rpy, safe[3:6]), pos)
+            self.wait_tick()
+        return self.read_pose()[0]
 
     def reset(self, seed: int | None = None) -> Observation:
         """Real scenes are reset by the operator (see `robots.operator`); the arm goes home."""
@@ -396,7 +430,7 @@ class XArmEnv:
     def _require_inside(self, pos: np.ndarray) -> None:
         lo = np.asarray(self.limits.box_min) - BOX_TOLERANCE_M
         hi = np.asarray(self.limits.box_max) + BOX_TOLERANCE_M
-        if np.any(pos < lo) or np.any(pos > hi):
+        if not np.all((pos >= lo) & (pos <= hi)):  # False for NaN too
             raise SafetyError(f"TCP at {np.round(pos * 1000, 1).tolist()} mm is outside workspace_mm "
                               f"{list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}; "
                               "hand-guide it inside or call home()")

@@ -9,6 +9,7 @@ import pytest
 
 from insight.robots.base import HomeBlocked
 from insight.robots.xarm import SafetyError
+from insight.rotations import local_delta
 
 CAP_MM_PER_STEP = 100 / 20  # max_tcp_speed_mm_s / control_hz
 ROT_DEG_PER_STEP = 45 / 20
@@ -63,18 +64,30 @@ def test_random_actions_never_leave_box_or_cap(make_env, arm):
     assert min(grip) >= 0 and max(grip) <= 850
 
 
-def test_home_moves_at_cap_inside_box_and_opens_gripper(make_env, arm):
-    arm.pose[:] = [300, 100, 100, 180, 0, 20]
+def _pose_steps(arm, start) -> tuple[np.ndarray, np.ndarray]:
+    """Per-command translation (mm) and rotation (deg) from the pose before it (the fake tracks
+    each target within a tick at these caps)."""
+    poses = np.array([start] + [[m[k] for k in ("x", "y", "z", "roll", "pitch", "yaw")] for m in _moves(arm)])
+    rot = [np.linalg.norm(local_delta(np.deg2rad(a[3:]), np.deg2rad(b[3:]))) for a, b in zip(poses, poses[1:])]
+    return np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1), np.rad2deg(rot)
+
+
+def test_home_steps_at_the_caps_inside_box_and_opens_gripper(make_env, arm):
+    start = [300, 100, 100, 180, 0, 60]
+    arm.pose[:] = arm.target[:] = start
     arm.gripper = 0
     with make_env() as env:
         obs = env.home()
     names = arm.names()
     assert names.index("set_gripper_position") < names.index("set_position")  # release first
-    rise = _moves(arm)[0]
-    assert [rise[k] for k in ("x", "y", "z")] == [300, 100, 250]  # straight up to the home height
-    m = _moves(arm)[-1]
-    assert [m[k] for k in ("x", "y", "z", "roll", "pitch", "yaw")] == [400, 0, 250, 180, 0, 0]
-    assert m["speed"] == 100 and m["wait"] is True
+    moves = _moves(arm)
+    rise = [m for m in moves if m["z"] < 249.99]
+    assert rise and all((m["x"], m["y"]) == (300, 100) for m in rise)  # straight up to the home height
+    step_mm, step_deg = _pose_steps(arm, start)
+    assert step_mm.max() <= CAP_MM_PER_STEP + 1e-6 and step_deg.max() <= ROT_DEG_PER_STEP + 1e-4
+    assert all(m["speed"] == 100 and m["wait"] is False for m in moves)
+    np.testing.assert_allclose([moves[-1][k] for k in ("x", "y", "z", "roll", "pitch", "yaw")],
+                               [400, 0, 250, 180, 0, 0], atol=1e-4)
     np.testing.assert_allclose(obs.state[:3], [0.4, 0.0, 0.25], atol=1e-6)
     assert obs.state[6] == pytest.approx(0.0)
 
@@ -85,8 +98,38 @@ def test_home_stops_when_the_rise_is_held_back(make_env, arm):
     arm.ceiling_mm = 160.0
     with make_env() as env, pytest.raises(HomeBlocked, match="z=0.160"):
         env.home()
-    assert len(_moves(arm)) == 1 and _moves(arm)[0]["z"] == 250  # the rise, and nothing after it
+    assert all((m["x"], m["y"]) == (300, 100) for m in _moves(arm))  # the rise, and nothing after it
     np.testing.assert_allclose(arm.pose[:2], [300, 100])
+
+
+def test_step_from_the_tolerance_band_keeps_the_cap(make_env, arm):
+    """Measured 4 mm outside on three axes (tracking overshoot): the step back stays under the cap."""
+    arm.pose[:3] = [554, 254, 26]
+    with make_env() as env:
+        env.step(np.array([0.005, 0.005, -0.005, 0, 0, 0, 0], dtype=np.float32))
+    m = _moves(arm)[-1]
+    step = np.linalg.norm(np.array([m["x"], m["y"], m["z"]]) - [554, 254, 26])
+    assert step <= CAP_MM_PER_STEP + 1e-3
+    assert m["x"] < 554 and m["y"] < 254 and m["z"] > 26  # toward the box
+
+
+@pytest.mark.parametrize("where", [0, 2, 5])
+def test_nan_measured_pose_stops_the_arm(make_env, arm, where):
+    arm.pose[where] = np.nan
+    env = make_env()
+    with pytest.raises(SafetyError, match="non-finite"):
+        env.step(np.zeros(7, dtype=np.float32))
+    assert "set_position" not in arm.names() and not arm.connected
+    assert arm.calls[-2][0] == "set_state" and arm.calls[-2][1] == (4,)
+
+
+def test_nan_pose_during_home_stops_the_arm(make_env, arm, clock):
+    arm.pose[:] = [300, 100, 100, 180, 0, 20]
+    clock.on_sleep = lambda n: arm.pose.__setitem__(1, np.nan) if n == 3 else None
+    env = make_env()
+    with pytest.raises(SafetyError, match="non-finite"):
+        env.home()
+    assert all(np.isfinite(list(m.values())[:6]).all() for m in _moves(arm)) and not arm.connected
 
 
 def test_refuses_to_command_from_outside_box(make_env, arm):

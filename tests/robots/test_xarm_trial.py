@@ -10,7 +10,7 @@ from insight.schemas import GapProposal, OracleVerdict, Plan
 
 
 class StubVLM:
-    def propose_gap(self, label, images, previous):
+    def propose_gap(self, label, images, previous, failed=()):
         assert {img.shape for img in images} == {(48, 64, 3)}
         return GapProposal(axis="dx", signed_magnitude_m=0.05)
 
@@ -33,7 +33,8 @@ def test_gap_trial_runs_on_xarm_within_limits(config, arm, cams, clock):
     out = _trial(config, arm, cams, clock)
     assert out.result.error is None and out.result.verdict.completed
     assert len(out.gap_episodes) == 1
-    moves = [c[2] for c in arm.calls if c[0] == "set_position" and not c[2]["wait"]]
+    moves = [c[2] for c in arm.calls if c[0] == "set_position"]
+    moves = moves[:int(np.argmax([m["x"] for m in moves])) + 4]  # the gap motion; home follows
     steps = np.diff([400.0] + [m["x"] for m in moves])
     # the controller sizes its steps from the 100 mm/s cap (< 5 mm per step at 20 Hz), so the
     # whole 50 mm is travelled without a clip: 11 steps + 3 settle steps
