@@ -44,7 +44,7 @@ class SimEnv:
         if unknown:
             raise ValueError(f"unknown camera(s) {sorted(unknown)}; available: {list(CAMERAS)}")
         self.task = task
-        self.limits = limits
+        self.limits = task.workspace_limits(limits, HOME_POS)  # the task's box, inside the robot's
         self.control_hz = float(control_hz)
         self.substeps = max(1, round(1.0 / (self.control_hz * TIMESTEP)))
         self.cameras = tuple(cameras)

@@ -7,12 +7,15 @@ fails with the file and field in the message instead of mid-rollout.
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from insight.config import PresetError, first_error, load_yaml
+from insight.robots.safety import SafetyLimits
 from insight.schemas import GripperEvent, MotionTag, PrimitiveSpec, TaskSpec
 from insight.sim.objects import BUILDERS
 
@@ -91,6 +94,20 @@ class StepConfig(BaseModel):
                              gripper_event=self.gripper_event, note=self.note)
 
 
+class Workspace(BaseModel):
+    """The task's TCP box (m, base frame): inside the robot's box, and what the env clips to."""
+
+    model_config = ConfigDict(extra="forbid")
+    min: tuple[float, float, float]
+    max: tuple[float, float, float]
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Workspace:
+        if any(lo >= hi for lo, hi in zip(self.min, self.max)):
+            raise ValueError(f"min {list(self.min)} must be below max {list(self.max)} on every axis")
+        return self
+
+
 class TaskConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
     name: str
@@ -100,6 +117,8 @@ class TaskConfig(BaseModel):
     joints: dict[str, tuple[float, float]] = Field(default_factory=dict)  # initial joint ranges
     success: dict[str, Any]
     plan: list[StepConfig] = Field(min_length=1)
+    workspace: Workspace | None = None  # default: the robot's box
+    _file: Path | None = PrivateAttr(default=None)  # where it was loaded from, for error messages
 
     @field_validator("success")
     @classmethod
@@ -112,6 +131,25 @@ class TaskConfig(BaseModel):
     def task_spec(self) -> TaskSpec:
         return TaskSpec(name=self.name, instruction=self.instruction, plan=[s.primitive() for s in self.plan])
 
+    def workspace_limits(self, robot: SafetyLimits, home: Sequence[float]) -> SafetyLimits:
+        """The robot's limits with the box narrowed to `workspace`, which must hold the robot's box
+        and the home position."""
+        if self.workspace is None:
+            return robot
+        where = f"{self._file or f'task {self.name}'}: field workspace"
+        w = self.workspace
+        for i, axis in enumerate("xyz"):
+            if w.min[i] < robot.box_min[i]:
+                raise PresetError(f"{where}.min: {axis} {w.min[i]} is outside the robot's box "
+                                  f"(min {list(robot.box_min)})")
+            if w.max[i] > robot.box_max[i]:
+                raise PresetError(f"{where}.max: {axis} {w.max[i]} is outside the robot's box "
+                                  f"(max {list(robot.box_max)})")
+            if not w.min[i] <= home[i] <= w.max[i]:
+                raise PresetError(f"{where}: the home position {[round(float(v), 4) for v in home]} must lie "
+                                  f"inside it ({axis} {w.min[i]}..{w.max[i]})")
+        return dataclasses.replace(robot, box_min=w.min, box_max=w.max)
+
     def step(self, label: str) -> StepConfig:
         for s in self.plan:
             if s.label == label:
@@ -122,6 +160,8 @@ class TaskConfig(BaseModel):
 def load_task_file(path: Path) -> TaskConfig:
     data = load_yaml(path)
     try:
-        return TaskConfig.model_validate(data)
+        cfg = TaskConfig.model_validate(data)
     except ValidationError as e:
         raise PresetError(f"{path}: field {first_error(e, '(top level)')}") from None
+    cfg._file = Path(path)
+    return cfg

@@ -82,6 +82,39 @@ def joint_below(env, joint: str, value: float) -> bool:
     return env.joint_q(joint) <= value
 
 
+EDGES = {"+x": (0, 1), "-x": (0, -1), "+y": (1, 1), "-y": (1, -1)}
+
+
+def _table_top(env) -> tuple[np.ndarray, np.ndarray, float]:
+    """The table's top face: xy lower corner, xy upper corner, height (from the scene's `table` box)."""
+    g = env.model.geom("table").id
+    centre, half = env.data.geom_xpos[g], env.model.geom_size[g]
+    return centre[:2] - half[:2], centre[:2] + half[:2], float(centre[2] + half[2])
+
+
+def off_table(env, object: str, margin: float = 0.0) -> bool:
+    """The object's centre is more than `margin` outside the table top's footprint (it fell off)."""
+    lo, hi, _ = _table_top(env)
+    xy = env.body_pose(object)[0][:2]
+    return bool(np.any(xy < lo - margin) or np.any(xy > hi + margin))
+
+
+def beyond_edge(env, object: str, edge: str, margin: float = 0.0) -> bool:
+    """The object's centre is more than `margin` past one table edge (`+x`, `-x`, `+y`, `-y`);
+    a negative margin means within that distance of the edge (pushed to it)."""
+    if edge not in EDGES:
+        raise ValueError(f"edge must be one of {', '.join(EDGES)}, got {edge!r}")
+    axis, sign = EDGES[edge]
+    lo, hi, _ = _table_top(env)
+    past = (env.body_pose(object)[0][axis] - hi[axis]) if sign > 0 else (lo[axis] - env.body_pose(object)[0][axis])
+    return bool(past > margin)
+
+
+def object_below(env, object: str, height: float) -> bool:
+    """The object's centre is lower than `height` above the table top (negative: under it)."""
+    return bool(env.body_pose(object)[0][2] - _table_top(env)[2] < height)
+
+
 def _bodies(env, prefix: str) -> list[str]:
     names = [env.model.body(i).name for i in range(env.model.nbody)]
     found = [n for n in names if n.startswith(prefix)]
@@ -120,8 +153,8 @@ def unlocked(env, equality: str) -> bool:
 
 PREDICATES: dict[str, Callable[..., bool]] = {
     f.__name__: f for f in (near, near_xy, gripper_closed, gripper_open, grasped, lifted, tcp_above,
-                            tcp_below, object_at, resting, axis_up, joint_above, joint_below, fraction_in,
-                            fraction_off, count_above, unlocked)
+                            tcp_below, object_at, resting, axis_up, joint_above, joint_below, off_table,
+                            beyond_edge, object_below, fraction_in, fraction_off, count_above, unlocked)
 }
 _COMBINATORS = ("all", "any", "not")
 
