@@ -2,9 +2,22 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from insight.ingest.profile import IdleSpec
+
+
+def unique_stamps(stamps: np.ndarray, payloads: Sequence[bytes], policy: str) -> np.ndarray:
+    """Mask of the samples to keep under a `duplicate_stamps` policy: `error` keeps all (the caller
+    rejects repeats), `drop` drops a sample whose stamp repeats the previous one's, `dedupe` only
+    when its payload does too."""
+    keep = np.ones(len(stamps), dtype=bool)
+    if policy != "error":
+        for i in np.flatnonzero(np.diff(stamps) == 0) + 1:
+            keep[i] = policy == "dedupe" and payloads[i] != payloads[i - 1]
+    return keep
 
 
 def make_clock(stamps: list[np.ndarray], fps: int) -> np.ndarray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -10,13 +11,17 @@ from typing import Any
 import cv2
 import numpy as np
 
-from insight.ingest.align import active_span, make_clock, resample
+from insight.ingest.align import active_span, make_clock, resample, unique_stamps
 from insight.ingest.errors import IngestError
 from insight.ingest.mcapio import Recording, Sample, as_bytes, get_field, read_mcap, stamp_ns
 from insight.ingest.profile import (
     ANGLE_TO_RAD, LENGTH_TO_M, CameraSpec, CommandSpec, GripperSpec, PoseSpec, Profile,
 )
 from insight.rotations import local_delta, matrix_to_rpy, quat_to_matrix
+
+log = logging.getLogger(__name__)
+DUPLICATE_HINT = {"error": "; duplicate_stamps: drop (or dedupe) in the profile keeps the file",
+                  "dedupe": ", a different payload; duplicate_stamps: drop keeps the file"}
 
 
 @dataclass
@@ -66,12 +71,18 @@ class _Decoder:
                 rows.append(extract(msg))
             except (KeyError, AttributeError, IndexError, TypeError, ValueError) as e:
                 raise self.fail(f"cannot read message ({type(e).__name__}: {e})", topic, s.log_time) from e
+        kept = np.flatnonzero(unique_stamps(stamps, [s.raw for s in samples], self.p.duplicate_stamps))
+        if len(kept) < len(samples):
+            log.warning("%s: %s: dropped %d sample(s) with a repeated stamp (duplicate_stamps: %s)",
+                        self.path.name, topic, len(samples) - len(kept), self.p.duplicate_stamps)
+            stamps, samples, rows = stamps[kept], [samples[k] for k in kept], [rows[k] for k in kept]
         d = np.diff(stamps)
         if len(d) and (d <= 0).any():
             i = int(np.flatnonzero(d <= 0)[0]) + 1
             kind = "duplicate stamp" if d[i - 1] == 0 else "stamps go backwards"
-            raise self.fail(f"{kind} (message {i} at {self.rec.rel_s(int(stamps[i])):.3f}s follows "
-                            f"{self.rec.rel_s(int(stamps[i - 1])):.3f}s)", topic, int(stamps[i]))
+            hint = DUPLICATE_HINT[self.p.duplicate_stamps] if d[i - 1] == 0 else ""
+            raise self.fail(f"{kind} (message {kept[i]} at {self.rec.rel_s(int(stamps[i])):.3f}s follows "
+                            f"{self.rec.rel_s(int(stamps[i - 1])):.3f}s){hint}", topic, int(stamps[i]))
         try:
             values = np.asarray(rows, dtype=np.float64).reshape(len(samples), -1)
         except ValueError:
@@ -195,7 +206,7 @@ class _Decoder:
     # ---------------------------------------------------------------- episode
     def run(self, task: str | None) -> Episode:
         p = self.p
-        self.rec = read_mcap(self.path, _topics(p))
+        self.rec = read_mcap(self.path, _topics(p), untimed={s.topic for s in p.instruction if s.topic})
         missing = [t for t in _required_topics(p) if t not in self.rec.topics]
         if missing:
             raise self.fail(f"missing required channel {missing[0]} (file has: "

@@ -24,6 +24,8 @@ from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 from insight.ingest.errors import IngestError
 
 GROUND_TRUTH_TOPIC = "/insight/ground_truth"
+#: (seconds, nanoseconds) field pairs a stamp message may carry: ROS 2, protobuf Timestamp, JSON
+STAMP_FIELDS = (("sec", "nanosec"), ("seconds", "nanos"), ("sec", "nsec"))
 
 
 @dataclass
@@ -43,10 +45,10 @@ class Recording:
     topics: set[str] = field(default_factory=set)  # every channel in the file
     samples: dict[str, list[Sample]] = field(default_factory=dict)  # only the requested topics
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
-    start_ns: int | None = None  # first log time in the file (error messages count from it)
+    start_ns: int | None = None  # first log time of a stream sample (error messages count from it)
 
     def rel_s(self, ns: int) -> float:
-        return (ns - (self.start_ns or ns)) / 1e9
+        return (ns - (ns if self.start_ns is None else self.start_ns)) / 1e9
 
 
 def _json(data: bytes) -> Any:
@@ -57,8 +59,11 @@ def _identity(data: bytes) -> bytes:
     return data
 
 
-def read_mcap(path: Path, topics: set[str]) -> Recording:
-    """Messages of `topics` (still encoded; decode on demand), all metadata, all channel names."""
+def read_mcap(path: Path, topics: set[str], untimed: set[str] = frozenset()) -> Recording:
+    """Messages of `topics` (still encoded; decode on demand), all metadata, all channel names.
+
+    `start_ns` is the first log time among `topics` other than `untimed` (e.g. an instruction topic).
+    """
     rec = Recording(path=path, samples={t: [] for t in topics})
     schemas: dict[int, Schema] = {}
     channels: dict[int, tuple[Channel, Callable[[bytes], Any]]] = {}
@@ -68,11 +73,12 @@ def read_mcap(path: Path, topics: set[str]) -> Recording:
         with open(path, "rb") as f:
             for r in StreamReader(f, validate_crcs=True).records:
                 if isinstance(r, Message):
-                    rec.start_ns = r.log_time if rec.start_ns is None else min(rec.start_ns, r.log_time)
                     if r.channel_id in channels:
                         ch, dec = channels[r.channel_id]
                         if ch.topic in topics:
                             rec.samples[ch.topic].append(Sample(r.log_time, r.publish_time, r.data, dec))
+                            if ch.topic not in untimed:
+                                rec.start_ns = r.log_time if rec.start_ns is None else min(rec.start_ns, r.log_time)
                 elif isinstance(r, Schema):
                     schemas[r.id] = r
                 elif isinstance(r, Channel):
@@ -127,10 +133,16 @@ def stamp_ns(sample: Sample, stamp: str, msg: Any | None = None) -> int:
     v = get_field(msg if msg is not None else sample.message(), stamp)
     if isinstance(v, (int, float)):
         return int(v)
-    for sec, nsec in (("sec", "nanosec"), ("seconds", "nanos"), ("sec", "nsec")):
-        if hasattr(v, sec) or (isinstance(v, dict) and sec in v):
+    for sec, nsec in STAMP_FIELDS:
+        if _has(v, sec) and _has(v, nsec):
             return int(get_field(v, sec)) * 1_000_000_000 + int(get_field(v, nsec))
-    raise ValueError(f"stamp field {stamp!r} is not a time ({type(v).__name__})")
+    names = sorted(v) if isinstance(v, dict) else type(v).__name__
+    raise ValueError(f"stamp field {stamp!r} is not a time: expected integer ns or "
+                     f"{' / '.join('{%s, %s}' % f for f in STAMP_FIELDS)}, got {names}")
+
+
+def _has(v: Any, name: str) -> bool:
+    return name in v if isinstance(v, dict) else hasattr(v, name)
 
 
 def as_bytes(v: Any) -> bytes:

@@ -15,7 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from insight.config import first_error, load_preset, load_yaml
 
 #: where a sample's time comes from: the MCAP log/publish time, or a stamp field in the message
-Stamp = str  # "log_time" | "publish_time" | field path to {sec,nanosec} / {seconds,nanos} / ns int
+Stamp = str  # "log_time" | "publish_time" | field path to {sec,nanosec} / {seconds,nanos} / {sec,nsec} / ns int
 LENGTH_TO_M = {"m": 1.0, "cm": 1e-2, "mm": 1e-3}
 ANGLE_TO_RAD = {"rad": 1.0, "deg": 3.141592653589793 / 180.0}
 
@@ -135,6 +135,9 @@ class Profile(_Spec):
     description: str = ""
     fps: int = 20
     stamp: Stamp = "log_time"
+    #: samples of one channel with the same stamp: reject the file, drop the repeats, or drop only
+    #: repeats whose payload is byte-identical (a re-sent message; a different one is still an error)
+    duplicate_stamps: Literal["error", "drop", "dedupe"] = "error"
     state: PoseSpec
     gripper: GripperSpec | None = None
     action: ActionSpec

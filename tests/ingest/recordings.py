@@ -164,7 +164,7 @@ def rpy_to_quat(rpy: np.ndarray) -> np.ndarray:
 
 
 def write_ros2(path: Path, n: int = 30, *, cameras: bool = True, task: str = "close the drawer",
-               nan_frame: int | None = None) -> np.ndarray:
+               nan_frame: int | None = None, task_log_time: int = T0) -> np.ndarray:
     """CDR PoseStamped at 20 Hz, JointState at 50 Hz, CompressedImage + raw Image at 20 Hz."""
     s = trajectory(n)
     with open(path, "wb") as f:
@@ -174,7 +174,7 @@ def write_ros2(path: Path, n: int = 30, *, cameras: bool = True, task: str = "cl
         ci = w.register_msgdef("sensor_msgs/CompressedImage", COMPRESSED_IMAGE)
         ri = w.register_msgdef("sensor_msgs/Image", RAW_IMAGE)
         txt = w.register_msgdef("std_msgs/String", STRING)
-        w.write_message("/task", txt, {"data": task}, log_time=T0)
+        w.write_message("/task", txt, {"data": task}, log_time=task_log_time)
         hdr = lambda t: {"stamp": {"sec": t // 10**9, "nanosec": t % 10**9}, "frame_id": "base"}  # noqa: E731
         for k in range(n):
             t = T0 + k * 50_000_000
@@ -201,8 +201,9 @@ def write_ros2(path: Path, n: int = 30, *, cameras: bool = True, task: str = "cl
 
 
 def write_foxglove(path: Path, n: int = 30, *, task: str = "flip the block",
-                   backwards_at: int | None = None, shift_ns: int = 120_000_000) -> np.ndarray:
-    """protobuf PoseInFrame + CompressedImage, JSON gripper."""
+                   backwards_at: int | None = None, shift_ns: int = 120_000_000,
+                   repeat_at: int | None = None) -> np.ndarray:
+    """protobuf PoseInFrame + CompressedImage, JSON gripper; `repeat_at`: that pose is sent twice."""
     s = trajectory(n)
     with open(path, "wb") as f:
         w = ProtobufWriter(f)
@@ -219,7 +220,8 @@ def write_foxglove(path: Path, n: int = 30, *, task: str = "flip the block",
             pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = s[k, :3].tolist()
             pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z, pose.pose.orientation.w = \
                 q.tolist()
-            w.write_message("/ee_pose", pose, log_time=t, publish_time=t)
+            for _ in range(2 if k == repeat_at else 1):
+                w.write_message("/ee_pose", pose, log_time=t, publish_time=t)
             raw.add_message(g, t, json.dumps({"position": s[k, 6]}).encode(), t)
             for c in ("scene", "wrist"):
                 w.write_message(f"/camera/{c}", CompressedImage(timestamp=ts, frame_id=c, format="jpeg",
