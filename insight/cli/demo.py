@@ -53,6 +53,7 @@ def flywheel(
     target_successes: int = typer.Option(None, help="Stop after this many accepted trials."),
     retrain_steps: int = typer.Option(None, help="Training steps after the merge."),
     eval_episodes: int = typer.Option(None, help="Held-out evaluation episodes."),
+    retention_episodes: int = typer.Option(None, help="Episodes per base task for the retention check."),
     runner: str = typer.Option("default", help="Task runner preset (configs/runner), e.g. dask-2."),
     operator: str = typer.Option("auto", help="auto (sim) or cli (a person confirms resets, may override)."),
     store: StoreOpt = None,
@@ -64,7 +65,8 @@ def flywheel(
     st = Store(store)
     summary = flywheel_flow(skill, checkpoint=checkpoint, base=base, max_trials=max_trials,
                             target_successes=target_successes, retrain_steps=retrain_steps,
-                            eval_episodes=eval_episodes, store=str(st.root), operator=operator,
+                            eval_episodes=eval_episodes, retention_episodes=retention_episodes,
+                            store=str(st.root), operator=operator,
                             runner=runner)
     show_summary(summary, st.root)
 

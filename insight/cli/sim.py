@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import typer
@@ -39,7 +40,8 @@ def record(
     seed: int = typer.Option(0, "--seed", help="First seed; episode i uses seed + i (+ retries)."),
     width: int = typer.Option(64, help="Camera width."),
     height: int = typer.Option(64, help="Camera height."),
-    max_attempts: int = typer.Option(0, help="Give up after this many rollouts (default 2x episodes)."),
+    max_attempts: Optional[int] = typer.Option(None, min=1, show_default=False,
+                                               help="Give up after this many rollouts (default: 2x episodes)."),
 ) -> None:
     """Record scripted demos (oracle rollouts for acquisition tasks) as one MCAP each; failures are dropped."""
     from insight.sim.recording import record_demos
@@ -58,7 +60,7 @@ def record(
 @user_errors
 def play(
     task: str = typer.Option(..., "--task", help="Task name or task YAML path."),
-    seed: int = typer.Option(0, "--seed"),
+    seed: int = typer.Option(0, "--seed", help="Seed of the rollout (object placement, script jitter)."),
     out: Path = typer.Option(None, "--out", help=".mp4, .gif or .rrd (default <task>_<seed>.mp4)."),
     size: int = typer.Option(160, help="Camera resolution for the video (square)."),
 ) -> None:

@@ -10,6 +10,7 @@ from rich.table import Table
 from rich.tree import Tree
 
 from insight.cli.common import StoreOpt, get_store, user_errors
+from insight.storage.store import KINDS
 
 app = typer.Typer(help="Inspect and maintain the versioned dataset/checkpoint store.", no_args_is_help=True)
 console = Console(width=None if sys.stdout.isatty() else 160)  # piped output: do not cut names
@@ -17,8 +18,10 @@ console = Console(width=None if sys.stdout.isatty() else 160)  # piped output: d
 
 @app.command("ls")
 @user_errors
-def ls(kind: str = typer.Option(None, help="dataset | checkpoint | report"), store: StoreOpt = None) -> None:
+def ls(kind: str = typer.Option(None, help=f"Only this kind: {' | '.join(KINDS)}."), store: StoreOpt = None) -> None:
     """List every published version."""
+    if kind is not None and kind not in KINDS:
+        raise ValueError(f"--kind {kind!r}: not a kind (valid: {', '.join(KINDS)})")
     s = get_store(store)
     table = Table("version", "kind", "stage", "episodes", "frames", "parents", "created")
     for r in s.list(kind):

@@ -12,7 +12,7 @@ from insight.cli.common import StoreOpt, get_store, user_errors
 
 @user_errors
 def train(
-    dataset: Annotated[Optional[str], typer.Argument(help="Segmented dataset NAME[@vN] (or a dataset dir).")] = None,
+    dataset: Annotated[Optional[str], typer.Argument(help="Segmented dataset NAME\\[@vN] (or a dataset dir).")] = None,
     preset: Annotated[str, typer.Option(help="configs/policy/<preset>.yaml")] = "cpu-small",
     steps: Annotated[Optional[int], typer.Option(help="Training steps (default: the preset's).")] = None,
     resume: Annotated[bool, typer.Option("--resume", help="Continue this run's last checkpoint.")] = False,

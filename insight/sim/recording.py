@@ -17,8 +17,9 @@ class RecordingSummary(BaseModel):
 
 
 def record_demos(task: str, episodes: int, out: Path, *, seed: int = 0, width: int = 64, height: int = 64,
-                 max_attempts: int = 0, on_progress: Callable[[int, int], None] | None = None) -> RecordingSummary:
-    """Scripted rollouts (oracle solutions for acquisition tasks) from `seed` on; failures dropped.
+                 max_attempts: int | None = None, on_progress: Callable[[int, int], None] | None = None) -> RecordingSummary:
+    """Scripted rollouts (oracle solutions for acquisition tasks) from `seed` on; failures dropped,
+    giving up after `max_attempts` rollouts (default 2x episodes).
 
     Ground-truth primitive segments go to the `/insight/ground_truth` channel for scoring only.
     """
