@@ -7,7 +7,9 @@ from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
+from pydantic import ValidationError
 
+from insight.config import first_error
 from insight.storage import Store
 
 StoreOpt = Annotated[
@@ -32,7 +34,10 @@ def user_errors(fn):
         try:
             return fn(*args, **kwargs)
         except (StoreError, *USER_ERRORS) as e:
-            msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+            if isinstance(e, ValidationError):  # not pydantic's "1 validation error for X" header
+                msg = first_error(e, type(e).__name__)
+            else:
+                msg = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
             typer.echo(f"error: {msg}", err=True)
             raise typer.Exit(2) from None
 

@@ -14,6 +14,7 @@ from prefect.artifacts import create_markdown_artifact
 from prefect.cache_policies import INPUTS, TASK_SOURCE
 
 from insight.schemas import Primitive
+from insight.schemas.dataset import check_name
 from insight.segmentation.api import Planning, publish_segmented, segment_episode
 from insight.segmentation.config import SegmentConfig, load_config
 from insight.segmentation.episodes import decode_episode, episode_hash, read_episodes
@@ -62,6 +63,7 @@ def segment(
     from insight.vlm import load_vlm_preset
 
     log = get_run_logger()
+    check_name(out)
     st = Store(store)
     cfg = load_config(preset)
     vlm_config = load_vlm_preset(vlm).model_dump(mode="json")

@@ -44,6 +44,7 @@ from insight.policy.data import (
 )
 from insight.policy.presets import PolicyPreset, load_policy_preset
 from insight.schemas import DatasetRef
+from insight.schemas.dataset import check_name
 from insight.storage import Store
 
 log = logging.getLogger(__name__)
@@ -74,7 +75,7 @@ def train(
     steps = steps or preset.train.steps
     root, parents, data_name = _resolve_dataset(store, dataset)
     init_dir = resolve_checkpoint(store, init_from) if init_from else None
-    out = out or f"{data_name}-policy"
+    out = check_name(out or f"{data_name}-policy")  # before anything is written under runs/<out>-*
     run_key = config_hash({"data": [str(p) for p in parents] or str(root), "preset": preset,
                            "steps": steps, "init": str(init_dir)})
     run_dir = store.root / "runs" / f"{out}-{run_key}"

@@ -7,8 +7,16 @@ from datetime import datetime
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
-NAME_RE = re.compile(r"^[a-z0-9][a-z0-9_\-]{0,63}$")
-REF_RE = re.compile(r"^(?P<name>[^@\s]+)(?:@v?(?P<version>\d+))?$")
+NAME_RE = re.compile(r"[a-z0-9][a-z0-9_\-]{0,63}")
+REF_RE = re.compile(r"(?P<name>[^@\s]+)(?:@v?(?P<version>\d+))?")
+
+
+def check_name(name: str) -> str:
+    """`name` if it is a valid dataset/checkpoint name, else a ValueError saying what is allowed."""
+    if not isinstance(name, str) or not NAME_RE.fullmatch(name):
+        raise ValueError(f"malformed dataset name {name!r}: expected lowercase letters, digits, '_' or '-' "
+                         "(1-64 chars, starting with a letter or digit)")
+    return name
 
 
 class DatasetRef(BaseModel):
@@ -22,20 +30,15 @@ class DatasetRef(BaseModel):
     @field_validator("name")
     @classmethod
     def _name_ok(cls, v: str) -> str:
-        if not NAME_RE.match(v):
-            raise ValueError(
-                f"malformed dataset name {v!r}: expected lowercase letters, digits, '_' or '-' "
-                "(1-64 chars, starting with a letter or digit)"
-            )
-        return v
+        return check_name(v)
 
     @classmethod
     def parse(cls, text: str) -> DatasetRef:
-        m = REF_RE.match(text.strip())
+        m = REF_RE.fullmatch(text.strip())
         if not m:
             raise ValueError(f"malformed dataset reference {text!r}: expected NAME or NAME@vN")
         version = m.group("version")
-        return cls(name=m.group("name"), version=int(version) if version else None)
+        return cls(name=check_name(m.group("name")), version=int(version) if version else None)
 
     def __str__(self) -> str:
         return self.name if self.version is None else f"{self.name}@v{self.version}"

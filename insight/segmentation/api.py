@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Literal
 
 from insight.schemas import DatasetRef, Primitive, TaskSpec
+from insight.schemas.dataset import check_name
 from insight.segmentation.aligner import align
 from insight.segmentation.captions import compute_captions, gripper_transitions
 from insight.segmentation.config import SegmentConfig, load_config
@@ -89,6 +90,7 @@ def segment_dataset(
     config: SegmentConfig | None = None, keep_whole: bool = False,
 ) -> DatasetRef:
     """Segment every episode of `source` and publish the result as a new version of `out`."""
+    check_name(out)
     cfg = config or load_config()
     if vlm is None:
         raise ValueError("segmentation needs a VLM for the plan (see configs/vlm)")

@@ -31,6 +31,7 @@ from filelock import FileLock, Timeout
 from insight import PROJECT_ROOT
 from insight.config import config_hash
 from insight.schemas import DatasetRef, LineageRecord, SourceFile
+from insight.schemas.dataset import check_name
 from insight.storage.hashing import code_version, tree_sha256
 
 KINDS = ("dataset", "checkpoint", "report")
@@ -42,7 +43,7 @@ class StoreError(Exception):
     """A store operation failed for a reason the user can act on (message is one line)."""
 
 
-def _pid_alive(pid: int) -> bool:
+def pid_alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -75,9 +76,12 @@ class Store:
     def __init__(self, root: str | Path | None = None) -> None:
         root = root or os.environ.get("INSIGHT_HOME") or DEFAULT_ROOT
         self.root = Path(root).expanduser().resolve()
+        if self.root.exists() and not self.root.is_dir():
+            raise StoreError(f"store root {self.root} is not a directory")
 
     # ----------------------------------------------------------------- setup
-    def _ensure(self) -> None:
+    def ensure_writable(self) -> None:
+        """Create the store's layout and catalog, or raise StoreError saying why it cannot be written."""
         try:
             for sub in ("staging", "locks"):
                 (self.root / sub).mkdir(parents=True, exist_ok=True)
@@ -192,11 +196,11 @@ class Store:
         if kind not in KINDS:
             raise StoreError(f"unknown kind {kind!r}; expected one of {KINDS}")
         try:
-            DatasetRef(name=name)
+            check_name(name)
         except ValueError as e:
-            raise StoreError(str(e.errors()[0]["ctx"]["error"]) if hasattr(e, "errors") else str(e)) from e
+            raise StoreError(str(e)) from None
         parent_refs = [self.resolve(p) for p in parents]
-        self._ensure()
+        self.ensure_writable()
         staging = self.root / "staging" / f"{os.getpid()}-{uuid.uuid4().hex[:12]}"
         staging.mkdir(parents=True)
         pub = Publication(self, name, kind, staging)
@@ -268,13 +272,13 @@ class Store:
 
     def gc(self, min_age_s: float = 0.0) -> list[Path]:
         """Remove staging dirs whose writer is gone, and version dirs the catalog never recorded."""
-        self._ensure()
+        self.ensure_writable()
         removed: list[Path] = []
         staging = self.root / "staging"
         if staging.is_dir():
             for d in staging.iterdir():
                 pid = d.name.split("-", 1)[0]
-                alive = pid.isdigit() and _pid_alive(int(pid)) and int(pid) != 0
+                alive = pid.isdigit() and pid_alive(int(pid)) and int(pid) != 0
                 if d.is_dir() and not alive and time.time() - d.stat().st_mtime >= min_age_s:
                     shutil.rmtree(d, ignore_errors=True)
                     removed.append(d)
