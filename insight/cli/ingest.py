@@ -40,10 +40,14 @@ def ingest(
     """Ingest teleop MCAP recordings into a versioned LeRobot v3 dataset; bad files are skipped."""
     from insight.ingest.pipeline import collect_inputs
     from insight.ingest.profile import load_profile
+    from insight.schemas.dataset import check_name
 
-    load_profile(profile)  # fail fast on a bad profile or input before starting Prefect
+    check_name(dataset)  # fail fast on a bad name, profile or input before starting Prefect
+    load_profile(profile)
     collect_inputs(inputs)
-    root = get_store(store).root
+    st = get_store(store)
+    st.ensure_writable()
+    root = st.root
     try:
         if no_prefect:
             from insight.ingest.pipeline import ingest_files

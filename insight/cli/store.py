@@ -43,8 +43,11 @@ def show(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: StoreOpt
 @app.command("gc")
 @user_errors
 def gc(store: StoreOpt = None) -> None:
-    """Remove staging left by crashed writers and uncatalogued version dirs."""
-    removed = get_store(store).gc()
+    """Remove staging left by crashed writers, uncatalogued version dirs and broken ingest cache entries."""
+    from insight.ingest.cache import prune_cache
+
+    st = get_store(store)
+    removed = st.gc() + prune_cache(st.root)
     console.print(f"removed {len(removed)} item(s)")
     for p in removed:
         console.print(f"  {p}")

@@ -18,7 +18,8 @@ from prefect.cache_policies import INPUTS, TASK_SOURCE
 from insight.ingest.cache import FileManifest, cache_dir, decode_cached, decode_version, source_files
 from insight.ingest.pipeline import IngestReport, collect_inputs, plan, progress_bar, publish, refusal
 from insight.ingest.profile import Profile, load_profile
-from insight.schemas import DatasetRef, SourceFile
+from insight.schemas import SourceFile
+from insight.schemas.dataset import check_name
 from insight.storage import Store
 from insight.tasks.artifacts import artifact_key
 from insight.tasks.options import task_options
@@ -63,7 +64,8 @@ def ingest(inputs: list[str], dataset: str, profile: str = "insight", fps: int |
     `runner`: the configs/runner preset the per-file decode tasks run on."""
     log = get_run_logger()
     st = Store(store)
-    DatasetRef(name=dataset)
+    check_name(dataset)
+    st.ensure_writable()  # before the decode cache is written under it
     prof = load_profile(profile)
     fps = fps or prof.fps
     files = collect_inputs(inputs)

@@ -7,17 +7,21 @@ the decoding settings, so a moved file is still a hit and any change to how it i
 from __future__ import annotations
 
 import hashlib
+import logging
 import os
 from pathlib import Path
 
 import numpy as np
-from pydantic import BaseModel
+from pydantic import BaseModel, ValidationError
 
 from insight.ingest.decode import Episode, decode_file
 from insight.ingest.profile import Profile
 from insight.schemas import SourceFile
 from insight.storage.hashing import file_sha256
+from insight.storage.store import pid_alive
 from insight.tasks.options import cache_version
+
+log = logging.getLogger(__name__)
 
 
 class FileManifest(BaseModel):
@@ -50,12 +54,14 @@ def decode_version(profile: Profile, fps: int, task: str | None) -> str:
 
 def decode_cached(path: Path, profile: Profile, *, fps: int, task: str | None, root: Path,
                   version: str, sources: list[SourceFile] | None = None) -> FileManifest:
-    """Decode `path` into the cache unless an entry for the same content and settings exists."""
+    """Decode `path` into the cache unless an entry for the same content and settings exists.
+
+    Both files of an entry are written to a temporary name and renamed, the manifest last; an
+    entry a crash left unreadable is decoded again (and overwritten)."""
     sources = sources or source_files(path, profile)
     key = hashlib.sha256("|".join([*(s.sha256 for s in sources), version]).encode()).hexdigest()[:32]
     npz, meta = root / f"{key}.npz", root / f"{key}.json"
-    if npz.is_file() and meta.is_file():
-        m = FileManifest.model_validate_json(meta.read_text())
+    if (m := _read_entry(npz, meta)) is not None:
         return m.model_copy(update={"path": str(path), "sources": sources, "decoded": False})
     ep = decode_file(path, profile, fps=fps, task=task)
     root.mkdir(parents=True, exist_ok=True)
@@ -66,8 +72,44 @@ def decode_cached(path: Path, profile: Profile, *, fps: int, task: str | None, r
     m = FileManifest(path=str(path), sources=sources, cache_path=str(npz), frames=ep.num_frames,
                      task=ep.task, cameras={n: list(im.shape[1:3]) for n, im in ep.images.items()},
                      frame_offset=ep.frame_offset, start_ns=int(ep.clock_ns[0]), decoded=True)
-    meta.write_text(m.model_dump_json())
+    tmp_meta = meta.with_suffix(f".{os.getpid()}.tmp.json")
+    tmp_meta.write_text(m.model_dump_json())
+    os.replace(tmp_meta, meta)
     return m
+
+
+def _read_entry(npz: Path, meta: Path) -> FileManifest | None:
+    """The entry's manifest, or None when it is missing or was left broken (logged)."""
+    if not (npz.is_file() and meta.is_file()):
+        return None
+    try:
+        return FileManifest.model_validate_json(meta.read_bytes())
+    except (OSError, ValidationError) as e:
+        log.warning("ingest cache entry %s is unreadable (%s); decoding again", meta.name,
+                    str(e).splitlines()[0])
+        return None
+
+
+def prune_cache(store_root: Path) -> list[Path]:
+    """Remove what a crashed decode left: temporary files of dead processes, an `.npz` without its
+    manifest, and unreadable manifests (with their `.npz`). Returns the removed paths."""
+    root = cache_dir(store_root)
+    removed: list[Path] = []
+    for f in sorted(root.glob("*.tmp.*")) if root.is_dir() else []:
+        pid = f.name.split(".")[1]
+        if not (pid.isdigit() and pid_alive(int(pid))):
+            f.unlink(missing_ok=True)
+            removed.append(f)
+    for npz in sorted(root.glob("*.npz")) if root.is_dir() else []:
+        if ".tmp." in npz.name:
+            continue
+        meta = npz.with_suffix(".json")
+        if _read_entry(npz, meta) is None:
+            for f in (npz, meta):
+                if f.exists():
+                    f.unlink()
+                    removed.append(f)
+    return removed
 
 
 def load_episode(m: FileManifest, fps: int) -> Episode:

@@ -13,7 +13,7 @@ import numpy as np
 
 from insight.ingest.align import active_span, make_clock, resample, unique_stamps
 from insight.ingest.errors import IngestError
-from insight.ingest.mcapio import Recording, Sample, as_bytes, get_field, read_mcap, stamp_ns
+from insight.ingest.mcapio import MESSAGE_ERRORS, Recording, Sample, as_bytes, get_field, read_mcap, stamp_ns
 from insight.ingest.profile import (
     ANGLE_TO_RAD, LENGTH_TO_M, CameraSpec, CommandSpec, GripperSpec, PoseSpec, Profile,
 )
@@ -69,7 +69,7 @@ class _Decoder:
                 msg = s.message()
                 stamps[i] = stamp_ns(s, stamp or self.p.stamp, msg)
                 rows.append(extract(msg))
-            except (KeyError, AttributeError, IndexError, TypeError, ValueError) as e:
+            except MESSAGE_ERRORS as e:
                 raise self.fail(f"cannot read message ({type(e).__name__}: {e})", topic, s.log_time) from e
         kept = np.flatnonzero(unique_stamps(stamps, [s.raw for s in samples], self.p.duplicate_stamps))
         if len(kept) < len(samples):
@@ -181,8 +181,8 @@ class _Decoder:
             else:
                 msg = sample.message()
                 img = _imdecode(as_bytes(get_field(msg, "data"))) if spec.format == "compressed" else _raw(msg)
-        except (KeyError, AttributeError, ValueError, TypeError, cv2.error) as e:
-            raise self.fail(f"image decode failed ({e})", spec.topic, sample.log_time) from e
+        except (*MESSAGE_ERRORS, cv2.error) as e:
+            raise self.fail(f"image decode failed ({type(e).__name__}: {e})", spec.topic, sample.log_time) from e
         if img is None:
             raise self.fail("image decode failed (corrupt or truncated image data)", spec.topic, sample.log_time)
         if self.p.cameras.resize and img.shape[:2] != tuple(self.p.cameras.resize):
@@ -242,6 +242,11 @@ class _Decoder:
         if stop - start < p.min_frames:
             raise self.fail(f"only {stop - start} frame(s) with motion (idle threshold: "
                             f"{p.idle.position_m} m, {p.idle.angle_rad} rad)")
+        jump = np.linalg.norm(np.diff(state[start:stop, :3], axis=0), axis=1)
+        if len(jump) and jump.max() > p.limits.step_m:
+            i = int(np.argmax(jump))
+            raise self.fail(f"the pose jumps {jump[i]:.3f} m in one frame (limits.step_m {p.limits.step_m} m): "
+                            "a tracking glitch or mixed units", p.state.topic, int(clock[start + i + 1]))
         images = {n: self.images(c, streams[f"camera:{n}"], idx[f"camera:{n}"][start:stop])
                   for n, c in cams.items()}
         return Episode(self.path, self.instruction(task), self.fps, clock[start:stop], start,
@@ -260,6 +265,21 @@ class _Decoder:
         return np.concatenate([target[:, :3] - state[:, :3],
                                local_delta(state[:, 3:6], target[:, 3:6]), grip[:, None]], axis=1)
 
+    def sidecar(self, side: Path, key: str) -> Any:
+        """A sidecar's text, or for `.json` its `key` (None when absent); a broken one fails the file."""
+        try:
+            text = side.read_text(encoding="utf-8")
+            if side.suffix != ".json":
+                return text
+            data = json.loads(text)
+        except (OSError, ValueError) as e:  # unreadable, not UTF-8, not JSON
+            raise self.fail(f"sidecar {side}: cannot read it as {'JSON' if side.suffix == '.json' else 'text'} "
+                            f"({type(e).__name__}: {e})") from e
+        if not isinstance(data, dict):
+            raise self.fail(f"sidecar {side}: expected a JSON object with a {key!r} string, got "
+                            f"{type(data).__name__}")
+        return data.get(key)
+
     def instruction(self, task: str | None) -> str:
         if task:
             return task
@@ -268,12 +288,16 @@ class _Decoder:
             if src.metadata:
                 text = self.rec.metadata.get(src.metadata, {}).get(src.key or "task")
             elif src.topic and self.rec.samples.get(src.topic):
-                text = get_field(self.rec.samples[src.topic][0].message(), src.field)
+                sample = self.rec.samples[src.topic][0]
+                try:
+                    text = get_field(sample.message(), src.field)
+                except MESSAGE_ERRORS as e:
+                    raise self.fail(f"cannot read the instruction ({type(e).__name__}: {e})", src.topic,
+                                    sample.log_time) from e
             elif src.sidecar:
                 side = self.path.with_name(src.sidecar.format(stem=self.path.stem))
                 if side.is_file():
-                    text = json.loads(side.read_text())[src.key or "task"] if side.suffix == ".json" \
-                        else side.read_text()
+                    text = self.sidecar(side, src.key or "task")
             if isinstance(text, str) and text.strip():
                 return text.strip()
         raise self.fail("no task instruction found (profile instruction sources: "

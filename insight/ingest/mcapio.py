@@ -10,11 +10,13 @@ from __future__ import annotations
 import base64
 import json
 import re
+import struct
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from google.protobuf.message import DecodeError
 from mcap.exceptions import McapError
 from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
@@ -24,6 +26,9 @@ from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
 from insight.ingest.errors import IngestError
 
 GROUND_TRUTH_TOPIC = "/insight/ground_truth"
+#: what a damaged message (JSON, protobuf, ROS 2 CDR) or a field path that does not fit it raises
+MESSAGE_ERRORS: tuple[type[Exception], ...] = (
+    KeyError, AttributeError, IndexError, TypeError, ValueError, DecodeError, struct.error, RuntimeError)
 #: (seconds, nanoseconds) field pairs a stamp message may carry: ROS 2, protobuf Timestamp, JSON
 STAMP_FIELDS = (("sec", "nanosec"), ("seconds", "nanos"), ("sec", "nsec"))
 
@@ -83,7 +88,11 @@ def read_mcap(path: Path, topics: set[str], untimed: set[str] = frozenset()) -> 
                     schemas[r.id] = r
                 elif isinstance(r, Channel):
                     rec.topics.add(r.topic)
-                    channels[r.id] = (r, _decoder(r, schemas.get(r.schema_id), factories))
+                    try:
+                        channels[r.id] = (r, _decoder(r, schemas.get(r.schema_id), factories))
+                    except MESSAGE_ERRORS as e:
+                        raise IngestError(path, f"cannot read the schema ({type(e).__name__}: {e})",
+                                          channel=r.topic) from e
                 elif isinstance(r, Metadata):
                     rec.metadata[r.name] = dict(r.metadata)
                 elif isinstance(r, Footer):

@@ -20,7 +20,7 @@ from insight.ingest.cache import FileManifest, cache_dir, decode_cached, decode_
 from insight.ingest.errors import IngestError, IngestFailed
 from insight.ingest.profile import Profile, load_profile
 from insight.ingest.writer import write_dataset
-from insight.schemas import DatasetRef
+from insight.schemas.dataset import check_name
 from insight.storage import Store
 from insight.tasks.artifacts import publish_lineage_artifact
 
@@ -153,7 +153,8 @@ def ingest_files(inputs: Sequence[str | Path], dataset: str, *, store: Store | s
                  task: str | None = None, show_progress: bool = False) -> IngestReport:
     """Ingest MCAP files (or directories of them) into a new version of `dataset`."""
     store = store if isinstance(store, Store) else Store(store)
-    DatasetRef(name=dataset)
+    check_name(dataset)
+    store.ensure_writable()  # before the decode cache is written under it
     prof = load_profile(profile)
     fps = fps or prof.fps
     files = collect_inputs(inputs)

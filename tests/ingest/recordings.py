@@ -228,3 +228,30 @@ def write_foxglove(path: Path, n: int = 30, *, task: str = "flip the block",
                                                                 data=jpeg(image(k, c))), log_time=t, publish_time=t)
         w.finish()
     return s
+
+
+def rewrite_messages(src: Path, dst: Path, change) -> None:
+    """Copy an MCAP file record for record, with each message's bytes replaced by
+    `change(topic, index_in_topic, data)` (return `data` to keep it)."""
+    from mcap.reader import make_reader
+
+    counts: dict[str, int] = {}
+    with open(src, "rb") as f, open(dst, "wb") as out:
+        reader = make_reader(f)
+        w = Writer(out)
+        w.start(profile=reader.get_header().profile, library="tests")
+        schemas: dict[int, int] = {}
+        channels: dict[int, int] = {}
+        for schema, channel, msg in reader.iter_messages(log_time_order=False):
+            if schema is not None and schema.id not in schemas:
+                schemas[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
+            if channel.id not in channels:
+                channels[channel.id] = w.register_channel(channel.topic, channel.message_encoding,
+                                                          schemas.get(channel.schema_id, 0))
+            i = counts.get(channel.topic, 0)
+            counts[channel.topic] = i + 1
+            w.add_message(channels[channel.id], msg.log_time, change(channel.topic, i, msg.data),
+                          msg.publish_time, msg.sequence)
+        for md in reader.iter_metadata():
+            w.add_metadata(md.name, dict(md.metadata))
+        w.finish()
