@@ -1,7 +1,7 @@
 """Topic-mapping profiles: which MCAP channel gives which dataset feature, and how to read it.
 
-A profile is plain YAML (`configs/ingest/<name>.yaml`, or any path), validated here, so a user can
-describe a new rig without code. Field paths are dotted with optional indexes or slices:
+A profile is plain YAML (`ingest/<name>.yaml` on the config search path, or any path), validated
+here, so a user can describe a new rig without code; every key is in docs/INGEST.md. Field paths are dotted with optional indexes or slices:
 `pose.position`, `position[0]`, `cartesian_position[3:6]`. An empty path is the whole message.
 """
 
@@ -156,7 +156,7 @@ class Profile(_Spec):
 
 
 def load_profile(name_or_path: str | Path) -> Profile:
-    """A preset name (`configs/ingest/<name>.yaml`) or a path to a YAML profile."""
+    """A preset name (`ingest/<name>.yaml` on the config search path) or a path to a YAML profile."""
     p = Path(name_or_path)
     data = load_yaml(p) if p.suffix in (".yaml", ".yml") else load_preset("ingest", str(name_or_path))
     data.setdefault("name", p.stem)
