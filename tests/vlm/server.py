@@ -18,6 +18,8 @@ class Reply:
     delay_s: float = 0.0
     error: str = "scripted error"
     headers: dict[str, str] = field(default_factory=dict)
+    raw: bytes | None = None  # sent as the body as-is (HTML, truncated JSON, ...) instead of a reply
+    content_type: str = "application/json"
 
 
 @dataclass
@@ -67,10 +69,10 @@ class ScriptedServer:
                 else:
                     body = {"error": {"code": reply.status, "message": reply.error,
                                       "status": "SCRIPTED", "type": "scripted"}}
-                data = json.dumps(body).encode()
+                data = json.dumps(body).encode() if reply.raw is None else reply.raw
                 try:
                     self.send_response(reply.status)
-                    self.send_header("Content-Type", "application/json")
+                    self.send_header("Content-Type", reply.content_type)
                     self.send_header("Content-Length", str(len(data)))
                     for k, v in reply.headers.items():
                         self.send_header(k, v)

@@ -3,13 +3,16 @@ server; images are sent inline as bytes."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import httpx
 from google import genai
 from google.genai import errors as genai_errors
 from google.genai import types
+from pydantic import ValidationError
 
+from insight.config import first_error
 from insight.vlm.chat import ChatVLM, Completion, PermanentFailure, TransientFailure, Turn
 from insight.vlm.config import VLMConfig
 from insight.vlm.registry import register_backend
@@ -59,6 +62,11 @@ class GeminiVLM(ChatVLM):
             raise PermanentFailure(msg) from e
         except (httpx.TimeoutException, httpx.TransportError) as e:
             raise TransientFailure(f"{type(e).__name__}: {e}") from e
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:  # a 200 whose body is HTML or was cut off
+            raise TransientFailure(f"response body is not valid JSON ({e})") from e
+        except (ValidationError, TypeError) as e:  # JSON, but not a generateContent response
+            detail = first_error(e, "response") if isinstance(e, ValidationError) else str(e)
+            raise PermanentFailure(f"response is not a generateContent reply ({detail})") from e
         text = resp.text
         if not text:
             raise PermanentFailure("response has no text (blocked or empty candidate)")

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import openai
@@ -56,14 +57,28 @@ class OpenAIVLM(ChatVLM):
             raise PermanentFailure(msg) from e
         except openai.APIError as e:  # e.g. a 200 whose body is not a chat completion
             raise PermanentFailure(f"{type(e).__name__}: {e}") from e
-        if not resp.choices or resp.choices[0].message.content is None:
-            raise PermanentFailure("response has no message content")
-        usage = resp.usage
-        return Completion(
-            text=resp.choices[0].message.content,
-            input_tokens=usage.prompt_tokens if usage else None,
-            output_tokens=usage.completion_tokens if usage else None,
-        )
+        except (json.JSONDecodeError, UnicodeDecodeError) as e:  # a 200 whose JSON body was cut off
+            raise TransientFailure(f"response body is not valid JSON ({e})") from e
+        return _completion(resp)
+
+
+def _completion(resp: object) -> Completion:
+    """The reply text and token counts, checked: the SDK builds responses without validating them."""
+    if isinstance(resp, str):  # a body that is not JSON at all (an HTML page from a proxy) comes back as text
+        raise TransientFailure(f"response body is not JSON: {resp[:80]!r}")
+    choices = getattr(resp, "choices", None)
+    if not isinstance(choices, list) or not choices:
+        raise PermanentFailure(f"response is not a chat completion (no choices list): {str(resp)[:80]!r}")
+    text = getattr(getattr(choices[0], "message", None), "content", None)
+    if not isinstance(text, str):
+        raise PermanentFailure(f"response has no text message content (got {type(text).__name__})")
+    usage = getattr(resp, "usage", None)
+
+    def count(name: str) -> int | None:
+        n = getattr(usage, name, None)
+        return n if isinstance(n, int) else None
+
+    return Completion(text=text, input_tokens=count("prompt_tokens"), output_tokens=count("completion_tokens"))
 
 
 def _retry_after(response) -> float | None:
