@@ -44,16 +44,17 @@ def prepend_config_dirs(dirs: Sequence[Path]) -> None:
 
 
 def preset_files(kind: str) -> dict[str, Path]:
-    """name -> file of every `<dir>/<kind>/*.yaml` on the search path (the first dir wins a name)."""
+    """name -> file of every `<dir>/<kind>/*.yaml` on the search path, in search order (the first
+    dir wins a name)."""
     found: dict[str, Path] = {}
     for d in config_dirs():
         for path in sorted((d / kind).glob("*.yaml")):
             found.setdefault(path.stem, path)
-    return dict(sorted(found.items()))
+    return found
 
 
 def list_presets(kind: str) -> list[str]:
-    return list(preset_files(kind))
+    return sorted(preset_files(kind))
 
 
 def preset_path(kind: str, name: str, what: str | None = None) -> Path:
@@ -64,7 +65,7 @@ def preset_path(kind: str, name: str, what: str | None = None) -> Path:
     close = difflib.get_close_matches(name, list(files), n=1)
     hint = f"; did you mean {close[0]!r}?" if close else ""
     searched = ", ".join(str(d / kind) for d in config_dirs())
-    raise PresetError(f"unknown {what or kind + ' preset'} {name!r} (known: {', '.join(files) or 'none'}; "
+    raise PresetError(f"unknown {what or kind + ' preset'} {name!r} (known: {', '.join(sorted(files)) or 'none'}; "
                       f"searched {searched}){hint}")
 
 

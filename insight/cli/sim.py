@@ -21,13 +21,16 @@ console = Console()
 @app.command("tasks")
 @user_errors
 def tasks() -> None:
-    """List the sim tasks on the config search path with their plans and files."""
+    """List the sim tasks on the config search path with their plans and where each comes from."""
+    from insight.config import CONFIG_ROOT
     from insight.sim.tasks.registry import load_task_config, task_files
 
-    table = Table("task", "kind", "instruction", "plan", "file")
-    for name, path in task_files().items():
+    table = Table("task", "kind", "instruction", "plan")
+    table.add_column("from", overflow="fold")
+    for name, path in sorted(task_files().items()):
         cfg = load_task_config(path)
-        table.add_row(name, cfg.kind, cfg.instruction, " → ".join(s.label for s in cfg.plan), str(path))
+        where = "configs/ (packaged)" if path.parent.parent == CONFIG_ROOT else str(path)
+        table.add_row(name, cfg.kind, cfg.instruction, " → ".join(s.label for s in cfg.plan), where)
     console.print(table)
 
 

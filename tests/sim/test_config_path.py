@@ -53,7 +53,8 @@ def test_custom_task_records_ingests_segments_and_is_listed(config_dir, tmp_path
     runner = CliRunner()
     demos = tmp_path / "demos"
     monkeypatch.setenv(CONFIG_PATH_ENV, str(config_dir))
-    assert "lift_block" in _ok(runner.invoke(app, ["sim", "tasks"]))
+    listed = _ok(runner.invoke(app, ["sim", "tasks"]))
+    assert "lift_block" in listed and "(packaged)" in listed
     _ok(runner.invoke(app, ["sim", "record", "--task", "lift_block", "--episodes", "2", "--out", str(demos),
                             "--width", "32", "--height", "32"]))
     _ok(runner.invoke(app, ["ingest", str(demos), "--dataset", "lift-demos", "--no-prefect"]))
@@ -70,7 +71,7 @@ def test_custom_task_records_ingests_segments_and_is_listed(config_dir, tmp_path
 
 
 def test_search_path_order_listing_and_errors(config_dir, tmp_path, monkeypatch):
-    from insight.sim.tasks.registry import task_files
+    from insight.sim.tasks.registry import load_task_spec, spec_for_instruction, task_files
 
     first = tmp_path / "first"
     (first / "tasks").mkdir(parents=True)
@@ -83,6 +84,9 @@ def test_search_path_order_listing_and_errors(config_dir, tmp_path, monkeypatch)
     assert files["lift_block"] == first.resolve() / "tasks" / "lift_block.yaml"  # the first dir wins
     assert files["pick_place"].parent.parent == config_dirs()[-1]  # the packaged ones stay
     assert load_preset("ingest", "rig") == {"fps": 10}
+    pick = (config_dirs()[-1] / "tasks" / "pick_place.yaml").read_text()
+    (first / "tasks" / "my_pick.yaml").write_text(pick.replace("name: pick_place", "name: my_pick"))
+    assert spec_for_instruction(load_task_spec("pick_place").instruction).name == "my_pick"  # first on the path
     with pytest.raises(PresetError, match=rf"unknown ingest preset 'rgi' .*searched {first.resolve()}/ingest.*"
                                           r"did you mean 'rig'"):
         load_preset("ingest", "rgi")

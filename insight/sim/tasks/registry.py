@@ -19,7 +19,7 @@ def list_tasks() -> list[str]:
 
 
 def task_files() -> dict[str, Path]:
-    """name -> YAML file of every task on the config search path."""
+    """name -> YAML file of every task on the config search path, in search order."""
     return preset_files(KIND)
 
 
@@ -53,9 +53,12 @@ def _norm(text: str) -> str:
 
 
 def spec_for_instruction(text: str) -> TaskSpec | None:
-    """The task whose instruction matches `text` (exactly after normalisation, else closely)."""
-    specs = [load_task_config(p).task_spec() for p in task_files().values()]
-    by_text = {_norm(s.instruction): s for s in specs}
+    """The task whose instruction matches `text` (exactly after normalisation, else closely); of two
+    with one instruction, the first on the search path."""
+    by_text: dict[str, TaskSpec] = {}
+    for path in task_files().values():
+        spec = load_task_config(path).task_spec()
+        by_text.setdefault(_norm(spec.instruction), spec)
     key = _norm(text)
     if key in by_text:
         return by_text[key]
