@@ -42,9 +42,12 @@ def options(
                                           help="Print the version and exit.")] = False,
 ) -> None:
     """InSight: self-guided skill acquisition via steerable VLAs."""
-    from insight.config import prepend_config_dirs
+    if config_dir:
+        from insight.config import prepend_config_dirs
 
-    prepend_config_dirs(config_dir or [])
+        prepend_config_dirs(config_dir)
+
+
 app.command("demo")(demo_cli.demo)
 app.add_typer(sim_cli.app, name="sim")
 app.command("ingest")(ingest)
