@@ -1,8 +1,9 @@
 """Topic-mapping profiles: which MCAP channel gives which dataset feature, and how to read it.
 
 A profile is plain YAML (`ingest/<name>.yaml` on the config search path, or any path), validated
-here, so a user can describe a new rig without code; every key is in docs/INGEST.md. Field paths are dotted with optional indexes or slices:
-`pose.position`, `position[0]`, `cartesian_position[3:6]`. An empty path is the whole message.
+here, so a user can describe a new rig without code; every key is in docs/INGEST.md. Field paths
+are dotted with optional indexes or slices: `pose.position`, `position[0]`,
+`cartesian_position[3:6]`. An empty path is the whole message.
 """
 
 from __future__ import annotations
