@@ -56,7 +56,7 @@ def clip_action(
     target = np.asarray(position, dtype=np.float64) + a[:3]
     lo, hi = np.asarray(limits.box_min), np.asarray(limits.box_max)
     clipped_target = np.clip(target, lo, hi)
-    if not np.allclose(clipped_target, target):
+    if np.any(clipped_target != target):  # exact: allclose's rtol let targets ~5 um past a face through
         reasons.append(f"target {np.round(target, 4).tolist()} outside workspace box")
         a[:3] = clipped_target - np.asarray(position, dtype=np.float64)
         if (n := float(np.linalg.norm(a[:3]))) > max_step:  # from outside the box: toward it, at the cap

@@ -36,9 +36,10 @@ STATE_READY, STATE_STOP = 0, 4
 BOX_TOLERANCE_M = 0.005  # measured pose may sit this far outside the box (tracking overshoot)
 _GRIPPER_DEADBAND_PULSE = 8.0
 _HOME_TOL_M = 0.005  # home (or its rise) ending further than this short of its goal was held back
-_AT_GOAL = 0.0005  # servo: there (m; rotation counted at _RAD_AS_M per rad), and the least progress
+_AT_GOAL = 0.0001  # servo: there (m; rotation counted at _RAD_AS_M per rad), and the least progress
 _RAD_AS_M = 0.1
 _STALL_TICKS = 5
+_ON_THE_BOX_M = 1e-6  # float32 actions put a target on a box face this far off it
 
 #: SDK API return codes (xarm/x3/code.py APIState; meanings from the SDK's xarm_api_code.md)
 API_CODES: dict[int, str] = {
@@ -296,7 +297,7 @@ class XArmEnv:
         pose = np.concatenate([position_m, rpy_rad])
         if not np.all(np.isfinite(pose)):
             raise SafetyError(f"refusing a non-finite move target {pose.tolist()}")
-        if self._box_distance(position_m) > 1e-9 and self._box_distance(position_m) >= self._box_distance(from_m):
+        if self._box_distance(position_m) > _ON_THE_BOX_M and self._box_distance(position_m) >= self._box_distance(from_m):
             raise SafetyError(f"refusing move target {np.round(position_m * 1000, 1).tolist()} mm outside "
                               f"workspace_mm {list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}")
         x, y, z, roll, pitch, yaw = to_sdk_pose(position_m, rpy_rad)
@@ -384,8 +385,10 @@ class XArmEnv:
         return self.observe()
 
     def _servo_to(self, goal_m: np.ndarray, goal_rpy: np.ndarray) -> np.ndarray:
-        """Step toward a pose, one clipped command per control tick, until there or no step makes
-        progress for `_STALL_TICKS` ticks (held back); returns the position reached."""
+        """Step toward a pose (its position clipped into the box), one clipped command per control
+        tick, until there or no step makes progress for `_STALL_TICKS` ticks (held back); returns the
+        position reached."""
+        goal_m = np.clip(goal_m, self.limits.box_min, self.limits.box_max)
         best, stalled = np.inf, 0
         while stalled < _STALL_TICKS:
             pos, rpy = self.read_pose()

@@ -138,3 +138,21 @@ def test_refuses_to_command_from_outside_box(make_env, arm):
     with pytest.raises(SafetyError, match="outside workspace_mm"):
         env.step(np.zeros(7, dtype=np.float32))
     assert "set_position" not in arm.names() and not arm.connected
+
+
+def test_a_target_microns_past_a_face_is_clipped(make_env, arm):
+    """np.allclose's relative tolerance (5 um at 0.55 m) once let such a target through."""
+    arm.pose[:3] = arm.target[:3] = [549.999, 0.0, 250.0]
+    with make_env() as env:
+        res = env.step(np.array([4e-6, 0, 0, 0, 0, 0, 0], dtype=np.float32))
+    assert _moves(arm)[-1]["x"] <= 550.0 + 1e-6 and res.clipped
+
+
+def test_home_from_far_outside_comes_into_the_box_at_the_cap(make_env, arm):
+    start = [200, 100, 100, 180, 0, 0]  # 50 mm outside in x, below the home height
+    arm.pose[:] = arm.target[:] = start
+    with make_env() as env:
+        env.home()
+    step_mm, _ = _pose_steps(arm, start)
+    assert step_mm.max() <= CAP_MM_PER_STEP + 1e-6
+    np.testing.assert_allclose(arm.pose[:3], [400, 0, 250], atol=1e-3)
