@@ -21,6 +21,7 @@ from typing import Optional
 
 import typer
 
+CRASH_AUTOMATION = "insight: crash runs that stopped sending heartbeats"
 HOST = "127.0.0.1"
 ALLOWED_HOSTS = (HOST, "localhost")
 AUTH_FILE = "api-auth-string"
@@ -66,6 +67,38 @@ def server_env(port: int, auth: str) -> dict[str, str]:
                 PREFECT_SERVER_API_CORS_ALLOWED_ORIGINS=origins)
 
 
+def ensure_crash_automation() -> None:
+    """A run whose process was killed stays RUNNING; every flow run sends a heartbeat each
+    `flows.heartbeat_frequency` s, so mark one CRASHED after three missed (Prefect's zombie recipe)."""
+    from datetime import timedelta
+
+    from prefect.automations import Automation
+    from prefect.client.schemas.objects import StateType
+    from prefect.events.actions import ChangeFlowRunState
+    from prefect.events.schemas.automations import EventTrigger, Posture
+    from prefect.events.schemas.events import ResourceSpecification
+    from prefect.settings import get_current_settings
+
+    try:
+        Automation.read(name=CRASH_AUTOMATION)
+        return
+    except ValueError:  # not there yet
+        pass
+    every = get_current_settings().flows.heartbeat_frequency or 180
+    Automation(
+        name=CRASH_AUTOMATION,
+        trigger=EventTrigger(
+            after={"prefect.flow-run.heartbeat"},
+            expect={"prefect.flow-run.heartbeat", "prefect.flow-run.Completed", "prefect.flow-run.Failed",
+                    "prefect.flow-run.Cancelled", "prefect.flow-run.Crashed"},
+            match=ResourceSpecification({"prefect.resource.id": ["prefect.flow-run.*"]}),
+            for_each={"prefect.resource.id"}, posture=Posture.Proactive, threshold=1,
+            within=timedelta(seconds=3 * every + 30)),
+        actions=[ChangeFlowRunState(state=StateType.CRASHED,
+                                    message=f"no heartbeat for {3 * every + 30} s: its process is gone")],
+    ).create()
+
+
 def _serve_api(port: int) -> None:
     """The server process: Prefect's app (API, UI, services) behind a Host check."""
     import uvicorn
@@ -102,6 +135,7 @@ def up(
             from insight.tasks.runners import ensure_gpu_limit
 
             ensure_gpu_limit(api)  # one GPU task (training, GPU policy server) at a time
+            ensure_crash_automation()
             if serve:
                 from prefect import serve as prefect_serve
 

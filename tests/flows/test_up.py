@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from insight.cli.up import CRASH_AUTOMATION
+
 
 def _free_port() -> int:
     with socket.socket() as s:
@@ -72,6 +74,9 @@ def test_up_serves_ui_and_deployments_behind_auth_csrf_cors_and_host(tmp_path):
             time.sleep(1)
         assert expected and expected <= names, f"deployments seen: {names}, expected {expected}"
         assert oct(auth_file.stat().st_mode & 0o777) == "0o600"
+        _, _, autos = _req(f"{base}/api/automations/filter", {}, **auth, **csrf(base, auth))
+        (crash,) = [a for a in json.loads(autos) if a["name"] == CRASH_AUTOMATION]
+        assert crash["actions"][0]["state"] == "CRASHED" and crash["trigger"]["within"] == 3 * 180 + 30
         status, _, page = _req(base + "/")
         assert status == 200 and b"<html" in page.lower()
         assert _req(f"{base}/api/health")[0] == 200  # probes need no auth
