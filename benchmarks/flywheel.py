@@ -3,10 +3,13 @@
     python benchmarks/flywheel.py --skill flip [--demos 50] [--train-steps 8000] [--max-trials 250]
                                   [--target 120] [--retrain-steps 3000] [--eval 25] [--retention 10]
                                   [--base NAME@vN --checkpoint NAME@vN]
+                                  [--vlm sim|sim_exact|sim_doubled] [--no-oracle] [--failure-aware]
+                                  [--eval-seeds FIRST]
 
-Prints, next to the paper's figures: trials, acquired primitives, acquisition yield, end-to-end
-success over held-out seeds (>= 25 by default, disjoint from demo and trial seeds) and retention on
-the base skill. Runs the same `demo` flow as `insight demo`, with the sizes given here; with
+Prints, next to the paper's figures: the VLM preset, trials, acquired primitives, acquisition
+yield, the oracle's precision and recall against sim truth, end-to-end success over held-out seeds
+(>= 25 by default from FIRST = 900000, disjoint from demo and trial seeds) and retention on the
+base skill. `--no-oracle` is the ablation that accepts every trial that ran without error. Runs the same `demo` flow as `insight demo`, with the sizes given here; with
 `--base` and `--checkpoint` (a segmented base dataset and a policy trained on it, e.g. from
 benchmarks/policy_pickplace.py) it skips recording, ingest, segmentation and base training and
 runs the `flywheel` flow from them.
@@ -18,6 +21,7 @@ import argparse
 import os
 import time
 
+from insight.acquisition.report import pct
 from insight.cli.demo import PAPER, show_summary
 from insight.flows import demo as demo_flows
 from insight.flows.flywheel import flywheel
@@ -37,9 +41,17 @@ def main() -> None:
     ap.add_argument("--store", default=os.environ.get("INSIGHT_HOME"))
     ap.add_argument("--base", help="segmented base dataset NAME@vN (with --checkpoint)")
     ap.add_argument("--checkpoint", help="base policy NAME@vN trained on --base")
+    ap.add_argument("--vlm", default=None, help="configs/vlm preset (default: the skill's, i.e. the fallible sim)")
+    ap.add_argument("--no-oracle", action="store_true", help="ablation: accept every trial without error")
+    ap.add_argument("--failure-aware", action="store_true", help="rejected attempts feed the next proposal")
+    ap.add_argument("--eval-seeds", type=int, default=None, help="first held-out evaluation seed")
     a = ap.parse_args()
     if bool(a.base) != bool(a.checkpoint):
         ap.error("--base and --checkpoint go together")
+    variant = dict(vlm=a.vlm, oracle=False if a.no_oracle else None,
+                   failure_aware=True if a.failure_aware else None, eval_seed_offset=a.eval_seeds)
+    if not a.base and any(v is not None for v in variant.values()):
+        ap.error("--vlm, --no-oracle, --failure-aware and --eval-seeds need --base and --checkpoint")
     size = demo_flows.DemoSize(demos=a.demos, train_steps=a.train_steps, max_trials=a.max_trials,
                                target_successes=a.target, retrain_steps=a.retrain_steps,
                                eval_episodes=a.eval, retention_episodes=a.retention)
@@ -48,15 +60,19 @@ def main() -> None:
     if a.base:
         summary = flywheel(a.skill, checkpoint=a.checkpoint, base=a.base, max_trials=a.max_trials,
                            target_successes=a.target, retrain_steps=a.retrain_steps, eval_episodes=a.eval,
-                           retention_episodes=a.retention, store=str(st.root))
+                           retention_episodes=a.retention, store=str(st.root), **variant)
     else:
         summary = demo_flows.demo(skill=a.skill, size=size.model_dump(), store=str(st.root))
     wall = time.perf_counter() - t0
     show_summary(summary, st.root)
-    e = summary.evaluation
-    print(f"\n{a.skill}: trials {summary.trials}, accepted {summary.accepted} "
-          f"(yield {100 * summary.yield_rate:.0f}%), acquired episodes {summary.acquired_episodes}, "
-          f"end-to-end {e.successes}/{e.episodes} ({100 * e.success_rate:.0f}%), retention "
+    e, o = summary.evaluation, summary.oracle
+    pr = (f"oracle precision {pct(o.precision)} recall {pct(o.recall)} "
+          f"({o.true_successes}/{o.judged} trials truly succeeded)" if o else "oracle -")
+    print(f"\n{a.skill} [vlm {summary.vlm}{'' if summary.oracle_used else ', no oracle'}"
+          f"{', failure-aware' if summary.failure_aware else ''}]: trials {summary.trials}, accepted "
+          f"{summary.accepted} (yield {100 * summary.yield_rate:.0f}%), {pr}, acquired episodes "
+          f"{summary.acquired_episodes}, end-to-end {e.successes}/{e.episodes} ({100 * e.success_rate:.0f}%, "
+          f"seeds {e.seeds[0]}-{e.seeds[-1]}, judged by {e.judged_by}; oracle said {e.oracle_successes}), retention "
           + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention)
           + f", wall {wall / 60:.1f} min")
     print(f"paper: {PAPER.get(a.skill, '-')}")

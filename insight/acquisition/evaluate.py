@@ -1,7 +1,8 @@
 """Evaluation: end-to-end success over held-out seeds with the VLM as planner only.
 
-Success here is the simulator's task predicate (ground truth), not the oracle: evaluation
-measures the policy, and the oracle's own accuracy is reported separately from trials.
+On a simulator, success is the task predicate (ground truth) and the oracle's count is reported
+beside it. On a robot without ground truth, success is the oracle's verdict, with the operator's
+confirmation when a person is present; `judged_by` says which.
 """
 
 from __future__ import annotations
@@ -11,7 +12,13 @@ from collections.abc import Callable
 from pydantic import BaseModel, Field
 
 from insight.acquisition.trial import KnownRunner, TrialResult, run_trial
-from insight.robots.base import Observation, RobotEnv
+from insight.robots.base import GroundingSource, Observation, RobotEnv
+from insight.robots.operator import Operator
+
+
+TRUTH = "task predicate (sim ground truth)"
+ORACLE = "VLM oracle"
+ORACLE_OPERATOR = "VLM oracle, confirmed by the operator"
 
 
 class FunnelStep(BaseModel):
@@ -28,6 +35,8 @@ class EvalReport(BaseModel):
     funnel: list[FunnelStep] = Field(default_factory=list)
     errors: list[str] = Field(default_factory=list)
     completion_checked: list[str] = Field(default_factory=list)  # label prefixes a VLM check could end
+    judged_by: str = TRUTH  # what `successes` counts: TRUTH, ORACLE or ORACLE_OPERATOR
+    oracle_successes: int | None = None  # the oracle's verdicts (beside the truth, in sim)
 
     @property
     def success_rate(self) -> float:
@@ -53,17 +62,27 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
 def evaluate(env: RobotEnv, vlm, known: KnownRunner, *, task: str, instruction: str,
              vocabulary: set[str], seeds: list[int], on_episode=None,
              completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: None,
-             ) -> EvalReport:
-    """`completion_check_for` (label -> check or None) ends known primitives early as in trials."""
+             operator: Operator | None = None) -> EvalReport:
+    """`completion_check_for` (label -> check or None) ends known primitives early as in trials;
+    `operator` (a person at a real robot) may override each oracle verdict."""
     results = []
     for seed in seeds:
         out = run_trial(env, vlm, known, instruction=instruction, vocabulary=vocabulary, seed=seed,
-                        allow_gaps=False, judge=False, completion_check_for=completion_check_for)
-        results.append(out.result)
+                        allow_gaps=False, completion_check_for=completion_check_for)
+        r = out.result
+        if operator is not None and r.verdict is not None:
+            if (override := operator.override_verdict(r.verdict)) is not None:
+                r = r.model_copy(update={"verdict": override, "operator_override": True})
+        results.append(r)
         if on_episode:
-            on_episode(out.result)
+            on_episode(r)
+    ok = [r for r in results if r.error is None]
+    oracle = sum(bool(r.verdict and r.verdict.completed) for r in ok)
+    grounded = isinstance(env, GroundingSource)
     return EvalReport(
         task=task, seeds=list(seeds), episodes=len(results),
-        successes=sum(bool(r.truth_success) and r.error is None for r in results),
-        funnel=funnel(results), errors=sorted({r.error for r in results if r.error}),
+        successes=sum(bool(r.truth_success) for r in ok) if grounded else oracle,
+        judged_by=TRUTH if grounded else (ORACLE_OPERATOR if operator is not None else ORACLE),
+        oracle_successes=oracle,
+        funnel=funnel(results) if grounded else [], errors=sorted({r.error for r in results if r.error}),
     )

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from pydantic import BaseModel, Field  # noqa: E402
 
-from insight.acquisition.evaluate import EvalReport  # noqa: E402
+from insight.acquisition.evaluate import ORACLE, EvalReport  # noqa: E402
 from insight.acquisition.trial import TrialResult  # noqa: E402
 
 
@@ -21,8 +21,44 @@ class CurvePoint(BaseModel):
     success_rate: float
 
 
+class OracleScore(BaseModel):
+    """The oracle's verdicts on trials against what the simulator says happened."""
+
+    judged: int  # trials with a verdict and a true outcome
+    true_successes: int
+    accepted: int
+    true_positives: int
+
+    @property
+    def precision(self) -> float | None:
+        """Of the accepted trials, the share that truly succeeded (the data's purity)."""
+        return self.true_positives / self.accepted if self.accepted else None
+
+    @property
+    def recall(self) -> float | None:
+        """Of the truly successful trials, the share accepted."""
+        return self.true_positives / self.true_successes if self.true_successes else None
+
+    @property
+    def agreement(self) -> float | None:
+        agree = self.judged - self.accepted - self.true_successes + 2 * self.true_positives
+        return agree / self.judged if self.judged else None
+
+    @classmethod
+    def of(cls, results: list[TrialResult]) -> OracleScore | None:
+        judged = [r for r in results if r.error is None and r.verdict is not None and r.truth_success is not None]
+        if not judged:
+            return None
+        return cls(judged=len(judged), true_successes=sum(r.truth_success for r in judged),
+                   accepted=sum(r.verdict.completed for r in judged),
+                   true_positives=sum(r.verdict.completed and r.truth_success for r in judged))
+
+
 class FlywheelSummary(BaseModel):
     skill: str
+    vlm: str = "sim"  # the configs/vlm preset every VLM answer of the run came from
+    oracle_used: bool = True  # False: the no-oracle ablation accepted every trial without error
+    failure_aware: bool = False
     trials: int
     accepted: int
     acquired_episodes: int
@@ -30,7 +66,7 @@ class FlywheelSummary(BaseModel):
     vlm_calls: int
     vlm_cache_hits: int
     wall_s: float
-    oracle_agreement: float | None  # fraction of trials where the verdict matched the sim truth
+    oracle: OracleScore | None = None  # verdicts against sim truth (None without ground truth)
     evaluation: EvalReport | None = None
     retention: list[EvalReport] = Field(default_factory=list)
     curve: list[CurvePoint] = Field(default_factory=list)
@@ -38,6 +74,11 @@ class FlywheelSummary(BaseModel):
     @property
     def yield_rate(self) -> float:
         return self.accepted / self.trials if self.trials else 0.0
+
+
+def pct(x: float | None) -> str:
+    """A rate as a whole percentage, "-" when undefined."""
+    return "-" if x is None else f"{100 * x:.0f}%"
 
 
 def plot_curve(points: list[CurvePoint], path: Path) -> Path:
@@ -104,16 +145,24 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         f"| acquired primitives | {', '.join(s.acquired_primitives) or '-'} |",
         f"| VLM calls (cache hits) | {s.vlm_calls} ({s.vlm_cache_hits}) |",
         f"| wall time | {s.wall_s:.0f} s |",
-        f"| oracle agreement with sim truth | "
-        f"{'-' if s.oracle_agreement is None else f'{100 * s.oracle_agreement:.0f}%'} |",
+        f"| VLM preset | {s.vlm}{'' if s.oracle_used else ' (no oracle: every trial without error accepted)'}"
+        f"{', failure-aware proposals' if s.failure_aware else ''} |",
     ]
+    if s.oracle:
+        o = s.oracle
+        lines.append(f"| oracle vs sim truth | precision {pct(o.precision)}, recall {pct(o.recall)} "
+                     f"({o.true_positives} of {o.accepted} accepted truly succeeded; "
+                     f"{o.true_successes} of {o.judged} trials truly succeeded) |")
     if s.evaluation:
         e = s.evaluation
         checked = f"; VLM completion check on: {', '.join(e.completion_checked)}" if e.completion_checked else ""
-        lines.append(f"| end-to-end success ({e.task}, {e.episodes} held-out seeds{checked}) | "
-                     f"{100 * e.success_rate:.0f}% |")
+        oracle = "" if e.oracle_successes is None or e.judged_by == ORACLE else f"; oracle said {e.oracle_successes}"
+        lines.append(f"| end-to-end success ({e.task}, {e.episodes} held-out seeds from {e.seeds[0] if e.seeds else '-'}"
+                     f"{checked}; judged by {e.judged_by}) | {100 * e.success_rate:.0f}% "
+                     f"({e.successes}/{e.episodes}{oracle}) |")
     for r in s.retention:
-        lines.append(f"| retention ({r.task}, {r.episodes} seeds) | {100 * r.success_rate:.0f}% |")
+        lines.append(f"| retention ({r.task}, {r.episodes} seeds; judged by {r.judged_by}) | "
+                     f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes}) |")
     if s.evaluation and s.evaluation.funnel:
         lines += ["", "## Per-primitive funnel", "", "| step | attempted | achieved (cumulative) |", "|---|---|---|"]
         lines += [f"| {f.label} | {f.attempted} | {f.succeeded} |" for f in s.evaluation.funnel]

@@ -36,13 +36,14 @@ class SkillConfig(BaseModel):
     completion_check: CompletionCheckConfig = CompletionCheckConfig()
     train_preset: str = "cpu-small"
     retrain_steps: int = 2000
-    vlm: str = "sim"  # configs/vlm preset
+    vlm: str = "sim"  # configs/vlm preset (sim = the fallible offline VLM; sim_exact = its upper bound)
+    oracle: bool = True  # False: ablation, every trial that ran without error is accepted
+    failure_aware: bool = False  # rejected attempts at a gap feed its next proposal (beyond the paper)
     robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True
     step_m: float = 0.01
     step_rad: float = 0.08
     max_primitive_steps: int = 120
-
 
     @property
     def base_dataset_name(self) -> str:

@@ -1,13 +1,14 @@
 """One acquisition trial: plan, execute known primitives and gaps, home, oracle verdict.
 
 The trial never decides success from privileged state: the VLM oracle does. Where the robot is
-simulated, the true outcome is recorded beside the verdict only to measure the oracle.
+simulated, the true outcome is recorded beside the verdict only to measure the oracle. (With the
+`sim_exact` VLM preset the oracle *is* the privileged predicate: an upper bound, not a VLM.)
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -17,7 +18,7 @@ from insight.acquisition.controller import ControllerConfig, GapOutcome, execute
 from insight.acquisition.episode import PrimitiveEpisode
 from insight.robots.base import GroundingSource, Observation, RobotEnv
 from insight.robots.safety import SafetyLimits
-from insight.schemas import GapProposal, OracleVerdict, Plan
+from insight.schemas import GapAttempt, GapProposal, OracleVerdict, Plan
 
 
 class KnownOutcome(BaseModel):
@@ -41,6 +42,7 @@ class PrimitiveRecord(BaseModel):
     final_progress: float | None = None
     proposal: GapProposal | None = None
     gap: GapOutcome | None = None
+    looked_done: bool | None = None  # a gap's VLM completion check right after it (failure-aware)
     truth_done: bool | None = None  # privileged check after the primitive (sim only; analysis only)
 
 
@@ -58,6 +60,15 @@ class TrialResult(BaseModel):
     @property
     def accepted(self) -> bool:
         return self.error is None and self.verdict is not None and self.verdict.completed
+
+    def gap_attempts(self) -> dict[str, list[GapAttempt]]:
+        """This trial's gap proposals as attempts to learn from (meant for a rejected trial)."""
+        why = self.verdict.reasoning if self.verdict else (self.error or "")
+        out: dict[str, list[GapAttempt]] = {}
+        for p in self.primitives:
+            if p.proposal is not None and not p.proposal.already_complete:
+                out.setdefault(p.label, []).append(GapAttempt.of(p.proposal, p.looked_done, why))
+        return out
 
     def failure_cause(self) -> str:
         if self.error:
@@ -96,12 +107,16 @@ def run_trial(
     plan: Plan | None = None,
     allow_gaps: bool = True,
     judge: bool = True,
+    failed_attempts: Mapping[str, Sequence[GapAttempt]] | None = None,
 ) -> TrialOutput:
     """Execute one trial from `env.reset(seed)`; gap episodes are returned, not committed.
 
     With `allow_gaps=False` (evaluation) a plan step outside the vocabulary fails the trial:
     the VLM is then a planner only and every primitive must be run by the policy. With
-    `judge=False` no oracle call is made (evaluation in sim scores with the task predicate).
+    `judge=False` no oracle call is made. `previous` reaches a gap's proposal only from the gap
+    right before it (a known primitive in between resets it). `failed_attempts` (label ->
+    earlier rejected attempts; failure-aware proposals) goes to each gap's proposal, and the
+    VLM is then also asked whether the step looks done right after it (recorded as `looked_done`).
     """
     limits = limits or env.limits
     vlm_s = exec_s = 0.0
@@ -126,11 +141,13 @@ def run_trial(
                 outcome, obs = known(env, label, obs, check)
                 exec_s += time.perf_counter() - t
                 rec = PrimitiveRecord(label=label, known=True, **outcome.model_dump())
+                previous = None  # a chain of gaps ends at a known primitive
             elif not allow_gaps:
                 raise RuntimeError(f"plan step '{label}' is not in the policy's vocabulary")
             else:
                 t = time.perf_counter()
-                proposal = vlm.propose_gap(label, _images(obs), previous)
+                failed = (failed_attempts or {}).get(label, ())
+                proposal = vlm.propose_gap(label, _images(obs), previous, failed)
                 vlm_s += time.perf_counter() - t
                 previous = proposal
                 t = time.perf_counter()
@@ -140,6 +157,10 @@ def run_trial(
                 out.gap_episodes.append(episode)
                 rec = PrimitiveRecord(label=label, known=False, ended_by=gap.ended_by, steps=gap.steps,
                                       proposal=proposal, gap=gap)
+                if failed_attempts is not None:
+                    t = time.perf_counter()
+                    rec.looked_done = vlm.primitive_done(label, *_images(obs)).done
+                    vlm_s += time.perf_counter() - t
             if grounding is not None:
                 rec.truth_done = bool(grounding.is_primitive_done(label))
             result.primitives.append(rec)

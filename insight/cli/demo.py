@@ -21,16 +21,22 @@ PAPER = {  # figures reported in the paper, for context next to what this run me
 
 
 def show_summary(summary, store_root) -> None:
+    from insight.acquisition.report import pct
     from insight.storage import Store
 
-    table = Table("metric", "this run", title=f"flywheel: {summary.skill}")
+    table = Table("metric", "this run", title=f"flywheel: {summary.skill} (VLM preset {summary.vlm})")
     table.add_row("trials", str(summary.trials))
-    table.add_row("accepted (oracle)", f"{summary.accepted} ({100 * summary.yield_rate:.0f}% yield)")
+    judge = "oracle" if summary.oracle_used else "no oracle: all without error"
+    table.add_row(f"accepted ({judge})", f"{summary.accepted} ({100 * summary.yield_rate:.0f}% yield)")
+    if summary.oracle:
+        o = summary.oracle
+        table.add_row("oracle vs sim truth", f"precision {pct(o.precision)}, recall {pct(o.recall)}")
     table.add_row("acquired gap episodes", str(summary.acquired_episodes))
     table.add_row("acquired primitives", ", ".join(summary.acquired_primitives) or "-")
     if summary.evaluation:
         e = summary.evaluation
-        table.add_row(f"end-to-end success ({e.episodes} held-out seeds)", f"{100 * e.success_rate:.0f}%")
+        table.add_row(f"end-to-end success ({e.episodes} held-out seeds; {e.judged_by})",
+                      f"{100 * e.success_rate:.0f}%")
         for f in e.funnel:
             table.add_row(f"  {f.label}", f"{f.succeeded}/{f.attempted}")
     for r in summary.retention:
@@ -56,6 +62,10 @@ def flywheel(
     retention_episodes: int = typer.Option(None, help="Episodes per base task for the retention check."),
     runner: str = typer.Option("default", help="Task runner preset (configs/runner), e.g. dask-2."),
     operator: str = typer.Option("auto", help="auto (sim) or cli (a person confirms resets, may override)."),
+    vlm: str = typer.Option(None, help="VLM preset (configs/vlm; default the skill's: sim, the fallible offline one)."),
+    no_oracle: bool = typer.Option(False, "--no-oracle", help="Ablation: accept every trial that ran without error."),
+    failure_aware: bool = typer.Option(False, "--failure-aware", help="Rejected attempts feed the next proposal."),
+    eval_seeds: int = typer.Option(None, "--eval-seeds", help="First held-out evaluation seed."),
     store: StoreOpt = None,
 ) -> None:
     """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
@@ -67,7 +77,8 @@ def flywheel(
                             target_successes=target_successes, retrain_steps=retrain_steps,
                             eval_episodes=eval_episodes, retention_episodes=retention_episodes,
                             store=str(st.root), operator=operator,
-                            runner=runner)
+                            runner=runner, vlm=vlm, oracle=False if no_oracle else None,
+                            failure_aware=True if failure_aware else None, eval_seed_offset=eval_seeds)
     show_summary(summary, st.root)
 
 

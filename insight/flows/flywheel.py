@@ -24,22 +24,26 @@ from insight.acquisition.buffer import TrialBuffer
 from insight.acquisition.controller import ControllerConfig
 from insight.acquisition.dataset import write_primitive_episodes
 from insight.acquisition.evaluate import EvalReport, evaluate
-from insight.acquisition.report import CurvePoint, FlywheelSummary, markdown, plot_curve, plot_funnel, plot_time
+from insight.acquisition.report import (CurvePoint, FlywheelSummary, OracleScore, markdown, plot_curve, plot_funnel,
+                                        plot_time)
 from insight.acquisition.runtime import completion_checks, runtime
 from insight.acquisition.skill import SkillConfig, load_skill
 from insight.acquisition.trial import TrialResult, run_trial
 from insight.robots.operator import make_operator
 from insight.flows.train import train_task
-from insight.schemas import DatasetRef
+from insight.schemas import DatasetRef, GapAttempt, OracleVerdict
 from insight.storage import Store, StoreError
 from insight.tasks.artifacts import artifact_key, publish_lineage_artifact
 from insight.tasks.options import cache_version, task_options
 from insight.tasks.runners import process_slots, task_runner_scope
+from insight.vlm.config import load_vlm_preset
 
 #: SkillConfig fields that change what a trial does; budgets and evaluation settings do not, so
 #: changing those keeps completed trials cached
 TRIAL_FIELDS = {"task", "vlm", "robot", "completion_check", "step_m", "step_rad", "max_primitive_steps",
-                "trial_seed_offset"}
+                "trial_seed_offset", "oracle", "failure_aware"}
+#: rejected attempts per gap a failure-aware proposal is shown (the latest ones)
+FAILED_SHOWN = 5
 
 
 class AcquireManifest(BaseModel):
@@ -54,15 +58,16 @@ class AcquireManifest(BaseModel):
     exec_s: float
     vlm_calls: int  # requests actually made (cache hits and cached trials cost none)
     vlm_cache_hits: int
-    oracle_agreement: float | None
+    oracle: OracleScore | None = None  # the oracle against sim truth (None without ground truth)
 
 
 def _trial_version(cfg: SkillConfig) -> str:
-    return cache_version(cfg.model_dump(mode="json", include=TRIAL_FIELDS))
+    return cache_version(cfg.model_dump(mode="json", include=TRIAL_FIELDS), load_vlm_preset(cfg.vlm))
 
 
 def _eval_version(cfg: SkillConfig) -> str:
-    return cache_version(cfg.model_dump(mode="json", include=TRIAL_FIELDS | {"eval_seed_offset"}))
+    return cache_version(cfg.model_dump(mode="json", include=TRIAL_FIELDS | {"eval_seed_offset"}),
+                         load_vlm_preset(cfg.vlm))
 
 
 #: the skill config rides along for the runtime; its relevant fields key the cache via `version`
@@ -88,15 +93,20 @@ def _instruction(task_name: str) -> str:
 # ------------------------------------------------------------------------------------ acquire
 @task(name="trial", task_run_name="trial seed {seed}")
 def trial_task(cfg: SkillConfig, checkpoint_dir: str, vocabulary: list[str], seed: int, buffer_root: str,
-               store_root: str, version: str) -> TrialResult:
-    """One trial; its gap episodes are staged, and land only if the transaction commits."""
+               store_root: str, version: str, failed: dict[str, list[GapAttempt]] | None = None) -> TrialResult:
+    """One trial; its gap episodes are staged, and land only if the transaction commits.
+
+    `failed`: earlier rejected attempts per gap (failure-aware proposals only)."""
     from lerobot.utils.random_utils import set_seed
 
     set_seed(seed)  # the policy samples noise: a trial's result must not depend on its worker's history
     env, vlm, known = runtime(cfg, cfg.task, checkpoint_dir, store_root)
     out = run_trial(env, vlm, known, instruction=_instruction(cfg.task), vocabulary=set(vocabulary), seed=seed,
                     controller=ControllerConfig(step_m=cfg.step_m, step_rad=cfg.step_rad),
-                    completion_check_for=completion_checks(vlm, cfg.completion_check))
+                    completion_check_for=completion_checks(vlm, cfg.completion_check), judge=cfg.oracle,
+                    failed_attempts=(failed or {}) if cfg.failure_aware else None)
+    if not cfg.oracle and out.result.error is None:
+        out.result.verdict = OracleVerdict(completed=True, reasoning="no oracle (ablation): ran without error")
     TrialBuffer(Path(buffer_root)).stage(out.result, out.gap_episodes)
     txn = get_transaction()
     if txn is not None:
@@ -117,7 +127,7 @@ def _reject_trial(txn) -> None:
 
 @task(name="publish-episodes")
 def publish_episodes_task(buffer_root: str, where: str, name: str, base: str, parents: list[str],
-                          seeds: list[int], store_root: str, version: str) -> str | None:
+                          seeds: list[int], store_root: str, version: str, vlm: str = "sim") -> str | None:
     """Publish the buffer's accepted (or failed) gap episodes as a dataset version."""
     from insight.segmentation.writer import output_features
 
@@ -127,13 +137,13 @@ def publish_episodes_task(buffer_root: str, where: str, name: str, base: str, pa
     if not episodes:
         return None
     base_ds = st.open_dataset(base)
-    with st.publish(name, stage=f"acquire-{where}", parents=parents, config={"seeds": seeds}) as pub:
+    with st.publish(name, stage=f"acquire-{where}", parents=parents, config={"seeds": seeds, "vlm": vlm}) as pub:
         pub.path.rmdir()  # LeRobot creates its root itself
         write_primitive_episodes(pub.path, episodes, features=output_features(base_ds), fps=base_ds.fps,
                                  robot_type=base_ds.meta.robot_type)
         trials = [r.model_dump(mode="json") for r in buf.results(where)]
         (pub.path / "meta" / "insight_trials.json").write_text(json.dumps(trials, indent=1))
-        pub.extra.update({"trials": len(trials), "labels": sorted({e.label for e in episodes})})
+        pub.extra.update({"trials": len(trials), "labels": sorted({e.label for e in episodes}), "vlm_preset": vlm})
     publish_lineage_artifact(st.lineage(pub.ref))
     return str(pub.ref)
 
@@ -152,17 +162,21 @@ def _settle(r: TrialResult, person, buf: TrialBuffer, txn) -> TrialResult:
 @flow(name="acquire", log_prints=True)
 def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, max_trials: int | None = None,
             target_successes: int | None = None, store: str | None = None, operator: str = "auto",
-            runner: str = "default") -> AcquireManifest:
+            runner: str = "default", vlm: str | None = None, oracle: bool | None = None,
+            failure_aware: bool | None = None) -> AcquireManifest:
     """Run trials of `skill` until `target_successes` accepted or `max_trials`, then publish.
 
     `operator`: "auto" (sim resets itself, the oracle decides) or "cli" (a person confirms each
     reset and may override the oracle's verdict; overrides are kept in the trial records).
     `runner`: a configs/runner preset; on process workers (Dask) trials run in waves of one per
-    worker and are settled in seed order, so N workers commit exactly the trials one would.
+    worker and are settled in seed order, so N workers commit exactly the trials one would
+    (failure-aware proposals then see the rejections settled before their wave).
+    `vlm`, `oracle`, `failure_aware` override the skill preset's.
     """
     log = get_run_logger()
     st = Store(store)
-    cfg = load_skill(skill, max_trials=max_trials, target_successes=target_successes)
+    cfg = load_skill(skill, max_trials=max_trials, target_successes=target_successes, vlm=vlm, oracle=oracle,
+                     failure_aware=failure_aware)
     ck_ref, ck_dir, vocab = _checkpoint(st, checkpoint or cfg.base_checkpoint_name)
     base_ref = st.resolve(base or cfg.base_dataset_name)
     version = _trial_version(cfg)
@@ -179,11 +193,17 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
     remote = run.with_options(cache_policy=NO_CACHE, persist_result=False)
     remote.on_commit_hooks, remote.on_rollback_hooks = [], []
     results: list[TrialResult] = []
+    failed: dict[str, list[GapAttempt]] = {}  # label -> rejected attempts (failure-aware only)
     person = make_operator(operator)
-    args = (cfg, str(ck_dir), vocab)
+    common = dict(cfg=cfg, checkpoint_dir=str(ck_dir), vocabulary=vocab, buffer_root=str(buffer_root),
+                  store_root=str(st.root), version=f"{version}|{ck_ref}")
+
+    def enough() -> bool:
+        return sum(r.accepted for r in results) >= cfg.target_successes
+
     with task_runner_scope(runner) as tr:
         slots, i = process_slots(tr), 0
-        while i < cfg.max_trials and sum(r.accepted for r in results) < cfg.target_successes:
+        while i < cfg.max_trials and not enough():
             wave: list[tuple[int, int]] = []
             while i < cfg.max_trials and len(wave) < slots:
                 seed = cfg.trial_seed_offset + i
@@ -192,17 +212,18 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
                 else:
                     log.info("trial %d (seed %d) marked invalid by the operator; not run", i, seed)
                 i += 1
-            rest = (str(buffer_root), str(st.root), f"{version}|{ck_ref}")
-            futures = [remote.submit(*args, seed, *rest) for _, seed in wave] if slots > 1 else [None]
+            shown = {k: v[-FAILED_SHOWN:] for k, v in failed.items()} if cfg.failure_aware else None
+            futures = ([remote.submit(seed=seed, failed=shown, **common) for _, seed in wave] if slots > 1
+                       else [None] * len(wave))
             for (k, seed), fut in zip(wave, futures):
-                if sum(r.accepted for r in results) >= cfg.target_successes:
+                if enough():
                     if fut is not None:
                         fut.wait()  # let it finish staging, so the discard below removes it
                     log.info("trial %d (seed %d) ran past the target; discarded", k, seed)
                     continue
                 with transaction() as txn:
                     if fut is None:
-                        r = run(*args, seed, *rest)
+                        r = run(seed=seed, failed=shown, **common)
                     else:
                         r = fut.result()
                         txn.set("buffer", str(buffer_root))
@@ -210,32 +231,33 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
                         txn.stage(r, on_commit_hooks=[_commit_trial], on_rollback_hooks=[_reject_trial])
                     r = _settle(r, person, buf, txn)
                 results.append(r)
+                if cfg.failure_aware and not r.accepted:
+                    for label, attempts in r.gap_attempts().items():
+                        failed.setdefault(label, []).extend(attempts)
                 log.info("trial %d (seed %d): %s%s", k, seed, "accepted" if r.accepted else "rejected",
                          "" if r.accepted else f" ({r.failure_cause()})")
     buf.discard_staged()  # trials that ran past the target
     accepted = sorted(r.seed for r in results if r.accepted)
-    failed = sorted(r.seed for r in results if not r.accepted)
+    rejected = sorted(r.seed for r in results if not r.accepted)
     pub = publish_episodes_task.with_options(**task_options(
         st.root, cache_policy=(INPUTS - "buffer_root" - "store_root") + TASK_SOURCE))
     parents = [str(ck_ref)]
     acquired_ref = pub(str(buffer_root), "accepted", f"{cfg.name}-acquired", str(base_ref), parents, accepted,
-                       str(st.root), version) if accepted else None
-    failed_ref = pub(str(buffer_root), "failed", f"{cfg.name}-failed", str(base_ref), parents, failed,
-                     str(st.root), version) if failed else None
+                       str(st.root), version, cfg.vlm) if accepted else None
+    failed_ref = pub(str(buffer_root), "failed", f"{cfg.name}-failed", str(base_ref), parents, rejected,
+                     str(st.root), version, cfg.vlm) if rejected else None
     from insight.vlm import Ledger, publish_ledger_artifact
     from insight.vlm.ledger import current_flow_run_id
 
     ledger = Ledger.in_store(st.root)
     calls = ledger.for_run(current_flow_run_id())
     publish_ledger_artifact(ledger)
-    judged = [r for r in results if r.verdict is not None and r.truth_success is not None]
-    agreement = (sum(r.verdict.completed == r.truth_success for r in judged) / len(judged)) if judged else None
     return AcquireManifest(
         skill=cfg.name, checkpoint=str(ck_ref), trials=len(results), accepted=len(accepted),
         acquired=acquired_ref, failed=failed_ref, buffer=str(buffer_root),
         vlm_s=sum(r.vlm_s for r in results), exec_s=sum(r.exec_s for r in results),
         vlm_calls=sum(not c.cached for c in calls), vlm_cache_hits=sum(c.cached for c in calls),
-        oracle_agreement=agreement)
+        oracle=OracleScore.of(results))
 
 
 # -------------------------------------------------------------------------------------- merge
@@ -278,14 +300,15 @@ def merge(base: str, acquired: list[str], out: str, store: str | None = None) ->
 # ----------------------------------------------------------------------------------- evaluate
 @task(name="evaluate-task", task_run_name="evaluate {task_name}")
 def evaluate_task(cfg: SkillConfig, checkpoint: str, task_name: str, episodes: int, store_root: str,
-                  version: str) -> EvalReport:
+                  version: str, operator: str = "auto") -> EvalReport:
     """End-to-end success on held-out seeds (disjoint from trial and demo seeds)."""
     st = Store(store_root)
     ck_ref, ck_dir, vocab = _checkpoint(st, checkpoint)
     env, vlm, known = runtime(cfg, task_name, str(ck_dir), store_root)
     seeds = [cfg.eval_seed_offset + i for i in range(episodes)]
     report = evaluate(env, vlm, known, task=task_name, instruction=_instruction(task_name), vocabulary=set(vocab),
-                      seeds=seeds, completion_check_for=evaluation_checks(cfg, vlm, task_name))
+                      seeds=seeds, completion_check_for=evaluation_checks(cfg, vlm, task_name),
+                      operator=None if operator == "auto" else make_operator(operator))
     if _checks_in_evaluation(cfg, task_name):
         report.completion_checked = list(cfg.completion_check.labels)
     return report
@@ -303,17 +326,18 @@ def evaluation_checks(cfg: SkillConfig, vlm, task_name: str):
 
 
 @flow(name="evaluate", log_prints=True)
-def evaluate_flow(skill: str, checkpoint: str, episodes: int | None = None, store: str | None = None) -> list[EvalReport]:
+def evaluate_flow(skill: str, checkpoint: str, episodes: int | None = None, store: str | None = None,
+                  vlm: str | None = None, eval_seed_offset: int | None = None) -> list[EvalReport]:
     """Evaluate a checkpoint on the skill's task and on its base tasks (retention)."""
     st = Store(store)
-    cfg = load_skill(skill)
+    cfg = load_skill(skill, vlm=vlm, eval_seed_offset=eval_seed_offset)
     ck = str(st.resolve(checkpoint))
     run = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))
     version = _eval_version(cfg)
     reports = [run(cfg, ck, cfg.task, episodes or cfg.eval_episodes, str(st.root), version)]
     reports += [run(cfg, ck, t, episodes or cfg.retention_episodes, str(st.root), version) for t in cfg.base_tasks]
     for r in reports:
-        print(f"{r.task}: {r.successes}/{r.episodes} end-to-end")
+        print(f"{r.task}: {r.successes}/{r.episodes} end-to-end (judged by {r.judged_by}; VLM {cfg.vlm})")
     return reports
 
 
@@ -349,21 +373,30 @@ def publish_report(st: Store, summary: FlywheelSummary, trials: list[TrialResult
 def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None, max_trials: int | None = None,
              target_successes: int | None = None, retrain_steps: int | None = None,
              eval_episodes: int | None = None, retention_episodes: int | None = None,
-             store: str | None = None, operator: str = "auto", runner: str = "default") -> FlywheelSummary:
-    """Acquire the skill's gaps, merge, retrain and evaluate; publish a report."""
+             store: str | None = None, operator: str = "auto", runner: str = "default", vlm: str | None = None,
+             oracle: bool | None = None, failure_aware: bool | None = None,
+             eval_seed_offset: int | None = None) -> FlywheelSummary:
+    """Acquire the skill's gaps, merge, retrain and evaluate; publish a report.
+
+    `vlm` (a configs/vlm preset), `oracle` (False: the no-oracle ablation), `failure_aware` and
+    `eval_seed_offset` (the first held-out seed) override the skill preset's."""
     from insight.vlm import Ledger, publish_ledger_artifact
     from insight.vlm.ledger import current_flow_run_id
 
     t0 = time.perf_counter()
     st = Store(store)
     cfg = load_skill(skill, max_trials=max_trials, target_successes=target_successes, retrain_steps=retrain_steps,
-                     eval_episodes=eval_episodes, retention_episodes=retention_episodes)
+                     eval_episodes=eval_episodes, retention_episodes=retention_episodes, vlm=vlm, oracle=oracle,
+                     failure_aware=failure_aware, eval_seed_offset=eval_seed_offset)
     ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
     opts = task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE)
     manifest, trials, acquired_labels, acquired_eps = None, [], [], 0
     if cfg.acquire:
-        manifest = acquire(skill, ck, base, cfg.max_trials, cfg.target_successes, str(st.root), operator, runner)
-        trials = TrialBuffer(Path(manifest.buffer)).results("accepted") + TrialBuffer(Path(manifest.buffer)).results("failed")
+        manifest = acquire(skill, checkpoint=ck, base=base, max_trials=cfg.max_trials,
+                           target_successes=cfg.target_successes, store=str(st.root), operator=operator,
+                           runner=runner, vlm=cfg.vlm, oracle=cfg.oracle, failure_aware=cfg.failure_aware)
+        buffer = TrialBuffer(Path(manifest.buffer))
+        trials = buffer.results("accepted") + buffer.results("failed")
         if manifest.acquired is None:  # evaluate and report the base policy; nothing to merge
             get_run_logger().warning("no accepted trial in %d: no retraining (see %s-failed)",
                                      manifest.trials, cfg.name)
@@ -374,12 +407,13 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
             merged = merge_task.with_options(**opts)(base_ref, [manifest.acquired], f"{cfg.name}-train",
                                                      str(st.root), cache_version())
             init = ck if cfg.retrain_from_previous else None
-            ck = train_task.with_options(**opts)(merged, cfg.train_preset, cfg.retrain_steps, False, init,
-                                                 f"{cfg.name}-policy", str(st.root), cache_version()).checkpoint
+            ck = train_task.with_options(**opts)(merged, cfg.train_preset, cfg.retrain_steps, resume=False,
+                                                 init_from=init, out=f"{cfg.name}-policy", store_root=str(st.root),
+                                                 version=cache_version()).checkpoint
     version = _eval_version(cfg)
     ev = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))
-    evaluation = ev(cfg, ck, cfg.task, cfg.eval_episodes, str(st.root), version)
-    retention = [ev(cfg, ck, t, cfg.retention_episodes, str(st.root), version) for t in cfg.base_tasks]
+    evaluation = ev(cfg, ck, cfg.task, cfg.eval_episodes, str(st.root), version, operator)
+    retention = [ev(cfg, ck, t, cfg.retention_episodes, str(st.root), version, operator) for t in cfg.base_tasks]
     ledger = Ledger.in_store(st.root)
     records = ledger.for_run(current_flow_run_id())  # planner calls of evaluation
     publish_ledger_artifact(ledger)
@@ -389,12 +423,14 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
     curve = history + [CurvePoint(acquired_episodes=acquired_eps, acquired_primitives=len(acquired_labels),
                                   trials=prior + n_trials, success_rate=evaluation.success_rate)]
     summary = FlywheelSummary(
-        skill=cfg.name, trials=n_trials, accepted=manifest.accepted if manifest else 0,
+        skill=cfg.name, vlm=cfg.vlm, oracle_used=cfg.oracle, failure_aware=cfg.failure_aware,
+        trials=n_trials, accepted=manifest.accepted if manifest else 0,
         acquired_episodes=acquired_eps, acquired_primitives=acquired_labels,
         vlm_calls=sum(not r.cached for r in records) + (manifest.vlm_calls if manifest else 0),
         vlm_cache_hits=sum(r.cached for r in records) + (manifest.vlm_cache_hits if manifest else 0),
-        wall_s=time.perf_counter() - t0, oracle_agreement=manifest.oracle_agreement if manifest else None,
+        wall_s=time.perf_counter() - t0, oracle=manifest.oracle if manifest else None,
         evaluation=evaluation, retention=retention, curve=curve)
-    report = publish_report(st, summary, trials, [ck] + ([manifest.acquired] if manifest else []))
+    parents = [ck] + ([manifest.acquired] if manifest and manifest.acquired else [])
+    report = publish_report(st, summary, trials, parents)
     print(f"report: {st.path(report) / 'report.md'}")
     return summary

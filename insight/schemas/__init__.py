@@ -4,6 +4,7 @@ from insight.schemas.dataset import DatasetRef, EpisodeRef, LineageRecord, Sourc
 from insight.schemas.primitive import (
     AXES,
     Axis,
+    GapAttempt,
     GapProposal,
     GripperEvent,
     MotionTag,
@@ -19,6 +20,7 @@ __all__ = [
     "Axis",
     "DatasetRef",
     "EpisodeRef",
+    "GapAttempt",
     "GapMotion",
     "GapProposal",
     "GripperEvent",

@@ -99,6 +99,24 @@ class OracleVerdict(BaseModel):
     reasoning: str = ""
 
 
+class GapAttempt(BaseModel):
+    """An earlier, rejected trial's proposal for the same gap, fed to the next proposal
+    (failure-aware proposals): what was tried, whether the step looked done right after it
+    (a VLM completion check, None if not asked), and why the oracle rejected the trial."""
+
+    axis: Axis
+    signed_magnitude_m: float = 0.0
+    signed_magnitude_deg: float = 0.0
+    looked_done: bool | None = None
+    oracle_reasoning: str = ""
+
+    @classmethod
+    def of(cls, proposal: GapProposal, looked_done: bool | None, oracle_reasoning: str) -> GapAttempt:
+        return cls(axis=proposal.axis, signed_magnitude_m=proposal.signed_magnitude_m,
+                   signed_magnitude_deg=proposal.signed_magnitude_deg, looked_done=looked_done,
+                   oracle_reasoning=oracle_reasoning)
+
+
 class PrimitiveDone(BaseModel):
     done: bool
     reasoning: str = ""

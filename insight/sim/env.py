@@ -146,10 +146,23 @@ class SimEnv:
     def is_primitive_done(self, label: str) -> bool:
         from insight.sim.tasks.predicates import evaluate
 
+        return evaluate(self._done_spec(label), self)
+
+    def _done_spec(self, label: str) -> dict:
         step = self.task.step(label)
         if step.done is None:
             raise ValueError(f"task {self.task.name!r}: primitive {label!r} has no done predicate")
-        return evaluate(step.done, self)
+        return step.done
+
+    def success_margin(self) -> float:
+        from insight.sim.tasks.margins import margin
+
+        return margin(self.task.success, self)
+
+    def primitive_margin(self, label: str) -> float:
+        from insight.sim.tasks.margins import margin
+
+        return margin(self._done_spec(label), self)
 
     def gap_motion(self, label: str) -> GapMotion:
         from insight.sim.tasks.gaps import gap_motion

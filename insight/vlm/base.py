@@ -18,7 +18,7 @@ from typing import Any, ClassVar
 
 from pydantic import BaseModel
 
-from insight.schemas import GapProposal, OracleVerdict, Plan, PrimitiveDone
+from insight.schemas import GapAttempt, GapProposal, OracleVerdict, Plan, PrimitiveDone
 from insight.schemas.vlm import BoundaryRefinement, FrameAlignment
 from insight.vlm.config import VLMConfig
 from insight.vlm.errors import VLMError
@@ -137,13 +137,17 @@ class VLM(ABC):
 
     def propose_gap(
         self, label: str, images: Mapping[str, ImageInput] | Sequence[ImageInput | None],
-        previous: GapProposal | None = None,
+        previous: GapProposal | None = None, failed: Sequence[GapAttempt] = (),
     ) -> GapProposal:
-        """Single-axis motion for one gap; `images` is (scene, wrist) or an observation's dict."""
+        """Single-axis motion for one gap; `images` is (scene, wrist) or an observation's dict.
+
+        `previous`: the proposal for the gap right before this one in the same rollout (no known
+        primitive in between). `failed`: earlier rejected attempts at this gap (failure-aware)."""
         scene, wrist = _scene_wrist(images)
         return self._run(Request(
             "propose_gap",
-            {"label": label, "previous": previous.model_dump() if previous else None},
+            {"label": label, "previous": previous.model_dump() if previous else None,
+             "failed": [a.model_dump() for a in failed]},
             self._named(scene=scene, wrist=wrist)))
 
     def oracle(

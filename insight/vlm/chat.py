@@ -99,21 +99,22 @@ class ChatVLM(VLM):
             "temperature": self.config.temperature, "max_output_tokens": self.config.max_output_tokens,
             "json_mode": self.config.json_mode, "role": req.role, "prompt": prompt.id,
             "text": text, "images": [im.sha256 for im in images],
+            "bounds": self.config.bounds.model_dump(),
         })
         model = req.response_model
         if self.cache and (hit := self.cache.get(key)) is not None:
-            try:
-                return Answer(model.model_validate(hit["reply"]), prompt=prompt.id, cached=True)
-            except ValidationError:  # written under an older schema: ask again, overwrite
-                log.info("VLM %s: stale cache entry %s ignored", req.role, key[:12])
+            try:  # a cached reply passes the same checks as a fresh one
+                return Answer(check_reply(model.model_validate(hit["reply"]), req.fields, self.config.bounds),
+                              prompt=prompt.id, cached=True)
+            except (ValidationError, ReplyRejected) as e:  # older schema or checks: ask again, overwrite
+                log.info("VLM %s: cache entry %s ignored (%s)", req.role, key[:12], e)
 
         turns = [Turn("user", text, images)]
         ans = Answer(result=None, prompt=prompt.id)  # type: ignore[arg-type]
         for repair in (False, True):
             comp = self._send_with_retry(req.role, prompt.system, turns, ans)
             try:
-                result = parse_reply(comp.text, model)
-                check_reply(result, req.fields, self.config.bounds)
+                result = check_reply(parse_reply(comp.text, model), req.fields, self.config.bounds)
                 break
             except ReplyRejected as e:
                 if repair:
@@ -158,6 +159,20 @@ def _numbered(lines: list[str], start: int = 0) -> str:
     return "\n".join(f"{i} | {line}" for i, line in enumerate(lines, start))
 
 
+def _failed_attempts(attempts: list[dict]) -> str:
+    if not attempts:
+        return ""
+    lines = []
+    for a in attempts:
+        amount = (f"{a['signed_magnitude_deg']:+g} deg" if a["axis"].startswith("dr")
+                  else f"{a['signed_magnitude_m']:+g} m")
+        looked = {True: "looked done right after", False: "did not look done right after",
+                  None: "not checked right after"}[a["looked_done"]]
+        lines.append(f"- {a['axis']} {amount}: the step {looked}; the task failed: "
+                     f"{a['oracle_reasoning'] or 'no reason given'}")
+    return "Earlier attempts at this step were rejected:\n" + "\n".join(lines)
+
+
 def _render_fields(req: Request) -> dict[str, str]:
     f = req.fields
     if req.role in ("plan", "segment_plan"):
@@ -185,7 +200,7 @@ def _render_fields(req: Request) -> dict[str, str]:
         prev = f["previous"]
         return {"label": f["label"], "previous": (
             f"The step before this one was also new; its proposal was: {json.dumps(prev)}"
-            if prev else "")}
+            if prev else ""), "failed": _failed_attempts(f.get("failed", []))}
     if req.role == "oracle":
         return {"task": f["task"]}
     return {"label": f["label"]}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
@@ -34,17 +35,58 @@ class PricingConfig(_Section):
     output_per_mtok: float = 0.0
 
 
+Rate = Field(default=0.0, ge=0.0, le=1.0)
+
+
 class SimErrorModel(_Section):
-    """Noise the offline grounded backend injects to mimic a fallible VLM (all off by default)."""
+    """How the offline grounded backend errs like a VLM (all off by default: `sim_exact`).
+
+    Each role answers from the simulator's state and then errs: plans reword, drop or merge
+    steps; gap proposals read the state with noise, round like a model and confuse axes or
+    signs; judgements (oracle, completion check) are wrong at base rates that rise to a coin
+    flip as the state nears the predicate's threshold. The defaults of `configs/vlm/sim.yaml`
+    say where each figure comes from. `error_scale` multiplies every rate, noise and width
+    (`sim_doubled`), rates capped at 1 and judgement errors at 0.5.
+    """
 
     seed: int = 0
-    wrong_axis_rate: float = Field(default=0.0, ge=0.0, le=1.0)
-    magnitude_noise: float = Field(default=0.0, ge=0.0)  # relative std of the magnitude
-    oracle_false_positive_rate: float = Field(default=0.0, ge=0.0, le=1.0)
-    oracle_false_negative_rate: float = Field(default=0.0, ge=0.0, le=1.0)
-    done_false_positive_rate: float = Field(default=0.0, ge=0.0, le=1.0)
-    done_false_negative_rate: float = Field(default=0.0, ge=0.0, le=1.0)
+    error_scale: float = Field(default=1.0, ge=0.0)
+    # plan (the `plan` role; segmentation's plan is exact): per plan, one step is affected
+    plan_reword_rate: float = Rate  # a known label reworded (half cosmetic, half a synonym)
+    plan_drop_rate: float = Rate  # a step left out
+    plan_merge_rate: float = Rate  # two adjacent steps merged into one label
+    # gap proposals
+    wrong_axis_rate: float = Rate  # another axis of the same kind (translation / rotation)
+    sign_flip_rate: float = Rate
+    magnitude_noise: float = Field(default=0.0, ge=0.0)  # relative std of the estimate
+    translation_noise_m: float = Field(default=0.0, ge=0.0)  # std of the perceived state, m
+    rotation_noise_deg: float = Field(default=0.0, ge=0.0)  # std of the perceived state, deg
+    round_m: float = Field(default=0.0, ge=0.0)  # answers are multiples of this (0 = exact)
+    round_deg: float = Field(default=0.0, ge=0.0)
+    already_complete_false_positive_rate: float = Rate  # says done when it is not: no motion
+    already_complete_false_negative_rate: float = Rate  # proposes a motion for a done step
+    failure_memory: float = Rate  # weight taken off an axis an earlier attempt failed with
+    # judgements: P(wrong) = base + (0.5 - base) * exp(-|margin| / boundary_width)
+    oracle_false_positive_rate: float = Rate
+    oracle_false_negative_rate: float = Rate
+    done_false_positive_rate: float = Rate
+    done_false_negative_rate: float = Rate
+    boundary_width: float = Field(default=0.0, ge=0.0)  # in margin units (sim/tasks/margins.py); 0 = none
     latency_s: float = Field(default=0.0, ge=0.0)
+
+    def rate(self, name: str) -> float:
+        return min(1.0, getattr(self, name) * self.error_scale)
+
+    def scaled(self, name: str) -> float:
+        return getattr(self, name) * self.error_scale
+
+    def judgement_error(self, truth: bool, margin: float, role: str) -> float:
+        """P(the judgement is wrong) for a state `margin` units from the threshold."""
+        base = self.rate(f"{role}_false_negative_rate" if truth else f"{role}_false_positive_rate")
+        width = self.scaled("boundary_width")
+        if width <= 0.0 or not math.isfinite(margin):
+            return min(base, 0.5) if width > 0.0 else base
+        return min(0.5, base + (0.5 - min(base, 0.5)) * math.exp(-abs(margin) / width))
 
 
 class ReplayConfig(_Section):
@@ -91,6 +133,31 @@ class VLMConfig(_Section):
 
 
 def load_vlm_preset(name: str) -> VLMConfig:
+    """A configs/vlm preset by name or path; `extends: <preset>` starts from another preset."""
+    from pydantic import ValidationError
+
+    from insight.config import PresetError, first_error
+
+    try:
+        return VLMConfig.coerce(_preset_data(name, ()))
+    except ValidationError as e:
+        raise PresetError(f"vlm preset {name!r}: {first_error(e, 'vlm')}") from None
+
+
+def _preset_data(name: str, seen: tuple[str, ...]) -> dict[str, Any]:
     from insight.config import load_preset
 
-    return VLMConfig.coerce(load_preset("vlm", name))
+    if name in seen:
+        raise ValueError(f"vlm preset {name!r}: `extends` cycle {' -> '.join((*seen, name))}")
+    data = dict(load_preset("vlm", name))
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    return _merge(_preset_data(str(parent), (*seen, name)), data)
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out

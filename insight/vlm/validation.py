@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import re
 from typing import Any, TypeVar
 
@@ -45,19 +46,12 @@ def parse_reply(text: str, model: type[M]) -> M:
         raise ReplyRejected(f"schema violation: {_describe(e)}") from e
 
 
-def check_reply(result: BaseModel, fields: dict[str, Any], bounds: BoundsConfig) -> None:
-    """Reject replies that are well-formed but unusable for this request."""
+def check_reply(result: M, fields: dict[str, Any], bounds: BoundsConfig) -> M:
+    """Reject replies that are well-formed but unusable for this request; return the reply,
+    a plan with its near-miss rewordings of known labels mapped back (`canonical_plan`)."""
     if isinstance(result, Plan):
-        known = set(fields.get("vocabulary", ()))
-        in_vocab = [g for g in result.skill_gaps if g in known]
-        if in_vocab:
-            raise ReplyRejected(f"skill_gaps already in the vocabulary: {in_vocab}")
-        if result.step_notes and len(result.step_notes) != len(result.primitive_sequence):
-            raise ReplyRejected(
-                f"step_notes has {len(result.step_notes)} entries for "
-                f"{len(result.primitive_sequence)} steps"
-            )
-    elif isinstance(result, GapProposal):
+        return canonical_plan(result, fields.get("vocabulary", ()))  # type: ignore[return-value]
+    if isinstance(result, GapProposal):
         _check_gap(result, bounds)
     elif isinstance(result, FrameAlignment):
         n_steps, n_frames = len(fields["plan_labels"]), len(fields["captions"])
@@ -72,9 +66,50 @@ def check_reply(result: BaseModel, fields: dict[str, Any], bounds: BoundsConfig)
         lo, hi = fields["first_index"] + 1, fields["first_index"] + len(fields["captions"]) - 1
         if not lo <= result.frame <= hi:
             raise ReplyRejected(f"frame {result.frame} outside the window {lo}..{hi}")
+    return result
+
+
+_ARTICLES = {"a", "an", "the"}
+
+
+def normalize_label(label: str) -> str:
+    """Case, punctuation, articles and spacing removed: "Move the gripper to the block." and
+    "move gripper to block" are one label."""
+    words = re.sub(r"[^a-z0-9]+", " ", label.lower()).split()
+    return " ".join(w for w in words if w not in _ARTICLES)
+
+
+def canonical_plan(plan: Plan, vocabulary) -> Plan:
+    """Every step must be a vocabulary label or a listed skill gap. A step or gap that is a
+    near-miss rewording of a known label (`normalize_label` equal) becomes that label, so a known
+    step never reaches the gap controller; anything else unlisted rejects the plan (re-ask)."""
+    known = {normalize_label(v): v for v in vocabulary}
+    gaps = {normalize_label(g): g for g in plan.skill_gaps if normalize_label(g) not in known}
+
+    def resolve(step: str) -> str:
+        if step in vocabulary:
+            return step
+        key = normalize_label(step)
+        if key in known:
+            return known[key]
+        if key in gaps:
+            return gaps[key]
+        raise ReplyRejected(f"plan step {step!r} is neither a known primitive nor listed in skill_gaps")
+
+    steps = [resolve(s) for s in plan.primitive_sequence]
+    missing = [g for g in gaps.values() if g not in steps]
+    if missing:
+        raise ReplyRejected(f"skill_gaps {missing} do not appear in primitive_sequence")
+    if plan.step_notes and len(plan.step_notes) != len(steps):
+        raise ReplyRejected(f"step_notes has {len(plan.step_notes)} entries for {len(steps)} steps")
+    gap_list = list(dict.fromkeys(s for s in steps if s in gaps.values()))
+    return plan.model_copy(update={"primitive_sequence": steps, "skill_gaps": gap_list,
+                                   "requires_new_primitive": bool(gap_list)})
 
 
 def _check_gap(gap: GapProposal, bounds: BoundsConfig) -> None:
+    if not (math.isfinite(gap.signed_magnitude_m) and math.isfinite(gap.signed_magnitude_deg)):
+        raise ReplyRejected("signed magnitude is not a finite number")
     if abs(gap.signed_magnitude_m) > bounds.max_translation_m:
         raise ReplyRejected(
             f"|signed_magnitude_m| = {abs(gap.signed_magnitude_m):g} m exceeds the bound "

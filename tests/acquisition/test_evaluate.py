@@ -17,7 +17,7 @@ APPROACH, PUSH = "move gripper to the drawer handle", "push the drawer closed"
 def test_evaluation_ends_the_approach_by_the_completion_check(tmp_path):
     env = make_env("drawer_close", width=32, height=32)
     try:
-        vlm = make_vlm(load_vlm_preset("sim"), store=tmp_path, grounding=env)
+        vlm = make_vlm(load_vlm_preset("sim_exact"), store=tmp_path, grounding=env)
         cfg = load_skill("drawer_close")
         ended = {}
 
@@ -51,7 +51,7 @@ def test_report_says_which_primitives_a_completion_check_could_end():
     def summary(checked):
         ev = EvalReport(task="drawer_close", seeds=[0], successes=1, episodes=1, completion_checked=checked)
         return FlywheelSummary(skill="drawer_close", trials=1, accepted=1, acquired_episodes=1, acquired_primitives=[],
-                               vlm_calls=0, vlm_cache_hits=0, wall_s=1.0, oracle_agreement=1.0, evaluation=ev)
+                               vlm_calls=0, vlm_cache_hits=0, wall_s=1.0, evaluation=ev)
 
     assert "VLM completion check on: move gripper to" in markdown(summary(["move gripper to"]), {})
     assert "completion check" not in markdown(summary([]), {})

@@ -28,7 +28,7 @@ def test_rejected_trial_leaves_training_data_unchanged(base_store, prefect_harne
     assert base_store.versions("pick_place-primitives") == before
     rec = base_store.lineage(m.failed)
     assert rec.extra["labels"] == ["rotate the block upright"]
-    assert m.oracle_agreement == 1.0
+    assert m.oracle.agreement == 1.0 and m.oracle.precision is None and m.oracle.recall is None
     assert m.vlm_calls == 3  # plan, gap proposal, oracle: recorded in this store's ledger
     assert list((base_store.root / "vlm-ledger").glob("*.jsonl"))
 
@@ -50,6 +50,25 @@ def test_accepted_trial_commits_and_merges(base_store, prefect_harness, tmp_path
     assert _labels(base_store, merged) == _labels(base_store, "pick_place-primitives") | {"rotate the block upright"}
     parents = {str(p) for p in base_store.lineage(merged).parents}
     assert parents == {str(base_store.resolve("pick_place-primitives")), m.acquired}
+
+
+def test_no_oracle_ablation_accepts_a_trial_that_ran(base_store, prefect_harness, tmp_path):
+    from insight.flows.flywheel import acquire
+
+    skill = skill_file(tmp_path, vlm=vlm_file(tmp_path), trial_seed_offset=25_000, name="flipnooracle")
+    m = acquire(skill, store=str(base_store.root), oracle=False)
+    assert m.accepted == 1 and m.vlm_calls == 2  # plan and gap proposal: no oracle call
+    assert m.oracle.accepted == 1 and m.oracle.true_successes == 0 and m.oracle.precision == 0.0
+
+
+def test_flywheel_with_no_accepted_trial_reports_the_base_policy(base_store, prefect_harness, tmp_path):
+    from insight.flows.flywheel import flywheel
+
+    skill = skill_file(tmp_path, vlm=vlm_file(tmp_path), trial_seed_offset=26_000, name="flipnone")
+    summary = flywheel(skill, store=str(base_store.root))
+    assert summary.accepted == 0 and summary.acquired_episodes == 0 and summary.evaluation.episodes == 1
+    text = (base_store.path("flipnone-report") / "report.md").read_text()
+    assert "| accepted trials (oracle) | 0 |" in text and "VLM preset" in text
 
 
 async def _task_states(flow_run_id) -> list[tuple[str, str]]:

@@ -157,3 +157,21 @@ def test_bad_yaml_names_file_and_field(tmp_path, edit, message):
     path.write_text(CUSTOM.replace(*edit))
     with pytest.raises(PresetError, match=message):
         make_env(path, cameras=())
+
+
+@pytest.mark.parametrize("task", ["flip", "drawer_close", "pick_place"])
+def test_margins_agree_with_the_predicates_and_grow_away_from_the_threshold(task):
+    """The fallible VLM's judgement margins: the sign is the predicate's truth, before and after the
+    scripted solution; the solved state is clearly inside (>= 1 unit), the start clearly outside."""
+    env = make_env(task, width=32, height=32)
+    try:
+        env.reset(3)
+        start = env.success_margin()
+        assert not env.is_success() and start <= -1.0
+        roll = run_scripted(env, 3)
+        assert roll.success and env.is_success() and env.success_margin() >= 1.0
+        for step in env.task_spec().plan:
+            m = env.primitive_margin(step.label)
+            assert (m > 0) == env.is_primitive_done(step.label) or m == 0, (step.label, m)
+    finally:
+        env.close()

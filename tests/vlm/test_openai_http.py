@@ -95,12 +95,21 @@ def test_gap_proposals_outside_the_rules_are_rejected(server, images, reply, rea
         _vlm(server).propose_gap("tilt", images)
 
 
-def test_plan_gap_in_vocabulary_is_rejected_then_repaired(server):
-    wrong = dict(PLAN, skill_gaps=["close gripper", "tilt bottle forward"])
+def test_plan_known_label_listed_as_gap_is_mapped_back_without_a_repair(server):
+    wrong = dict(PLAN, primitive_sequence=["Move the gripper to the bottle.", "close gripper", "tilt bottle forward"],
+                 skill_gaps=["Move the gripper to the bottle.", "close gripper", "tilt bottle forward"])
+    server.push(json.dumps(wrong))
+    plan = _vlm(server).plan("pour", VOCAB)
+    assert plan.primitive_sequence == PLAN["primitive_sequence"]
+    assert plan.skill_gaps == ["tilt bottle forward"] and server.count == 1
+
+
+def test_plan_step_neither_known_nor_a_gap_is_rejected_then_repaired(server):
+    wrong = dict(PLAN, primitive_sequence=["bring gripper to the bottle", "close gripper", "tilt bottle forward"])
     server.push(json.dumps(wrong), json.dumps(PLAN))
     plan = _vlm(server).plan("pour", VOCAB)
-    assert plan.skill_gaps == ["tilt bottle forward"]
-    assert "already in the vocabulary" in server.seen[1].body["messages"][-1]["content"]
+    assert plan.primitive_sequence == PLAN["primitive_sequence"]
+    assert "neither a known primitive nor listed in skill_gaps" in server.seen[1].body["messages"][-1]["content"]
 
 
 def test_429_then_success(server):

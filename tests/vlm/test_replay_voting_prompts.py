@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 
 from insight.schemas import GapMotion, GapProposal, Plan, PrimitiveDone
@@ -70,9 +71,10 @@ def test_voter_with_the_sim_backend_filters_false_positives():
         voter = CompletionVoter(CompletionConfig(consecutive=consecutive, check_every=1,
                                                  warmup_steps=0))
         ended = 0
-        for _ in range(200):
+        for episode in range(200):  # each check sees a new frame: the backend draws per request
             voter.reset()
-            ended += any(voter.step(s, lambda: vlm.primitive_done("lower gripper", None, None))
+            frame = lambda s: np.full((2, 2, 3), [episode % 256, episode // 256, s], np.uint8)  # noqa: E731
+            ended += any(voter.step(s, lambda: vlm.primitive_done("lower gripper", frame(s), None))
                          for s in range(20))
         return ended / 200
 

@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import math
 import statistics
+
+import numpy as np
 import pytest
+import yaml
 
 from insight.config import CONFIG_ROOT, load_yaml
-from insight.schemas import GapMotion, PrimitiveSpec, TaskSpec
+from insight.schemas import GapAttempt, GapMotion, GapProposal, PrimitiveSpec, TaskSpec
 from insight.vlm import VLMError, make_vlm
 
 S = PrimitiveSpec
@@ -40,6 +43,7 @@ class Grounding:
         self.spec, self.motion = spec, motion
         self.success = False
         self.done: set[str] = set()
+        self.margin = math.inf  # distance from the thresholds (inf: clear-cut)
 
     def task_spec(self) -> TaskSpec:
         return self.spec
@@ -52,6 +56,12 @@ class Grounding:
 
     def gap_motion(self, label: str) -> GapMotion:
         return self.motion
+
+    def success_margin(self) -> float:
+        return self.margin
+
+    def primitive_margin(self, label: str) -> float:
+        return self.margin
 
 
 def _sim(**sim):
@@ -121,10 +131,19 @@ def test_flip_against_the_real_sim_env():
     assert vlm.oracle(env.task_spec().instruction, None, None).completed is env.is_success() is False
 
 
+def _frame(i: int) -> np.ndarray:
+    """A distinct tiny image per call: the sim backend draws its errors per request (images included)."""
+    return np.frombuffer(i.to_bytes(12, "little"), np.uint8).reshape(2, 2, 3)
+
+
+def _frames(i: int) -> tuple[np.ndarray, np.ndarray]:
+    return _frame(i), _frame(i)
+
+
 def test_error_model_off_is_exact():
     env = Grounding(POUR, GapMotion(axis="dry", magnitude=math.radians(110)))
     vlm = make_vlm({"type": "sim"}, grounding=env)
-    gaps = [vlm.propose_gap("tilt bottle forward to pour", (None, None)) for _ in range(200)]
+    gaps = [vlm.propose_gap("tilt bottle forward to pour", _frames(i)) for i in range(200)]
     assert {(g.axis, round(g.signed_magnitude_deg, 9)) for g in gaps} == {("dry", 110.0)}
     env.done.add("tilt bottle forward to pour")
     assert vlm.propose_gap("tilt bottle forward to pour", (None, None)).already_complete
@@ -139,40 +158,137 @@ def _close(measured: float, p: float, n: int) -> bool:
 
 
 def test_error_model_rates_match_configuration():
-    cfg = dict(seed=7, wrong_axis_rate=0.2, magnitude_noise=0.1,
+    cfg = dict(seed=7, wrong_axis_rate=0.2, sign_flip_rate=0.1, magnitude_noise=0.1,
+               already_complete_false_positive_rate=0.05, already_complete_false_negative_rate=0.4,
                oracle_false_positive_rate=0.1, oracle_false_negative_rate=0.25,
                done_false_positive_rate=0.05, done_false_negative_rate=0.3)
     env = Grounding(POUR, GapMotion(axis="dy", magnitude=0.1))
     vlm = make_vlm({"type": "sim", "sim": cfg}, grounding=env)
     n = 2000
-    gaps = [vlm.propose_gap("slide", (None, None)) for _ in range(n)]
-    wrong = [g.axis != "dy" for g in gaps]
-    assert _close(_rate(wrong), 0.2, n)
+    replies = [vlm.propose_gap("slide", _frames(i)) for i in range(n)]
+    assert _close(_rate([g.already_complete for g in replies]), 0.05, n)
+    gaps = [g for g in replies if not g.already_complete]
+    m = len(gaps)
+    assert _close(_rate([g.axis != "dy" for g in gaps]), 0.2, m)
     assert {g.axis for g in gaps if g.axis != "dy"} <= {"dx", "dz"}  # same kind of motion
-    rel = [g.signed_magnitude_m / 0.1 - 1 for g in gaps]
-    assert abs(statistics.mean(rel)) < 4 * 0.1 / math.sqrt(n)
+    assert _close(_rate([g.signed_magnitude_m < 0 for g in gaps]), 0.1, m)
+    rel = [abs(g.signed_magnitude_m) / 0.1 - 1 for g in gaps]
+    assert abs(statistics.mean(rel)) < 4 * 0.1 / math.sqrt(m)
     assert abs(statistics.stdev(rel) - 0.1) < 0.01
+    env.done.add("slide")
+    assert _close(_rate([not vlm.propose_gap("slide", _frames(i)).already_complete for i in range(n)]), 0.4, n)
 
     for truth, attr, p in [(False, "oracle_false_positive_rate", 0.1),
                            (True, "oracle_false_negative_rate", 0.25)]:
         env.success = truth
-        said = [vlm.oracle("pour", None, None).completed for _ in range(n)]
+        said = [vlm.oracle("pour", _frame(i), _frame(i)).completed for i in range(n)]
         assert _close(_rate([s != truth for s in said]), p, n), attr
     for truth, p in [(False, 0.05), (True, 0.3)]:
         env.done = {"lift upward"} if truth else set()
-        said = [vlm.primitive_done("lift upward", None, None).done for _ in range(n)]
+        said = [vlm.primitive_done("lift upward", *_frames(i)).done for i in range(n)]
         assert _close(_rate([s != truth for s in said]), p, n)
 
 
-def test_error_model_is_seeded_and_clipped_to_bounds():
+def test_judgements_err_more_near_the_threshold():
+    """Far from the threshold only the base rate applies; at it, a coin flip."""
+    env = Grounding(POUR, GapMotion(axis="dy", magnitude=0.1))
+    vlm = make_vlm({"type": "sim", "sim": {"oracle_false_negative_rate": 0.05, "oracle_false_positive_rate": 0.05,
+                                           "boundary_width": 1.0}}, grounding=env)
+    n = 2000
+    env.success = True
+    for margin, p in [(50.0, 0.05), (1.0, 0.05 + 0.45 * math.exp(-1.0)), (0.0, 0.5)]:
+        env.margin = margin
+        said = [vlm.oracle("pour", _frame(i), _frame(i)).completed for i in range(n)]
+        assert _close(_rate([not s for s in said]), p, n), margin
+
+
+def test_answers_are_rounded_like_a_model_and_seeded_per_request():
+    env = Grounding(POUR, GapMotion(axis="dry", magnitude=math.radians(93.7)))
+    cfg = {"type": "sim", "sim": {"seed": 3, "rotation_noise_deg": 8.0, "round_deg": 5.0}}
+    vlm = make_vlm(cfg, grounding=env)
+    degs = [vlm.propose_gap("tilt", _frames(i)).signed_magnitude_deg for i in range(300)]
+    assert all(d % 5 == 0 for d in degs) and len(set(degs)) > 3
+    again = make_vlm(cfg, grounding=env)  # another process asking the same: the same answers
+    assert [again.propose_gap("tilt", _frames(i)).signed_magnitude_deg for i in range(300)] == degs
+    assert vlm.propose_gap("tilt", _frames(0)).signed_magnitude_deg == degs[0]  # temperature 0
+    other = make_vlm({**cfg, "sim": {**cfg["sim"], "seed": 4}}, grounding=env)
+    assert [other.propose_gap("tilt", _frames(i)).signed_magnitude_deg for i in range(300)] != degs
+
+
+def test_error_model_is_clipped_to_bounds():
     env = Grounding(POUR, GapMotion(axis="drz", magnitude=math.radians(260)))
-    cfg = {"type": "sim", "sim": {"seed": 3, "magnitude_noise": 0.5}}
-    runs = [[v.propose_gap("twist", (None, None)).signed_magnitude_deg for _ in range(50)]
-            for v in (make_vlm(cfg, grounding=env), make_vlm(cfg, grounding=env))]
-    assert runs[0] == runs[1]
-    other_seed = make_vlm({**cfg, "sim": {"seed": 4, "magnitude_noise": 0.5}}, grounding=env)
-    assert other_seed.propose_gap("twist", (None, None)).signed_magnitude_deg != runs[0][0]
-    assert max(abs(d) for d in runs[0]) == 270.0  # noise pushed some past the bound: clipped
+    vlm = make_vlm({"type": "sim", "sim": {"seed": 3, "magnitude_noise": 0.5}}, grounding=env)
+    degs = [vlm.propose_gap("twist", _frames(i)).signed_magnitude_deg for i in range(50)]
+    assert max(abs(d) for d in degs) == 270.0  # noise pushed some past the bound: clipped
+
+
+def test_chained_gap_keeps_the_previous_axis():
+    env = Grounding(POUR, GapMotion(axis="dry", magnitude=-1.0))
+    vlm = make_vlm({"type": "sim", "sim": {"wrong_axis_rate": 0.5}}, grounding=env)
+    prev = GapProposal(axis="drx", signed_magnitude_deg=100.0)  # the first of the pair went wrong
+    assert {vlm.propose_gap("tilt back", _frames(i), prev).axis for i in range(50)} == {"drx"}
+    assert len({vlm.propose_gap("tilt back", _frames(i)).axis for i in range(50)}) > 1
+
+
+def test_failure_aware_proposals_avoid_an_axis_that_failed():
+    env = Grounding(POUR, GapMotion(axis="dry", magnitude=1.5))
+    vlm = make_vlm({"type": "sim", "sim": {"wrong_axis_rate": 0.5, "failure_memory": 1.0}}, grounding=env)
+    failed = [GapAttempt(axis="drx", signed_magnitude_deg=90.0, looked_done=False, oracle_reasoning="still on its side")]
+    plain = [vlm.propose_gap("rotate", _frames(i)).axis for i in range(400)]
+    aware = [vlm.propose_gap("rotate", _frames(i), failed=failed).axis for i in range(400)]
+    assert "drx" in plain and "drx" not in aware
+    assert _rate([a == "dry" for a in aware]) > _rate([a == "dry" for a in plain])
+    worked = [GapAttempt(axis="dry", signed_magnitude_deg=90.0, looked_done=True, oracle_reasoning="not released")]
+    vlm = make_vlm({"type": "sim", "sim": {"wrong_axis_rate": 0.5, "failure_memory": 0.7}}, grounding=env)
+    kept = [vlm.propose_gap("rotate", _frames(i), failed=worked).axis for i in range(400)]
+    assert _rate([a == "dry" for a in kept]) > 0.7  # 0.5 weight x 3.3 against 0.25 + 0.25: 0.77
+
+
+def test_plan_errors_are_mapped_back_or_re_asked_never_a_known_step_as_a_gap():
+    vocab = BASE.labels()
+    gaps = ["tilt bottle forward to pour", "tilt bottle back upright"]
+    for rates in ({"plan_reword_rate": 1.0}, {"plan_merge_rate": 0.5}, {"plan_drop_rate": 1.0}):
+        vlm = make_vlm({"type": "sim", "sim": rates}, task_lookup=SPECS.get)
+        plans, failures = [], 0
+        for i in range(200):
+            try:
+                plans.append(vlm.plan(POUR.instruction, vocab, [_frame(i)]))
+            except VLMError as e:
+                assert "after one repair attempt" in str(e)
+                failures += 1
+        for plan in plans:
+            assert set(plan.skill_gaps) <= set(gaps), (rates, plan.skill_gaps)
+            assert all(step in vocab or step in gaps for step in plan.primitive_sequence), plan
+        if "plan_drop_rate" in rates:
+            assert all(len(p.primitive_sequence) == len(POUR.plan) - 1 for p in plans) and failures == 0
+        elif "plan_merge_rate" in rates:  # rejected and re-asked: about half the repairs are merged again
+            assert 0.3 * 200 < len(plans) and failures > 0.1 * 200
+            assert all(p.primitive_sequence == POUR.labels() for p in plans)
+        else:  # half are cosmetic (mapped back, also when listed as a gap), half synonyms (re-asked)
+            assert len(plans) > 0.6 * 200 and failures > 0
+            assert all(len(p.primitive_sequence) == len(POUR.plan) for p in plans)
+
+
+def test_plan_error_rates_match_configuration():
+    vlm = make_vlm({"type": "sim", "sim": {"plan_drop_rate": 0.1}}, task_lookup=SPECS.get)
+    n = 1000
+    short = [len(vlm.plan(POUR.instruction, BASE.labels(), [_frame(i)]).primitive_sequence) < len(POUR.plan)
+             for i in range(n)]
+    assert _close(_rate(short), 0.1, n)
+
+
+@pytest.mark.parametrize("bad", [{"wrong_axis_rate": 1.5}, {"oracle_false_positive_rate": -0.1},
+                                 {"wrong_axes": 0.1}])
+def test_a_bad_error_model_is_a_one_line_error(tmp_path, bad):
+    from insight.config import PresetError
+    from insight.vlm import load_vlm_preset
+
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump({"type": "sim", "sim": bad}))
+    with pytest.raises(PresetError) as e:
+        load_vlm_preset(str(path))
+    msg = str(e.value)
+    assert "\n" not in msg and "sim." + next(iter(bad)) in msg and str(path) in msg
 
 
 def _caption(i: int, dom: str, grip: str = "") -> str:
@@ -210,5 +326,8 @@ def test_latency_is_simulated_and_ledgered():
 def test_presets_load():
     from insight.vlm import load_vlm_preset
 
-    assert load_vlm_preset("sim_noisy").sim.wrong_axis_rate > 0
+    sim, exact, doubled = (load_vlm_preset(n).sim for n in ("sim", "sim_exact", "sim_doubled"))
+    assert sim.wrong_axis_rate > 0 and sim.boundary_width > 0 and exact.wrong_axis_rate == 0
+    assert doubled.wrong_axis_rate == sim.wrong_axis_rate and doubled.error_scale == 2.0
+    assert doubled.rate("wrong_axis_rate") == 2 * sim.rate("wrong_axis_rate")
     assert load_vlm_preset("openai").base_url.startswith("http://127.0.0.1")

@@ -51,8 +51,8 @@ class ReplayVLM(VLM):
         if entry is None:
             raise VLMError(req.role, f"no cassette entry for this request ({key[:12]})")
         try:
-            result = req.response_model.model_validate(entry["reply"])
-            check_reply(result, req.fields, self.config.bounds)
+            result = check_reply(req.response_model.model_validate(entry["reply"]), req.fields,
+                                 self.config.bounds)
         except (ValidationError, ReplyRejected) as e:
             raise VLMError(req.role, f"cassette reply is invalid: {e}") from None
         return Answer(result, prompt=entry.get("prompt", "-"))

@@ -1,10 +1,14 @@
-"""Offline VLM grounded in the simulator's privileged state, with an optional error model.
+"""Offline VLM grounded in the simulator's privileged state, erring like a real one.
 
-Plans come from the task's known structure (the attached env's `task_spec()`, or the task
-registry by instruction); gaps are plan steps missing from the vocabulary; gap motions come
-from `gap_motion()`; oracle and completion checks from the task predicates. The error model
-(`vlm.sim`) then corrupts answers at configured rates so the flywheel can be tested against
-a fallible VLM. Images are accepted and ignored.
+Answers start from the task's known structure (the attached env's `task_spec()`, or the task
+registry by instruction), the exact gap motion (`gap_motion()`) and the task predicates, and the
+error model (`vlm.sim`, configs/vlm/sim.yaml) then makes them fallible: plans are reworded,
+shortened or merged; proposals come from a noisy reading of the state, rounded, sometimes about
+the wrong axis or with the wrong sign; judgements err more the closer the state is to the
+predicate's threshold (`success_margin` / `primitive_margin`). Images are accepted and never
+looked at. Each request draws from its own generator, seeded by the error model's seed and the
+request (images included): the same state asked the same way gives the same answer, as a
+temperature-0 model would, and different trials draw independently.
 """
 
 from __future__ import annotations
@@ -32,6 +36,9 @@ _GRIP = re.compile(r"grip(?:per)?[_ ]?(?:event)?=(?P<event>open|close)\b")
 _TAGS = {"x": MotionTag.XY, "y": MotionTag.XY, "xy": MotionTag.XY, "z": MotionTag.Z,
          "rx": MotionTag.RXY, "ry": MotionTag.RXY, "rxy": MotionTag.RXY, "rz": MotionTag.RZ,
          "idle": MotionTag.IDLE, "none": MotionTag.IDLE}
+#: first-word synonyms a planner substitutes; the result is not a known label (the plan is re-asked)
+_SYNONYMS = {"move": "bring", "close": "shut", "open": "release", "lift": "raise", "lower": "bring down",
+             "push": "shove", "pull": "draw", "rotate": "turn", "tilt": "tip", "twist": "turn"}
 
 
 def _registry_lookup(instruction: str) -> TaskSpec | None:
@@ -39,6 +46,11 @@ def _registry_lookup(instruction: str) -> TaskSpec | None:
     from insight.sim.tasks.registry import spec_for_instruction
 
     return spec_for_instruction(instruction)
+
+
+def _margin(env: GroundingSource, method: str, *args) -> float:
+    fn = getattr(env, method, None)
+    return float(fn(*args)) if fn is not None else math.inf
 
 
 @register_backend("sim")
@@ -52,7 +64,6 @@ class SimVLM(VLM):
         super().__init__(config, store_root=store_root)
         self.grounding = grounding
         self.task_lookup = task_lookup or _registry_lookup
-        self.rng = random.Random(config.sim.seed)
         self._known: dict[str, PrimitiveSpec] = {}  # label -> motion signature, for alignment
 
     @property
@@ -66,12 +77,15 @@ class SimVLM(VLM):
     def _answer(self, req: Request) -> Answer:
         if self.config.sim.latency_s:
             time.sleep(self.config.sim.latency_s)
-        result = getattr(self, f"_{req.role}")(req.fields)
-        try:
-            check_reply(result, req.fields, self.config.bounds)
-        except ReplyRejected as e:  # a task definition that cannot be expressed as a reply
-            raise VLMError(req.role, f"grounded answer rejected: {e}") from None
-        return Answer(result)
+        rng = random.Random(f"{self.config.sim.seed}|{req.fingerprint()}")
+        answer = getattr(self, f"_{req.role}")
+        for attempt in (1, 2):  # a rejected reply is asked again once, as the chat backends do
+            result = answer(req.fields, rng)
+            try:
+                return Answer(check_reply(result, req.fields, self.config.bounds), attempts=attempt)
+            except ReplyRejected as e:
+                reason = e
+        raise VLMError(req.role, f"grounded answer rejected after one repair attempt: {reason}")
 
     # ---------------------------------------------------------------- grounding
     def _env(self, role: str) -> GroundingSource:
@@ -99,60 +113,119 @@ class SimVLM(VLM):
             raise VLMError(role, f"no known task for instruction {instruction!r}")
         return spec
 
-    def _flip(self, truth: bool, fp_rate: float, fn_rate: float) -> bool:
-        return (self.rng.random() >= fn_rate) if truth else (self.rng.random() < fp_rate)
+    def _judge(self, truth: bool, margin: float, role: str, rng: random.Random) -> bool:
+        return truth != (rng.random() < self.config.sim.judgement_error(truth, margin, role))
 
     # -------------------------------------------------------------------- roles
-    def _plan(self, f: dict, role: str = "plan") -> Plan:
+    def _plan(self, f: dict, rng: random.Random, role: str = "plan") -> Plan:
         spec = self._spec(role, f["instruction"])
         vocab = set(f["vocabulary"])
-        gaps = list(dict.fromkeys(lab for lab in spec.labels() if lab not in vocab))
+        labels, notes = spec.labels(), [p.note for p in spec.plan]
+        listed = [lab for lab in labels if lab not in vocab]
+        what = "as the task structure gives it"
+        if role == "plan":  # segmentation's plan stays exact: it labels the base demos
+            labels, notes, listed, what = self._misplan(labels, notes, listed, vocab, rng)
+        gaps = list(dict.fromkeys(lab for lab in listed if lab in labels))
         return Plan(
-            primitive_sequence=spec.labels(), step_notes=[p.note for p in spec.plan],
-            skill_gaps=gaps, requires_new_primitive=bool(gaps), confidence=1.0,
-            reasoning=f"grounded in task {spec.name!r}: {len(gaps)} of {len(spec.plan)} steps "
-                      "are outside the vocabulary",
-        )
+            primitive_sequence=labels, step_notes=notes, skill_gaps=gaps, requires_new_primitive=bool(gaps),
+            confidence=1.0, reasoning=f"{len(gaps)} of {len(labels)} steps are outside the vocabulary; "
+                                      f"plan {what}")
 
-    def _segment_plan(self, f: dict) -> Plan:
-        return self._plan(f, "segment_plan")
+    def _misplan(self, labels: list[str], notes: list[str], listed: list[str], vocab: set[str],
+                 rng: random.Random) -> tuple[list[str], list[str], list[str], str]:
+        """At most one planning error per plan: a reworded known label, a dropped or a merged step."""
+        em = self.config.sim
+        u, labels, notes = rng.random(), list(labels), list(notes)
+        known = [i for i, lab in enumerate(labels) if lab in vocab]
+        reword, drop = em.rate("plan_reword_rate"), em.rate("plan_drop_rate")
+        if u < reword and known:
+            i = rng.choice(known)
+            first, _, rest = labels[i].partition(" ")
+            if rng.random() < 0.5:  # cosmetic: case, an article, a full stop; maybe called new
+                labels[i] = f"{first.capitalize()} the {rest}." if rest else f"{first.capitalize()}."
+                if rng.random() < 0.5:
+                    listed = [*listed, labels[i]]
+                return labels, notes, listed, f"with step {i + 1} reworded"
+            labels[i] = f"{_SYNONYMS.get(first, first + ' carefully')} {rest}".strip()
+            return labels, notes, listed, f"with step {i + 1} said in other words"
+        if u < reword + drop and len(labels) > 1:
+            i = rng.randrange(len(labels))
+            del labels[i], notes[i]
+            return labels, notes, listed, f"without step {i + 1}"
+        if u < reword + drop + em.rate("plan_merge_rate") and len(labels) > 1:
+            i = rng.randrange(len(labels) - 1)
+            labels[i:i + 2] = [f"{labels[i]} and {labels[i + 1]}"]
+            notes[i:i + 2] = [f"{notes[i]}; {notes[i + 1]}".strip("; ")]
+            return labels, notes, listed, f"with steps {i + 1} and {i + 2} merged"
+        return labels, notes, listed, "as the task structure gives it"
 
-    def _propose_gap(self, f: dict) -> GapProposal:
+    def _segment_plan(self, f: dict, rng: random.Random) -> Plan:
+        return self._plan(f, rng, "segment_plan")
+
+    def _propose_gap(self, f: dict, rng: random.Random) -> GapProposal:
         env, label, em, b = self._env("propose_gap"), f["label"], self.config.sim, self.config.bounds
         motion = env.gap_motion(label)
-        if env.is_primitive_done(label):
-            return GapProposal(axis=motion.axis, already_complete=True,
-                               reasoning=f"grounded: {label!r} already holds")
-        axis = motion.axis
-        if self.rng.random() < em.wrong_axis_rate:  # confuse it with an axis of the same kind
-            same_kind = [a for a in AXES if a.startswith("dr") == axis.startswith("dr") and a != axis]
-            axis = self.rng.choice(same_kind)
-        mag = motion.magnitude * (1.0 + self.rng.gauss(0.0, em.magnitude_noise))
-        if axis.startswith("dr"):
-            deg = max(-b.max_rotation_deg, min(b.max_rotation_deg, math.degrees(mag)))
-            m_kw = {"signed_magnitude_deg": deg}
-        else:
-            m_kw = {"signed_magnitude_m": max(-b.max_translation_m, min(b.max_translation_m, mag))}
-        return GapProposal(axis=axis, **m_kw, reasoning=f"grounded: {label!r} via {axis}",
-                           current_state="from simulator state", target_state=label)
+        done = bool(env.is_primitive_done(label))
+        said_done = done != (rng.random() < em.rate(
+            "already_complete_false_negative_rate" if done else "already_complete_false_positive_rate"))
+        if said_done:
+            return GapProposal(axis=motion.axis, already_complete=True, reasoning=f"{label!r} looks achieved")
+        axis = self._axis(motion.axis, f, rng)
+        rotation = axis.startswith("dr")
+        true = math.degrees(motion.magnitude) if rotation else motion.magnitude
+        noise = "rotation_noise_deg" if rotation else "translation_noise_m"
+        est = (true + rng.gauss(0.0, em.scaled(noise))) * (1.0 + rng.gauss(0.0, em.scaled("magnitude_noise")))
+        if rng.random() < em.rate("sign_flip_rate"):
+            est = -est
+        if (q := em.round_deg if rotation else em.round_m) > 0.0:  # models answer in round numbers
+            est = round(est / q) * q or math.copysign(q, est or true or 1.0)
+        bound = b.max_rotation_deg if rotation else b.max_translation_m
+        est = max(-bound, min(bound, est))
+        m_kw = {"signed_magnitude_deg": est} if rotation else {"signed_magnitude_m": est}
+        return GapProposal(axis=axis, **m_kw, reasoning=f"{label!r} via {axis}",
+                           current_state="read from the simulator state, with noise", target_state=label)
 
-    def _oracle(self, f: dict) -> OracleVerdict:
-        truth = self._env("oracle").is_success()
+    def _axis(self, true_axis: str, f: dict, rng: random.Random) -> str:
+        """The axis the erring model picks: the true one, or another of the same kind.
+
+        A chained gap (`previous` given, same kind) keeps the previous gap's axis, so one axis
+        error carries into its pair (tilt forward / tilt back). Failure-aware attempts reweigh:
+        an axis whose attempt left the step looking undone loses `failure_memory` of its weight,
+        one that looked done gains as much."""
         em = self.config.sim
-        said = self._flip(truth, em.oracle_false_positive_rate, em.oracle_false_negative_rate)
-        return OracleVerdict(completed=said, reasoning=f"grounded: task success is {truth}")
+        wrong = em.rate("wrong_axis_rate")
+        if wrong == 0.0:
+            return true_axis
+        same = [a for a in AXES if a.startswith("dr") == true_axis.startswith("dr")]
+        prev = f.get("previous")
+        if prev and prev["axis"] in same:
+            return prev["axis"]
+        weight = {a: 1.0 - wrong if a == true_axis else wrong / (len(same) - 1) for a in same}
+        keep = 1.0 - em.rate("failure_memory")
+        for att in f.get("failed", ()):
+            if att["axis"] in weight and att["looked_done"] is not None:
+                weight[att["axis"]] *= keep if not att["looked_done"] else 1.0 / max(keep, 0.1)
+        if sum(weight.values()) <= 0.0:
+            return rng.choice(same)
+        return rng.choices(same, weights=[weight[a] for a in same])[0]
 
-    def _primitive_done(self, f: dict) -> PrimitiveDone:
-        truth = self._env("primitive_done").is_primitive_done(f["label"])
-        em = self.config.sim
-        said = self._flip(truth, em.done_false_positive_rate, em.done_false_negative_rate)
-        return PrimitiveDone(done=said, reasoning=f"grounded: {f['label']!r} done is {truth}")
+    def _oracle(self, f: dict, rng: random.Random) -> OracleVerdict:
+        env = self._env("oracle")
+        said = self._judge(bool(env.is_success()), _margin(env, "success_margin"), "oracle", rng)
+        return OracleVerdict(completed=said, reasoning=f"the task {'looks' if said else 'does not look'} "
+                                                      "achieved in the after image")
 
-    def _align_frames(self, f: dict) -> FrameAlignment:
+    def _primitive_done(self, f: dict, rng: random.Random) -> PrimitiveDone:
+        env, label = self._env("primitive_done"), f["label"]
+        said = self._judge(bool(env.is_primitive_done(label)), _margin(env, "primitive_margin", label),
+                           "done", rng)
+        return PrimitiveDone(done=said, reasoning=f"{label!r} {'looks' if said else 'does not look'} done")
+
+    def _align_frames(self, f: dict, rng: random.Random) -> FrameAlignment:
         bounds = _align(self._signatures(f["plan_labels"]), f["captions"])
         return FrameAlignment(boundaries=bounds, reasoning="grounded: motion tags vs plan signatures")
 
-    def _refine_boundary(self, f: dict) -> BoundaryRefinement:
+    def _refine_boundary(self, f: dict, rng: random.Random) -> BoundaryRefinement:
         (b,) = _align(self._signatures([f["before_label"], f["after_label"]]), f["captions"])
         return BoundaryRefinement(frame=f["first_index"] + b, reasoning="grounded: tag change point")
 
