@@ -22,6 +22,7 @@ from mcap.records import Channel, Footer, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoders
 from mcap_ros2.decoder import DecoderFactory as Ros2Decoders
+from zstandard import ZstdError
 
 from insight.ingest.errors import IngestError
 
@@ -99,7 +100,7 @@ def read_mcap(path: Path, topics: set[str], untimed: set[str] = frozenset()) -> 
                     saw_footer = True
     except OSError as e:
         raise IngestError(path, f"cannot read file: {e.strerror or e}") from e
-    except (McapError, ValueError, EOFError) as e:
+    except (McapError, ValueError, EOFError, struct.error, ZstdError, RuntimeError) as e:  # RuntimeError: lz4
         raise IngestError(path, f"truncated or corrupt MCAP file ({type(e).__name__}: {e or 'no detail'})") from e
     if not saw_footer:
         raise IngestError(path, "truncated MCAP file (no footer)")

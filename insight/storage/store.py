@@ -76,8 +76,10 @@ class Store:
     def __init__(self, root: str | Path | None = None) -> None:
         root = root or os.environ.get("INSIGHT_HOME") or DEFAULT_ROOT
         self.root = Path(root).expanduser().resolve()
-        if self.root.exists() and not self.root.is_dir():
-            raise StoreError(f"store root {self.root} is not a directory")
+        existing = next(p for p in (self.root, *self.root.parents) if p.exists())
+        if not existing.is_dir():
+            raise StoreError(f"store root {self.root} is not a directory" if existing == self.root
+                             else f"store root {self.root} is not writable: {existing} is a file")
 
     # ----------------------------------------------------------------- setup
     def ensure_writable(self) -> None:

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import httpx
+import httpx2
 from google import genai
 from google.genai import errors as genai_errors
 from google.genai import types
@@ -60,9 +61,9 @@ class GeminiVLM(ChatVLM):
             if e.code in (408, 429) or e.code >= 500:
                 raise TransientFailure(msg) from e
             raise PermanentFailure(msg) from e
-        except (httpx.TimeoutException, httpx.TransportError) as e:
+        except (httpx.TransportError, httpx2.TransportError) as e:  # the SDK uses httpx2 where installed
             raise TransientFailure(f"{type(e).__name__}: {e}") from e
-        except (json.JSONDecodeError, UnicodeDecodeError) as e:  # a 200 whose body is HTML or was cut off
+        except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as e:  # HTML, cut off, or absurd
             raise TransientFailure(f"response body is not valid JSON ({e})") from e
         except (ValidationError, TypeError) as e:  # JSON, but not a generateContent response
             detail = first_error(e, "response") if isinstance(e, ValidationError) else str(e)

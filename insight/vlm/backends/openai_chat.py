@@ -57,7 +57,7 @@ class OpenAIVLM(ChatVLM):
             raise PermanentFailure(msg) from e
         except openai.APIError as e:  # e.g. a 200 whose body is not a chat completion
             raise PermanentFailure(f"{type(e).__name__}: {e}") from e
-        except (json.JSONDecodeError, UnicodeDecodeError) as e:  # a 200 whose JSON body was cut off
+        except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as e:  # cut off, or absurdly deep
             raise TransientFailure(f"response body is not valid JSON ({e})") from e
         return _completion(resp)
 
