@@ -62,13 +62,15 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
 def evaluate(env: RobotEnv, vlm, known: KnownRunner, *, task: str, instruction: str,
              vocabulary: set[str], seeds: list[int], on_episode=None,
              completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: None,
-             operator: Operator | None = None) -> EvalReport:
+             operator: Operator | None = None, unknown_on_policy: bool = False) -> EvalReport:
     """`completion_check_for` (label -> check or None) ends known primitives early as in trials;
-    `operator` (a person at a real robot) may override each oracle verdict."""
+    `operator` (a person at a real robot) may override each oracle verdict; `unknown_on_policy`
+    prompts the policy with steps outside its vocabulary instead of failing (the base baseline)."""
     results = []
     for seed in seeds:
         out = run_trial(env, vlm, known, instruction=instruction, vocabulary=vocabulary, seed=seed,
-                        allow_gaps=False, completion_check_for=completion_check_for)
+                        allow_gaps=False, completion_check_for=completion_check_for,
+                        unknown_on_policy=unknown_on_policy)
         r = out.result
         if operator is not None and r.verdict is not None:
             if (override := operator.override_verdict(r.verdict)) is not None:

@@ -8,6 +8,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 from pydantic import BaseModel, Field  # noqa: E402
 
 from insight.acquisition.evaluate import ORACLE, EvalReport  # noqa: E402
@@ -67,6 +68,7 @@ class FlywheelSummary(BaseModel):
     vlm_cache_hits: int
     wall_s: float
     oracle: OracleScore | None = None  # verdicts against sim truth (None without ground truth)
+    before: EvalReport | None = None  # the base policy on the skill's task, before any acquisition
     evaluation: EvalReport | None = None
     retention: list[EvalReport] = Field(default_factory=list)
     curve: list[CurvePoint] = Field(default_factory=list)
@@ -81,17 +83,28 @@ def pct(x: float | None) -> str:
     return "-" if x is None else f"{100 * x:.0f}%"
 
 
-def plot_curve(points: list[CurvePoint], path: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(5, 3.2))
+#: (total task attempts, end-to-end success) the paper reports for a skill, drawn beside the curve
+PAPER_POINTS = {"flip": [(479, 0.75)], "drawer_close": [(82, 1.0)], "twist": [(23, 0.92)], "pour": [(31, 0.96)]}
+
+
+def plot_curve(points: list[CurvePoint], path: Path, skill: str = "") -> Path:
+    fig, ax = plt.subplots(figsize=(5.5, 3.4))
     xs = [p.trials for p in points]
-    ax.plot(xs, [100 * p.success_rate for p in points], "o-", color="#9f1c1f")
+    ax.plot(xs, [100 * p.success_rate for p in points], "o-", color="#9f1c1f", label="this run")
     for p in points:
-        ax.annotate(f"{p.acquired_episodes} ep", (p.trials, 100 * p.success_rate),
+        ax.annotate(f"{p.acquired_episodes} acquired", (p.trials, 100 * p.success_rate),
                     textcoords="offset points", xytext=(4, 6), fontsize=8, color="grey")
+    if skill in PAPER_POINTS:
+        px, py = zip(*PAPER_POINTS[skill])
+        ax.plot(px, [100 * y for y in py], "s", color="#4a6fa5", label="paper")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    right = max([*xs, *(x for x, _ in PAPER_POINTS.get(skill, []))], default=1) or 1
+    ax.set_xlim(-0.05 * right, 1.2 * right)
     ax.set_xlabel("acquisition trials (total rollouts)")
     ax.set_ylabel("end-to-end success (%)")
     ax.set_ylim(-5, 105)
-    ax.set_title("Success vs acquired rollouts")
+    ax.set_title("Success vs acquisition trials")
+    ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -106,8 +119,8 @@ def plot_funnel(report: EvalReport, path: Path) -> Path:
     for y, rate in enumerate(rates):
         ax.text(rate + 1, y, f"{rate:.0f}%", va="center", fontsize=8)
     ax.set_xlim(0, 110)
-    ax.set_xlabel(f"cumulative success over {report.episodes} episodes (%)")
-    ax.set_title(f"Per-primitive funnel: {report.task}")
+    ax.set_xlabel(f"episodes with this and every earlier step done (%, of {report.episodes})")
+    ax.set_title(f"Per-primitive funnel: {report.task} (sim done check right after each step)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -115,16 +128,17 @@ def plot_funnel(report: EvalReport, path: Path) -> Path:
 
 
 def plot_time(trials: list[TrialResult], path: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(5, 3))
+    fig, ax = plt.subplots(figsize=(6.5, 3))
     vlm = [t.vlm_s for t in trials]
     ex = [t.exec_s for t in trials]
     xs = range(len(trials))
     ax.bar(xs, ex, label="execution", color="#d8a6a7")
     ax.bar(xs, vlm, bottom=ex, label="VLM (thinking)", color="#9f1c1f")
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel("trial")
     ax.set_ylabel("seconds")
     ax.set_title("Per-trial time decomposition")
-    ax.legend()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -153,6 +167,11 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         lines.append(f"| oracle vs sim truth | precision {pct(o.precision)}, recall {pct(o.recall)} "
                      f"({o.true_positives} of {o.accepted} accepted truly succeeded; "
                      f"{o.true_successes} of {o.judged} trials truly succeeded) |")
+    if s.before:
+        b = s.before
+        lines.append(f"| before acquisition: the base policy on {b.task}, prompted with the labels it never "
+                     f"learned ({b.episodes} held-out seeds) | "
+                     f"{100 * b.success_rate:.0f}% ({b.successes}/{b.episodes}) |")
     if s.evaluation:
         e = s.evaluation
         checked = f"; VLM completion check on: {', '.join(e.completion_checked)}" if e.completion_checked else ""
@@ -164,8 +183,18 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         lines.append(f"| retention ({r.task}, {r.episodes} seeds; judged by {r.judged_by}) | "
                      f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes}) |")
     if s.evaluation and s.evaluation.funnel:
-        lines += ["", "## Per-primitive funnel", "", "| step | attempted | achieved (cumulative) |", "|---|---|---|"]
+        lines += ["", "## Per-primitive funnel", "",
+                  "Each step's check is the simulator's done predicate right after the step (strict: a 'move to'",
+                  "step that ends 1.2 cm off fails its 1 cm check yet may still lead to success).", "",
+                  "| step | attempted | achieved (cumulative) |", "|---|---|---|"]
         lines += [f"| {f.label} | {f.attempted} | {f.succeeded} |" for f in s.evaluation.funnel]
     if plots:
-        lines += ["", "## Plots", ""] + [f"- {k}: `{v}`" for k, v in plots.items()]
+        lines += ["", "## Plots", ""] + [f"![{k}]({v})" for k, v in plots.items()]
     return "\n".join(lines) + "\n"
+
+
+def embedded(path: Path) -> str:
+    """A PNG as a data URI, so a markdown artifact shows the plot without access to the store."""
+    import base64
+
+    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode()

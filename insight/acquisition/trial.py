@@ -108,6 +108,7 @@ def run_trial(
     allow_gaps: bool = True,
     judge: bool = True,
     failed_attempts: Mapping[str, Sequence[GapAttempt]] | None = None,
+    unknown_on_policy: bool = False,
 ) -> TrialOutput:
     """Execute one trial from `env.reset(seed)`; gap episodes are returned, not committed.
 
@@ -117,6 +118,8 @@ def run_trial(
     right before it (a known primitive in between resets it). `failed_attempts` (label ->
     earlier rejected attempts; failure-aware proposals) goes to each gap's proposal, and the
     VLM is then also asked whether the step looks done right after it (recorded as `looked_done`).
+    `unknown_on_policy` runs steps outside the vocabulary on the policy too, prompted with a label
+    it never learned: the base policy's baseline before acquisition.
     """
     limits = limits or env.limits
     vlm_s = exec_s = 0.0
@@ -136,11 +139,11 @@ def run_trial(
     try:
         for label in plan.primitive_sequence:
             check = completion_check_for(label)
-            if label in vocabulary:
+            if label in vocabulary or unknown_on_policy:
                 t = time.perf_counter()
                 outcome, obs = known(env, label, obs, check)
                 exec_s += time.perf_counter() - t
-                rec = PrimitiveRecord(label=label, known=True, **outcome.model_dump())
+                rec = PrimitiveRecord(label=label, known=label in vocabulary, **outcome.model_dump())
                 previous = None  # a chain of gaps ends at a known primitive
             elif not allow_gaps:
                 raise RuntimeError(f"plan step '{label}' is not in the policy's vocabulary")

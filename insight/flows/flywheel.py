@@ -24,8 +24,8 @@ from insight.acquisition.buffer import TrialBuffer
 from insight.acquisition.controller import ControllerConfig
 from insight.acquisition.dataset import write_primitive_episodes
 from insight.acquisition.evaluate import EvalReport, evaluate
-from insight.acquisition.report import (CurvePoint, FlywheelSummary, OracleScore, markdown, plot_curve, plot_funnel,
-                                        plot_time)
+from insight.acquisition.report import (CurvePoint, FlywheelSummary, OracleScore, embedded, markdown, plot_curve,
+                                        plot_funnel, plot_time)
 from insight.acquisition.runtime import completion_checks, runtime
 from insight.acquisition.skill import SkillConfig, load_skill
 from insight.acquisition.trial import TrialResult, run_trial
@@ -300,15 +300,17 @@ def merge(base: str, acquired: list[str], out: str, store: str | None = None) ->
 # ----------------------------------------------------------------------------------- evaluate
 @task(name="evaluate-task", task_run_name="evaluate {task_name}")
 def evaluate_task(cfg: SkillConfig, checkpoint: str, task_name: str, episodes: int, store_root: str,
-                  version: str, operator: str = "auto") -> EvalReport:
-    """End-to-end success on held-out seeds (disjoint from trial and demo seeds)."""
+                  version: str, operator: str = "auto", unknown_on_policy: bool = False) -> EvalReport:
+    """End-to-end success on held-out seeds (disjoint from trial and demo seeds); with
+    `unknown_on_policy`, plan steps the policy never learned are still prompted to it."""
     st = Store(store_root)
     ck_ref, ck_dir, vocab = _checkpoint(st, checkpoint)
     env, vlm, known = runtime(cfg, task_name, str(ck_dir), store_root)
     seeds = [cfg.eval_seed_offset + i for i in range(episodes)]
     report = evaluate(env, vlm, known, task=task_name, instruction=_instruction(task_name), vocabulary=set(vocab),
                       seeds=seeds, completion_check_for=evaluation_checks(cfg, vlm, task_name),
-                      operator=None if operator == "auto" else make_operator(operator))
+                      operator=None if operator == "auto" else make_operator(operator),
+                      unknown_on_policy=unknown_on_policy)
     if _checks_in_evaluation(cfg, task_name):
         report.completion_checked = list(cfg.completion_check.labels)
     return report
@@ -354,17 +356,19 @@ def publish_report(st: Store, summary: FlywheelSummary, trials: list[TrialResult
     """Markdown + PNG plots + summary.json as a `report` version, and a Prefect markdown artifact."""
     name = f"{summary.skill}-report"
     with st.publish(name, kind="report", stage="flywheel", parents=parents, config={"skill": summary.skill}) as pub:
-        plots = {"success vs acquired rollouts": plot_curve(summary.curve, pub.path / "success_curve.png").name}
-        if summary.evaluation:
-            plots["per-primitive funnel"] = plot_funnel(summary.evaluation, pub.path / "funnel.png").name
+        plots = {"success vs acquisition trials": plot_curve(summary.curve, pub.path / "success_curve.png",
+                                                             summary.skill)}
+        if summary.evaluation and summary.evaluation.funnel:
+            plots["per-primitive funnel"] = plot_funnel(summary.evaluation, pub.path / "funnel.png")
         if trials:
-            plots["time decomposition"] = plot_time(trials, pub.path / "time.png").name
-        text = markdown(summary, plots)
+            plots["time decomposition"] = plot_time(trials, pub.path / "time.png")
+        text = markdown(summary, {k: p.name for k, p in plots.items()})
         (pub.path / "report.md").write_text(text)
         (pub.path / "summary.json").write_text(summary.model_dump_json(indent=2))
+        artifact = markdown(summary, {k: embedded(p) for k, p in plots.items()})
     final = st.path(pub.ref)
     create_markdown_artifact(key=artifact_key("flywheel", summary.skill),
-                             markdown=text.replace("`", "") + f"\nFiles: {final}\n",
+                             markdown=artifact.replace("`", "") + f"\nFiles: {final}\n",
                              description=f"flywheel report {pub.ref}")
     return pub.ref
 
@@ -390,6 +394,14 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
                      failure_aware=failure_aware, eval_seed_offset=eval_seed_offset)
     ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
     opts = task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE)
+    version = _eval_version(cfg)
+    ev = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))
+    history = _curve_history(st, f"{cfg.name}-report")
+    before = None
+    if not history:  # the curve starts at the base policy, before anything is acquired
+        before = ev.with_options(task_run_name=f"baseline {cfg.task}")(
+            cfg, ck, cfg.task, cfg.eval_episodes, str(st.root), version, operator, unknown_on_policy=True)
+        history = [CurvePoint(acquired_episodes=0, acquired_primitives=0, trials=0, success_rate=before.success_rate)]
     manifest, trials, acquired_labels, acquired_eps = None, [], [], 0
     if cfg.acquire:
         manifest = acquire(skill, checkpoint=ck, base=base, max_trials=cfg.max_trials,
@@ -410,16 +422,13 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
             ck = train_task.with_options(**opts)(merged, cfg.train_preset, cfg.retrain_steps, resume=False,
                                                  init_from=init, out=f"{cfg.name}-policy", store_root=str(st.root),
                                                  version=cache_version()).checkpoint
-    version = _eval_version(cfg)
-    ev = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))
     evaluation = ev(cfg, ck, cfg.task, cfg.eval_episodes, str(st.root), version, operator)
     retention = [ev(cfg, ck, t, cfg.retention_episodes, str(st.root), version, operator) for t in cfg.base_tasks]
     ledger = Ledger.in_store(st.root)
     records = ledger.for_run(current_flow_run_id())  # planner calls of evaluation
     publish_ledger_artifact(ledger)
     n_trials = manifest.trials if manifest else 0
-    history = _curve_history(st, f"{cfg.name}-report")
-    prior = history[-1].trials if history else 0
+    prior = history[-1].trials
     curve = history + [CurvePoint(acquired_episodes=acquired_eps, acquired_primitives=len(acquired_labels),
                                   trials=prior + n_trials, success_rate=evaluation.success_rate)]
     summary = FlywheelSummary(
@@ -429,7 +438,7 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
         vlm_calls=sum(not r.cached for r in records) + (manifest.vlm_calls if manifest else 0),
         vlm_cache_hits=sum(r.cached for r in records) + (manifest.vlm_cache_hits if manifest else 0),
         wall_s=time.perf_counter() - t0, oracle=manifest.oracle if manifest else None,
-        evaluation=evaluation, retention=retention, curve=curve)
+        before=before, evaluation=evaluation, retention=retention, curve=curve)
     parents = [ck] + ([manifest.acquired] if manifest and manifest.acquired else [])
     report = publish_report(st, summary, trials, parents)
     print(f"report: {st.path(report) / 'report.md'}")

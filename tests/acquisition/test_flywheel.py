@@ -102,9 +102,12 @@ def test_failed_stage_reruns_alone_with_earlier_stages_cached(base_store, prefec
     status = {n.split(" ")[0].rsplit("-", 1)[0]: s for n, s in runs}
     assert status["trial"] == "Cached" and status["merge-datasets"] == "Cached", runs
     assert status["train-policy"] == "Completed" and status["evaluate"] == "Completed", runs
+    assert status["baseline"] == "Cached", runs  # the base policy before acquisition, from the first attempt
     assert base_store.versions("flipretry-train") == [1] and base_store.versions("flipretry-policy") == [1]
     summary = state.result()
     assert summary.evaluation.episodes == 1 and [r.task for r in summary.retention] == ["pick_place"]
+    assert summary.before.episodes == 1 and [p.trials for p in summary.curve] == [0, 1]
     report = base_store.path("flipretry-report")
     assert (report / "report.md").read_text().startswith("# Flywheel report: flipretry")
     assert (report / "success_curve.png").stat().st_size > 1000 and (report / "funnel.png").is_file()
+    assert "![success vs acquisition trials](success_curve.png)" in (report / "report.md").read_text()
