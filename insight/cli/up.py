@@ -4,7 +4,8 @@ The server is locked to this machine's browser: Basic auth on the API (Prefect's
 `server.api.auth_string`, generated once into `$PREFECT_HOME/api-auth-string`), CSRF tokens on
 state-changing requests, CORS only for the UI's own origin, and a Host check (a DNS-rebinding
 page reaches 127.0.0.1 under a foreign Host name; Prefect has no setting for that, so the app runs
-inside Starlette's TrustedHostMiddleware here).
+inside Starlette's TrustedHostMiddleware here). An automation marks runs whose heartbeats stopped
+(a killed process) `Crashed`.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ CRASH_AUTOMATION = "insight: crash runs that stopped sending heartbeats"
 HOST = "127.0.0.1"
 ALLOWED_HOSTS = (HOST, "localhost")
 AUTH_FILE = "api-auth-string"
+URL_FILE = "api-url"  # written while `insight up` runs; other commands use that server (insight.cli.server)
 
 
 def _wait_healthy(url: str, proc: subprocess.Popen, timeout_s: float = 120.0) -> None:
@@ -112,23 +114,29 @@ def _serve_api(port: int) -> None:
 def up(
     port: int = typer.Option(4200, help="Port for the Prefect API and UI."),
     serve: bool = typer.Option(True, help="Serve the project's deployments."),
+    pause_on_exit: bool = typer.Option(
+        False, "--pause-on-exit", help="Pause every deployment (and so its schedules) when stopping."),
     auth_string: Optional[str] = typer.Option(
         None, "--auth-string", envvar="INSIGHT_API_AUTH_STRING",
         help="API Basic auth USER:PASSWORD (default: generated once into $PREFECT_HOME/api-auth-string)."),
 ) -> None:
-    """Start a Prefect server on 127.0.0.1 and serve all deployments; Ctrl-C stops both."""
+    """Start a Prefect server on 127.0.0.1 and serve all deployments; Ctrl-C stops both.
+
+    Schedules and pauses set in the UI are kept across restarts (insight.flows.schedules)."""
     signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started with SIGINT ignored
     from prefect.settings import PREFECT_API_AUTH_STRING, PREFECT_API_URL, PREFECT_HOME, temporary_settings
 
     if auth_string is not None and ":" not in auth_string:
         raise typer.BadParameter("expected USER:PASSWORD", param_hint="--auth-string")
-    auth = auth_string or stored_auth_string(Path(PREFECT_HOME.value()))
+    home = Path(PREFECT_HOME.value())
+    auth = auth_string or stored_auth_string(home)
     api = f"http://{HOST}:{port}/api"
     server = subprocess.Popen([sys.executable, "-m", "insight.cli.up", str(port)], env=server_env(port, auth),
                               start_new_session=True)
     try:
         _wait_healthy(api, server)
-        where = "--auth-string" if auth_string else f"{Path(PREFECT_HOME.value()) / AUTH_FILE}"
+        where = "--auth-string" if auth_string else f"{home / AUTH_FILE}"
+        (home / URL_FILE).write_text(api)
         typer.echo(f"Prefect UI: http://{HOST}:{port}  (API {api}; auth string in {where})")
         os.environ.update(PREFECT_API_URL=api, PREFECT_API_AUTH_STRING=auth)  # for flow-run subprocesses
         with temporary_settings({PREFECT_API_URL: api, PREFECT_API_AUTH_STRING: auth}):  # read at import
@@ -140,15 +148,18 @@ def up(
                 from prefect import serve as prefect_serve
 
                 from insight.flows.deployments import build_deployments
+                from insight.flows.schedules import keep_user_state
 
                 deployments = build_deployments()
+                keep_user_state(deployments)
                 typer.echo(f"serving {len(deployments)} deployment(s); Ctrl-C to stop")
-                prefect_serve(*deployments, print_starting_message=False)
+                prefect_serve(*deployments, print_starting_message=False, pause_on_shutdown=pause_on_exit)
             else:
                 server.wait()
     except KeyboardInterrupt:
         pass
     finally:
+        (home / URL_FILE).unlink(missing_ok=True)
         if server.poll() is None:
             os.killpg(server.pid, signal.SIGINT)
             try:
