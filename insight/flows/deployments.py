@@ -1,6 +1,7 @@
 """The project's deployments: one per flywheel skill plus each stage flow on its own.
 
-`insight up` serves these; `prefect deployment run 'flywheel/flip'` then starts a run.
+`insight up` serves these; `prefect deployment run 'flywheel/flip'` then starts a run, and a skill
+preset's `schedule:` (insight.flows.schedules) becomes its `flywheel/<skill>` deployment's schedule.
 Stage flows are imported lazily so a stage that fails to import names itself in the error.
 """
 
@@ -9,6 +10,8 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass, field
 
+from insight.flows.schedules import ScheduleConfig, skill_schedule
+
 
 @dataclass(frozen=True)
 class DeploymentSpec:
@@ -16,7 +19,7 @@ class DeploymentSpec:
     name: str
     parameters: dict = field(default_factory=dict)
     description: str = ""
-    cron: str | None = None
+    schedule: ScheduleConfig | None = None
 
 
 def _flywheel_skills() -> list[str]:
@@ -33,7 +36,8 @@ def deployment_specs() -> list[DeploymentSpec]:
     ]
     for skill in _flywheel_skills():
         specs.append(DeploymentSpec("insight.flows.flywheel:flywheel", skill, {"skill": skill},
-                                    f"acquire, merge, retrain and evaluate the {skill} skill"))
+                                    f"acquire, merge, retrain and evaluate the {skill} skill",
+                                    skill_schedule(skill)))
     specs.append(DeploymentSpec("insight.flows.demo:demo", "quick", {"quick": True},
                                 "the whole pipeline on embedded defaults (small sizes)"))
     for stage in ("acquire", "merge", "evaluate"):
@@ -69,7 +73,8 @@ def build_deployments(skip_missing: bool = True) -> list:
             missing.append(str(e))
             continue
         out.append(fl.to_deployment(name=spec.name, parameters=spec.parameters,
-                                    description=spec.description, cron=spec.cron,
+                                    description=spec.description,
+                                    schedule=spec.schedule.to_prefect() if spec.schedule else None,
                                     tags=["insight"]))
     for m in missing:
         import logging
