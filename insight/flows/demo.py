@@ -7,21 +7,13 @@ primitive, retrains and evaluates. Everything runs offline (sim robot, `sim` VLM
 
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
-
-from prefect import flow, get_run_logger, task
+from prefect import flow
 from pydantic import BaseModel
 
 from insight.acquisition.report import FlywheelSummary
-from insight.acquisition.skill import load_skill
+from insight.flows.bootstrap import bootstrap
 from insight.flows.flywheel import flywheel
-from insight.flows.ingest import ingest
-from insight.flows.segment import segment
-from insight.flows.train import train_flow
-from insight.sim.recording import RecordingSummary, record_demos
 from insight.storage import Store
-from insight.tasks.options import cache_version, task_options
 
 
 class DemoSize(BaseModel):
@@ -42,35 +34,22 @@ FULL = DemoSize(demos=50, train_steps=8000, max_trials=60, target_successes=20, 
                 eval_episodes=25, retention_episodes=10)
 
 
-@task(name="record-demos", task_run_name="record {episodes} {task_name} demos")
-def record_task(task_name: str, episodes: int, out: str, seed: int, version: str) -> RecordingSummary:
-    return record_demos(task_name, episodes, Path(out), seed=seed)
-
-
 @flow(name="demo", log_prints=True)
 def demo(skill: str = "flip", quick: bool = False, store: str | None = None, workdir: str | None = None,
          size: dict | None = None) -> FlywheelSummary:
-    """Record -> ingest -> segment -> train -> flywheel(skill), on embedded defaults.
+    """bootstrap(skill) (record -> ingest -> segment -> train), then flywheel(skill), on embedded defaults.
 
-    `size` (DemoSize fields) overrides the quick/full presets, e.g. for benchmarks.
+    Args:
+        skill: Skill preset to acquire (configs/skills).
+        quick: Small sizes that finish in about ten minutes on 2 CPU cores.
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+        workdir: Directory for the recorded MCAP demos (default: a new temporary one).
+        size: DemoSize fields (demos, train_steps, max_trials, ...) overriding the quick/full sizes.
     """
-    log = get_run_logger()
     st = Store(store)
     size = DemoSize.model_validate(size) if size else (QUICK if quick else FULL)
-    cfg = load_skill(skill)
-    work = Path(workdir or tempfile.mkdtemp(prefix="insight-demo-"))
-    record = record_task.with_options(**task_options(st.root))
-    dirs = []
-    for base_task in cfg.base_tasks:  # e.g. top and side bottle grasps: one demo set each
-        rec = record(base_task, size.demos, str(work / f"{base_task}-mcap"), 0, cache_version())
-        log.info("recorded %d %s demos (%d scripted failures dropped) in %s", rec.kept, base_task,
-                 rec.failed, rec.out)
-        dirs.append(rec.out)
-    demos = cfg.base_dataset_name.removesuffix("-primitives") + "-demos"
-    ingest(dirs, demos, store=str(st.root))
-    prims = segment(demos, cfg.base_dataset_name, store=str(st.root))
-    ckpt = train_flow(prims, steps=size.train_steps, out=cfg.base_checkpoint_name, store=str(st.root))
-    return flywheel(skill, checkpoint=ckpt, base=prims, max_trials=size.max_trials,
+    base = bootstrap(skill, demos=size.demos, train_steps=size.train_steps, store=str(st.root), workdir=workdir)
+    return flywheel(skill, checkpoint=base.checkpoint, base=base.dataset, max_trials=size.max_trials,
                     target_successes=size.target_successes, retrain_steps=size.retrain_steps,
                     eval_episodes=size.eval_episodes, retention_episodes=size.retention_episodes,
                     store=str(st.root))

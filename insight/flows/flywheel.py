@@ -30,6 +30,7 @@ from insight.acquisition.runtime import completion_checks, runtime
 from insight.acquisition.skill import SkillConfig, load_skill
 from insight.acquisition.trial import TrialResult, run_trial
 from insight.robots.operator import make_operator
+from insight.flows.bootstrap import require_base
 from insight.flows.train import train_task
 from insight.schemas import DatasetRef, GapAttempt, OracleVerdict
 from insight.storage import Store, StoreError
@@ -166,19 +167,30 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
             failure_aware: bool | None = None) -> AcquireManifest:
     """Run trials of `skill` until `target_successes` accepted or `max_trials`, then publish.
 
-    `operator`: "auto" (sim resets itself, the oracle decides) or "cli" (a person confirms each
-    reset and may override the oracle's verdict; overrides are kept in the trial records).
-    `runner`: a configs/runner preset; on process workers (Dask) trials run in waves of one per
-    worker and are settled in seed order, so N workers commit exactly the trials one would
-    (failure-aware proposals then see the rejections settled before their wave).
-    `vlm`, `oracle`, `failure_aware` override the skill preset's.
+    On process workers (Dask) trials run in waves of one per worker and are settled in seed order,
+    so N workers commit exactly the trials one would (failure-aware proposals then see the
+    rejections settled before their wave).
+
+    Args:
+        skill: Skill preset (configs/skills) or a skill YAML path.
+        checkpoint: Policy that runs known primitives, NAME[@vN] (default: the skill's base).
+        base: Base primitive dataset, NAME[@vN] (default: the skill's base).
+        max_trials: Trial budget (default: the preset's).
+        target_successes: Stop after this many accepted trials (default: the preset's).
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+        operator: auto (the sim resets itself, the oracle decides) or cli (a person confirms each
+            reset and may override the oracle's verdict; overrides are kept in the trial records).
+        runner: Task runner preset (configs/runner, e.g. dask-2).
+        vlm: VLM preset (configs/vlm; default: the preset's).
+        oracle: False: the no-oracle ablation, every trial that ran without error is accepted.
+        failure_aware: Rejected attempts at a gap feed its next proposal.
     """
     log = get_run_logger()
     st = Store(store)
     cfg = load_skill(skill, max_trials=max_trials, target_successes=target_successes, vlm=vlm, oracle=oracle,
                      failure_aware=failure_aware)
-    ck_ref, ck_dir, vocab = _checkpoint(st, checkpoint or cfg.base_checkpoint_name)
-    base_ref = st.resolve(base or cfg.base_dataset_name)
+    ck, base_ref = require_base(st, cfg, checkpoint, base)
+    ck_ref, ck_dir, vocab = _checkpoint(st, ck)
     version = _trial_version(cfg)
     # keyed by code version too: a rerun of the same code resumes this buffer (its trials are cached),
     # a changed controller or policy runner starts a fresh one instead of mixing in trials it did not run
@@ -290,7 +302,14 @@ def merge_task(base: str, acquired: list[str], out: str, store_root: str, versio
 
 @flow(name="merge", log_prints=True)
 def merge(base: str, acquired: list[str], out: str, store: str | None = None) -> str:
-    """Merge acquired primitive datasets into a base primitive dataset as a new version of `out`."""
+    """Merge acquired primitive datasets into a base primitive dataset as a new version of `out`.
+
+    Args:
+        base: Base primitive dataset, NAME[@vN].
+        acquired: Acquired primitive datasets, NAME[@vN] each.
+        out: Name of the merged dataset to publish.
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+    """
     st = Store(store)
     refs = [str(st.resolve(r)) for r in (base, *acquired)]  # pin versions: they key the cache
     return merge_task.with_options(**task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE))(
@@ -330,7 +349,16 @@ def evaluation_checks(cfg: SkillConfig, vlm, task_name: str):
 @flow(name="evaluate", log_prints=True)
 def evaluate_flow(skill: str, checkpoint: str, episodes: int | None = None, store: str | None = None,
                   vlm: str | None = None, eval_seed_offset: int | None = None) -> list[EvalReport]:
-    """Evaluate a checkpoint on the skill's task and on its base tasks (retention)."""
+    """Evaluate a checkpoint on the skill's task and on its base tasks (retention).
+
+    Args:
+        skill: Skill preset (configs/skills) or a skill YAML path.
+        checkpoint: Policy checkpoint, NAME[@vN].
+        episodes: Episodes per task (default: the preset's eval and retention episodes).
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+        vlm: VLM preset (configs/vlm; default: the preset's).
+        eval_seed_offset: First held-out seed (default: the preset's).
+    """
     st = Store(store)
     cfg = load_skill(skill, vlm=vlm, eval_seed_offset=eval_seed_offset)
     ck = str(st.resolve(checkpoint))
@@ -367,6 +395,7 @@ def publish_report(st: Store, summary: FlywheelSummary, trials: list[TrialResult
         (pub.path / "summary.json").write_text(summary.model_dump_json(indent=2))
         artifact = markdown(summary, {k: embedded(p) for k, p in plots.items()})
     final = st.path(pub.ref)
+    publish_lineage_artifact(st.lineage(pub.ref))
     create_markdown_artifact(key=artifact_key("flywheel", summary.skill),
                              markdown=artifact.replace("`", "") + f"\nFiles: {final}\n",
                              description=f"flywheel report {pub.ref}")
@@ -382,8 +411,23 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
              eval_seed_offset: int | None = None) -> FlywheelSummary:
     """Acquire the skill's gaps, merge, retrain and evaluate; publish a report.
 
-    `vlm` (a configs/vlm preset), `oracle` (False: the no-oracle ablation), `failure_aware` and
-    `eval_seed_offset` (the first held-out seed) override the skill preset's."""
+    Args:
+        skill: Skill preset (configs/skills) or a skill YAML path.
+        checkpoint: Policy that runs known primitives, NAME[@vN] (default: the skill's base).
+        base: Base primitive dataset to merge into, NAME[@vN] (default: the skill's base).
+        max_trials: Trial budget (default: the preset's).
+        target_successes: Stop after this many accepted trials (default: the preset's).
+        retrain_steps: Training steps after the merge (default: the preset's).
+        eval_episodes: Held-out evaluation episodes (default: the preset's).
+        retention_episodes: Episodes per base task for the retention check (default: the preset's).
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+        operator: auto (sim) or cli (a person confirms resets and may override the oracle).
+        runner: Task runner preset (configs/runner, e.g. dask-2).
+        vlm: VLM preset (configs/vlm; default: the preset's).
+        oracle: False: the no-oracle ablation, every trial that ran without error is accepted.
+        failure_aware: Rejected attempts at a gap feed its next proposal.
+        eval_seed_offset: First held-out evaluation seed (default: the preset's).
+    """
     from insight.vlm import Ledger, publish_ledger_artifact
     from insight.vlm.ledger import current_flow_run_id
 
@@ -392,7 +436,7 @@ def flywheel(skill: str, checkpoint: str | None = None, base: str | None = None,
     cfg = load_skill(skill, max_trials=max_trials, target_successes=target_successes, retrain_steps=retrain_steps,
                      eval_episodes=eval_episodes, retention_episodes=retention_episodes, vlm=vlm, oracle=oracle,
                      failure_aware=failure_aware, eval_seed_offset=eval_seed_offset)
-    ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
+    ck, _ = require_base(st, cfg, checkpoint, base)
     opts = task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE)
     version = _eval_version(cfg)
     ev = evaluate_task.with_options(**task_options(st.root, cache_policy=_NOT_KEYS + TASK_SOURCE))

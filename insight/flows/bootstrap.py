@@ -1,0 +1,85 @@
+"""Prefect flow `bootstrap`: a skill's base policy from scratch, and the check that names it.
+
+Scripted demos of the skill's base tasks are recorded as MCAP, ingested, segmented into
+primitives and trained on, publishing `<base_task>-primitives` and its `-policy` (the names the
+flywheel looks for). `require_base` is what the flywheel runs first: a missing base is a one-line
+error naming the deployment or command that builds it.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+from prefect import flow, get_run_logger, task
+from pydantic import BaseModel
+
+from insight.acquisition.skill import SkillConfig, load_skill
+from insight.sim.recording import RecordingSummary, record_demos
+from insight.storage import Store, StoreError
+from insight.tasks.options import cache_version, task_options
+
+
+class BaseManifest(BaseModel):
+    dataset: str  # NAME@vN of the primitive dataset
+    checkpoint: str  # NAME@vN of the policy trained on it
+
+
+def how_to_build(cfg: SkillConfig) -> str:
+    if cfg.base_dataset_name.endswith("-primitives"):
+        return f"run the 'bootstrap/{cfg.name}' deployment (insight up) or `insight demo --skill {cfg.name}`"
+    producer = cfg.base_dataset_name.removesuffix("-train")
+    return f"run the 'flywheel/{producer}' deployment or `insight flywheel {producer}` first"
+
+
+def require_base(st: Store, cfg: SkillConfig, checkpoint: str | None = None, base: str | None = None
+                 ) -> tuple[str, str | None]:
+    """(checkpoint, base dataset) pinned to versions; the dataset only when the skill acquires."""
+    wanted = [(checkpoint, cfg.base_checkpoint_name)] + ([(base, cfg.base_dataset_name)] if cfg.acquire else [])
+    for given, default in wanted:
+        if given is None and not st.versions(default):
+            raise StoreError(f"skill {cfg.name!r} builds on {default!r}, which is not in store {st.root}: "
+                             f"{how_to_build(cfg)}")
+    ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
+    return ck, str(st.resolve(base or cfg.base_dataset_name)) if cfg.acquire else None
+
+
+@task(name="record-demos", task_run_name="record {episodes} {task_name} demos")
+def record_task(task_name: str, episodes: int, out: str, seed: int, version: str) -> RecordingSummary:
+    return record_demos(task_name, episodes, Path(out), seed=seed)
+
+
+@flow(name="bootstrap", log_prints=True)
+def bootstrap(skill: str, demos: int = 50, train_steps: int = 8000, store: str | None = None,
+              workdir: str | None = None) -> BaseManifest:
+    """Build the skill's base: scripted demos of its base tasks -> ingest -> segment -> train.
+
+    Args:
+        skill: Skill preset (configs/skills) whose base to build.
+        demos: Scripted demos recorded per base task.
+        train_steps: Training steps of the base policy.
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+        workdir: Directory for the recorded MCAP demos (default: a new temporary one).
+    """
+    from insight.flows.ingest import ingest
+    from insight.flows.segment import segment
+    from insight.flows.train import train_flow
+
+    log = get_run_logger()
+    st = Store(store)
+    cfg = load_skill(skill)
+    if not cfg.base_dataset_name.endswith("-primitives"):
+        raise ValueError(f"skill {skill!r} builds on {cfg.base_dataset_name!r}, not on demos: {how_to_build(cfg)}")
+    work = Path(workdir or tempfile.mkdtemp(prefix="insight-bootstrap-"))
+    record = record_task.with_options(**task_options(st.root))
+    dirs = []
+    for base_task in cfg.base_tasks:  # e.g. top and side bottle grasps: one demo set each
+        rec = record(base_task, demos, str(work / f"{base_task}-mcap"), 0, cache_version())
+        log.info("recorded %d %s demos (%d scripted failures dropped) in %s", rec.kept, base_task,
+                 rec.failed, rec.out)
+        dirs.append(rec.out)
+    demo_set = cfg.base_dataset_name.removesuffix("-primitives") + "-demos"
+    ingest(dirs, demo_set, store=str(st.root))
+    prims = segment(demo_set, cfg.base_dataset_name, store=str(st.root))
+    ckpt = train_flow(prims, steps=train_steps, out=cfg.base_checkpoint_name, store=str(st.root))
+    return BaseManifest(dataset=prims, checkpoint=ckpt)
