@@ -4,9 +4,9 @@
 
 Writes N synthetic recordings in the project's layout (two cameras), then measures in one run:
 cold ingest (decode + write dataset), warm ingest (episode cache hit: write only), and encoding
-the same frames alone with lerobot's `encode_video_frames` (its default codec, the cameras of an
-episode in parallel as lerobot's writer does). PNG inputs for the encoder-only pass are written
-untimed.
+the same frames alone with lerobot's `encode_video_frames` (its default codec, two processes, as
+lerobot's writer encodes an episode's cameras). PNG inputs for the encoder-only pass are written
+untimed; importing lerobot (once per process, seconds here) is timed apart from both.
 """
 
 from __future__ import annotations
@@ -50,9 +50,13 @@ def main() -> None:
     args = ap.parse_args()
     logging.disable(logging.WARNING)
 
+    t = time.perf_counter()
+    import lerobot.datasets.lerobot_dataset  # noqa: F401 - import cost, not throughput
+
     from insight.ingest import ingest_files
     from insight.ingest.cache import FileManifest, cache_dir, load_episode
     from insight.storage import Store
+    t_import = time.perf_counter() - t
 
     work = Path(tempfile.mkdtemp(prefix="insight-bench-"))
     for i in range(args.files):
@@ -86,7 +90,8 @@ def main() -> None:
     print(f"ingest (decode + write dataset): {t_cold:7.2f} s  {frames / t_cold:8.1f} frames/s")
     print(f"ingest, cached decode          : {t_warm:7.2f} s  {frames / t_warm:8.1f} frames/s")
     print(f"lerobot encoder alone          : {t_enc:7.2f} s  {frames / t_enc:8.1f} frames/s")
-    print(f"ratio ingest / encoder alone   : {t_cold / t_enc:7.2f}x time (cached: {t_warm / t_enc:.2f}x)")
+    print(f"ratio ingest / encoder frames/s: {t_enc / t_cold:7.2f} (cached: {t_enc / t_warm:.2f})")
+    print(f"(importing lerobot and insight : {t_import:7.2f} s, once per process, in neither)")
 
 
 if __name__ == "__main__":

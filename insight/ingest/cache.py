@@ -9,6 +9,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import os
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -65,17 +66,23 @@ def decode_cached(path: Path, profile: Profile, *, fps: int, task: str | None, r
         return m.model_copy(update={"path": str(path), "sources": sources, "decoded": False})
     ep = decode_file(path, profile, fps=fps, task=task)
     root.mkdir(parents=True, exist_ok=True)
-    tmp = npz.with_suffix(f".{os.getpid()}.tmp.npz")
+    tmp = npz.with_suffix(f".{_writer_id()}.tmp.npz")
     np.savez(tmp, state=ep.state, action=ep.action, clock_ns=ep.clock_ns,
              **{f"image.{n}": im for n, im in ep.images.items()})
     os.replace(tmp, npz)
     m = FileManifest(path=str(path), sources=sources, cache_path=str(npz), frames=ep.num_frames,
                      task=ep.task, cameras={n: list(im.shape[1:3]) for n, im in ep.images.items()},
                      frame_offset=ep.frame_offset, start_ns=int(ep.clock_ns[0]), decoded=True)
-    tmp_meta = meta.with_suffix(f".{os.getpid()}.tmp.json")
+    tmp_meta = meta.with_suffix(f".{_writer_id()}.tmp.json")
     tmp_meta.write_text(m.model_dump_json())
     os.replace(tmp_meta, meta)
     return m
+
+
+def _writer_id() -> str:
+    """pid.thread: files of one content decoded by two threads at once never share a temporary name
+    (prune_cache reads the pid before the first dot after the key)."""
+    return f"{os.getpid()}.{threading.get_native_id()}"
 
 
 def _read_entry(npz: Path, meta: Path) -> FileManifest | None:

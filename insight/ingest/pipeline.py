@@ -8,8 +8,10 @@ bad file into a failed run, and a run with no good file publishes nothing.
 from __future__ import annotations
 
 import contextlib
+import os
 from collections import Counter
 from collections.abc import Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Literal
 
@@ -159,17 +161,21 @@ def ingest_files(inputs: Sequence[str | Path], dataset: str, *, store: Store | s
     fps = fps or prof.fps
     files = collect_inputs(inputs)
     version = decode_version(prof, fps, task)
+
+    def decode(f: Path) -> FileManifest | str:
+        try:
+            return decode_cached(f, prof, fps=fps, task=task, root=cache_dir(store.root), version=version)
+        except IngestError as e:
+            return str(e)
+
     results: list[FileManifest | str] = []
     with progress_bar(show_progress) as bar:
         tid = bar.add_task("decoding files", total=len(files)) if bar else None
-        for f in files:
-            try:
-                results.append(decode_cached(f, prof, fps=fps, task=task, root=cache_dir(store.root),
-                                             version=version))
-            except IngestError as e:
-                results.append(str(e))
-            if bar:
-                bar.advance(tid)
+        with ThreadPoolExecutor(len(os.sched_getaffinity(0))) as pool:  # JPEG decoding releases the GIL
+            for r in pool.map(decode, files):
+                results.append(r)
+                if bar:
+                    bar.advance(tid)
         report, keep = plan(dataset, prof, fps, files, results)
         if err := refusal(report, keep, strict):
             raise err
