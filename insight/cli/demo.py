@@ -69,16 +69,28 @@ def flywheel(
     store: StoreOpt = None,
 ) -> None:
     """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
+    from insight.acquisition.skill import load_skill
+    from insight.cli.server import prefect_api
+    from insight.flows.bootstrap import require_base
     from insight.flows.flywheel import flywheel as flywheel_flow
+    from insight.robots.operator import make_operator
     from insight.storage import Store
+    from insight.tasks.runners import load_runner
+    from insight.vlm.config import load_vlm_preset
 
+    cfg = load_skill(skill, vlm=vlm)  # inputs checked before Prefect starts
+    load_vlm_preset(cfg.vlm)
+    load_runner(runner)
+    make_operator(operator)
     st = Store(store)
-    summary = flywheel_flow(skill, checkpoint=checkpoint, base=base, max_trials=max_trials,
-                            target_successes=target_successes, retrain_steps=retrain_steps,
-                            eval_episodes=eval_episodes, retention_episodes=retention_episodes,
-                            store=str(st.root), operator=operator,
-                            runner=runner, vlm=vlm, oracle=False if no_oracle else None,
-                            failure_aware=True if failure_aware else None, eval_seed_offset=eval_seeds)
+    require_base(st, cfg, checkpoint, base)
+    with prefect_api():
+        summary = flywheel_flow(skill, checkpoint=checkpoint, base=base, max_trials=max_trials,
+                                target_successes=target_successes, retrain_steps=retrain_steps,
+                                eval_episodes=eval_episodes, retention_episodes=retention_episodes,
+                                store=str(st.root), operator=operator,
+                                runner=runner, vlm=vlm, oracle=False if no_oracle else None,
+                                failure_aware=True if failure_aware else None, eval_seed_offset=eval_seeds)
     show_summary(summary, st.root)
 
 
@@ -89,10 +101,14 @@ def demo(
     store: StoreOpt = None,
 ) -> None:
     """Record demos, ingest, segment, train, run the flywheel for a skill, and print the report."""
+    from insight.acquisition.skill import load_skill
+    from insight.cli.server import prefect_api
     from insight.flows.demo import demo as demo_flow
     from insight.storage import Store
 
+    load_skill(skill)  # before Prefect starts
     st = Store(store)
     console.print(f"[bold]InSight demo[/bold] ({'quick' if quick else 'full'}) -> store {st.root}")
-    summary = demo_flow(skill=skill, quick=quick, store=str(st.root))
+    with prefect_api():
+        summary = demo_flow(skill=skill, quick=quick, store=str(st.root))
     show_summary(summary, st.root)

@@ -34,7 +34,8 @@ def ingest(
     strict: Annotated[bool, typer.Option("--strict", help="Fail the run if any file is bad.")] = False,
     task: Annotated[Optional[str], typer.Option(help="Task instruction for every file (overrides the profile).")]
     = None,
-    no_prefect: Annotated[bool, typer.Option("--no-prefect", help="Run in-process without Prefect.")] = False,
+    prefect: Annotated[bool, typer.Option("--prefect/--no-prefect",
+                                          help="Run as the Prefect flow `ingest` (cached, retriable, in the UI).")] = True,
     store: StoreOpt = None,
 ) -> None:
     """Ingest teleop MCAP recordings into a versioned LeRobot v3 dataset; bad files are skipped."""
@@ -49,16 +50,18 @@ def ingest(
     st.ensure_writable()
     root = st.root
     try:
-        if no_prefect:
+        if not prefect:
             from insight.ingest.pipeline import ingest_files
 
             report = ingest_files(inputs, dataset, store=root, profile=profile, fps=fps, strict=strict,
                                   task=task, show_progress=True)
         else:
+            from insight.cli.server import prefect_api
             from insight.flows.ingest import ingest as ingest_flow
 
-            report = ingest_flow(inputs=[str(p) for p in inputs], dataset=dataset, profile=profile, fps=fps,
-                                 strict=strict, task=task, store=str(root))
+            with prefect_api():
+                report = ingest_flow(inputs=[str(p) for p in inputs], dataset=dataset, profile=profile,
+                                     fps=fps, strict=strict, task=task, store=str(root))
     except IngestFailed as e:
         if e.report is not None:
             _show(e.report)

@@ -17,26 +17,32 @@ def segment(
     keep_whole: Annotated[bool, typer.Option("--keep-whole", help="Also keep each whole demo as an episode.")] = False,
     preset: Annotated[str, typer.Option(help="configs/segmentation/<preset>.yaml")] = "default",
     vlm: Annotated[str, typer.Option(help="configs/vlm/<preset>.yaml for the plan (and the vlm method).")] = "sim",
-    flow: Annotated[bool, typer.Option("--flow/--no-flow", help="Run as the Prefect flow `segment`.")] = False,
+    prefect: Annotated[bool, typer.Option("--prefect/--no-prefect",
+                                          help="Run as the Prefect flow `segment` (cached, retriable, in the UI).")] = True,
     store: StoreOpt = None,
 ) -> None:
     """Segment every demo into primitive episodes (task = primitive label, + progress)."""
+    from insight.cli.server import prefect_api
+    from insight.schemas.dataset import check_name
     from insight.segmentation import load_config, segment_dataset
     from insight.vlm import VLMError, load_vlm_preset, make_vlm
 
     if method not in ("aligner", "vlm"):
         raise ValueError(f"unknown method {method!r} (known: aligner, vlm)")
+    check_name(out)  # inputs checked before Prefect starts
+    config, vlm_preset = load_config(preset), load_vlm_preset(vlm)
     st = get_store(store)
+    st.resolve(source)
     try:
-        if flow:
+        if prefect:
             from insight.flows.segment import segment as segment_flow
 
-            ref = segment_flow(source, out, method=method, keep_whole=keep_whole, preset=preset,
-                               vlm=vlm, store=str(st.root))
+            with prefect_api():
+                ref = segment_flow(source, out, method=method, keep_whole=keep_whole, preset=preset,
+                                   vlm=vlm, store=str(st.root))
         else:
-            model = make_vlm(load_vlm_preset(vlm), store=st)
-            ref = segment_dataset(st, source, out, method=method, vlm=model,
-                                  config=load_config(preset), keep_whole=keep_whole)
+            ref = segment_dataset(st, source, out, method=method, vlm=make_vlm(vlm_preset, store=st),
+                                  config=config, keep_whole=keep_whole)
     except VLMError as e:
         raise ValueError(str(e)) from e
     rec = st.lineage(ref)

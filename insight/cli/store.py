@@ -23,10 +23,10 @@ def ls(kind: str = typer.Option(None, help=f"Only this kind: {' | '.join(KINDS)}
     if kind is not None and kind not in KINDS:
         raise ValueError(f"--kind {kind!r}: not a kind (valid: {', '.join(KINDS)})")
     s = get_store(store)
-    table = Table("version", "kind", "stage", "episodes", "frames", "parents", "created")
+    table = Table("version", "kind", "stage", "holds", "parents", "created")
     for r in s.list(kind):
-        table.add_row(str(r.ref), r.kind, r.stage, str(r.num_episodes), str(r.num_frames),
-                      ", ".join(map(str, r.parents)) or "-", r.created.strftime("%Y-%m-%d %H:%M:%S"))
+        table.add_row(str(r.ref), r.kind, r.stage, r.summary(), ", ".join(map(str, r.parents)) or "none",
+                      r.created.strftime("%Y-%m-%d %H:%M:%S"))
     console.print(table)
 
 
@@ -55,13 +55,17 @@ def gc(store: StoreOpt = None) -> None:
 
 @user_errors
 def lineage(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: StoreOpt = None) -> None:
-    """Print the ancestry tree of a version, down to its source files."""
+    """Print the ancestry of a version down to its source files; a shared ancestor is printed once."""
     s = get_store(store)
+    seen: set[str] = set()
 
     def add(node: Tree, tree: dict) -> None:
         rec = tree["record"]
-        branch = node.add(f"[bold]{rec.ref}[/bold] {rec.kind} by {rec.stage} "
-                          f"({rec.num_episodes} ep, {rec.num_frames} fr, {rec.code_version})")
+        if str(rec.ref) in seen:
+            node.add(f"[bold]{rec.ref}[/bold] [dim](shown above)[/dim]")
+            return
+        seen.add(str(rec.ref))
+        branch = node.add(f"[bold]{rec.ref}[/bold] {rec.kind} by {rec.stage} ({rec.summary()}, {rec.code_version})")
         for src in rec.sources:
             branch.add(f"[dim]{src.path} sha256:{src.sha256[:12]}[/dim]")
         for p in tree["parents"]:

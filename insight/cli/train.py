@@ -19,7 +19,8 @@ def train(
     init_from: Annotated[Optional[str], typer.Option("--init-from", help="Start from this checkpoint (NAME@vN or dir).")] = None,
     out: Annotated[Optional[str], typer.Option(help="Checkpoint name (default: <dataset>-policy).")] = None,
     list_: Annotated[bool, typer.Option("--list", help="List the presets and exit.")] = False,
-    flow: Annotated[bool, typer.Option("--flow/--no-flow", help="Run as the Prefect flow `train`.")] = False,
+    prefect: Annotated[bool, typer.Option("--prefect/--no-prefect",
+                                          help="Run as the Prefect flow `train` (cached, retriable, in the UI).")] = True,
     store: StoreOpt = None,
 ) -> None:
     """Train a primitive-conditioned policy with a progress head; publish it as a checkpoint."""
@@ -32,13 +33,17 @@ def train(
         return
     if dataset is None:
         raise ValueError("missing DATASET (NAME@vN of a segmented dataset); see --help")
-    load_policy_preset(preset)  # unknown names fail here, with a suggestion
+    load_policy_preset(preset)  # unknown names fail here, with a suggestion (before Prefect starts)
     st = get_store(store)
-    if flow:
+    if prefect:
+        from insight.cli.server import prefect_api
         from insight.flows.train import train_flow
 
-        ref = train_flow(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out,
-                         store=str(st.root))
+        if "/" not in dataset:
+            st.resolve(dataset)
+        with prefect_api():
+            ref = train_flow(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out,
+                             store=str(st.root))
         rec = st.lineage(ref)
     else:
         from insight.policy.training import train as run_train

@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass, field
 
+from insight.acquisition.skill import load_skill
 from insight.flows.schedules import ScheduleConfig, skill_schedule
 
 
@@ -38,6 +39,9 @@ def deployment_specs() -> list[DeploymentSpec]:
         specs.append(DeploymentSpec("insight.flows.flywheel:flywheel", skill, {"skill": skill},
                                     f"acquire, merge, retrain and evaluate the {skill} skill",
                                     skill_schedule(skill)))
+        if load_skill(skill).base_dataset_name.endswith("-primitives"):  # else another skill's output
+            specs.append(DeploymentSpec("insight.flows.bootstrap:bootstrap", skill, {"skill": skill},
+                                        f"build the {skill} skill's base policy from scripted demos"))
     specs.append(DeploymentSpec("insight.flows.demo:demo", "quick", {"quick": True},
                                 "the whole pipeline on embedded defaults (small sizes)"))
     for stage in ("acquire", "merge", "evaluate"):

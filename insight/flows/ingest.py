@@ -61,7 +61,16 @@ def ingest(inputs: list[str], dataset: str, profile: str = "insight", fps: int |
            runner: str = "default") -> IngestReport:
     """Ingest MCAP files / directories into a new version of `dataset` (see insight.ingest).
 
-    `runner`: the configs/runner preset the per-file decode tasks run on."""
+    Args:
+        inputs: MCAP files and/or directories of them (paths on the machine that runs the flow).
+        dataset: Dataset name to publish a new version of.
+        profile: Topic-mapping profile: a name in configs/ingest or a YAML path.
+        fps: Dataset fps (default: the profile's).
+        strict: Fail the run if any file is bad (default: skip bad files).
+        task: Task instruction for every file (overrides the profile's).
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+        runner: Task runner preset for the per-file decode tasks (configs/runner, e.g. dask-2).
+    """
     log = get_run_logger()
     st = Store(store)
     check_name(dataset)

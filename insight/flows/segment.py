@@ -57,9 +57,18 @@ def segment(
     source: str, out: str, method: str = "aligner", keep_whole: bool = False,
     preset: str = "default", vlm: str = "sim", store: str | None = None, runner: str = "default",
 ) -> str:
-    """Segment dataset `source` (NAME[@vN]) into primitive episodes published as `out`.
+    """Segment dataset `source` into primitive episodes published as `out`.
 
-    `runner`: the configs/runner preset the per-episode tasks run on."""
+    Args:
+        source: Source dataset NAME or NAME@vN (ingest output).
+        out: Name of the segmented dataset to publish.
+        method: aligner (DP on the plan, no per-demo VLM call) or vlm (the paper's).
+        keep_whole: Also keep each whole demo as an episode.
+        preset: Segmentation preset (configs/segmentation).
+        vlm: VLM preset for the plan and the vlm method (configs/vlm).
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+        runner: Task runner preset for the per-episode tasks (configs/runner, e.g. dask-2).
+    """
     from insight.vlm import load_vlm_preset
 
     log = get_run_logger()

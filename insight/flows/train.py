@@ -17,6 +17,11 @@ class TrainManifest(BaseModel):
     final_loss: float
 
 
+def _log_progress(step: int, loss: float) -> None:
+    if step % 50 == 0:
+        get_run_logger().info("step %d: loss %.4f", step, loss)
+
+
 @task(name="train-policy", tags=["gpu"])
 def train_task(dataset: str, preset: str, steps: int | None, resume: bool, init_from: str | None,
                out: str | None, store_root: str, version: str) -> TrainManifest:
@@ -24,8 +29,10 @@ def train_task(dataset: str, preset: str, steps: int | None, resume: bool, init_
     from insight.policy.training import train
 
     st = Store(store_root)
-    path = train(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out, store=st)
+    path = train(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out, store=st,
+                 on_step=_log_progress)
     rec = st.lineage(f"{path.parent.name}@{path.name}")
+    publish_lineage_artifact(rec)
     return TrainManifest(checkpoint=str(rec.ref), path=str(path), steps=rec.extra["steps"],
                          final_loss=rec.extra["final_loss"])
 
@@ -33,7 +40,17 @@ def train_task(dataset: str, preset: str, steps: int | None, resume: bool, init_
 @flow(name="train", log_prints=True)
 def train_flow(dataset: str, preset: str = "cpu-small", steps: int | None = None, resume: bool = True,
                init_from: str | None = None, out: str | None = None, store: str | None = None) -> str:
-    """Train `preset` on dataset NAME[@vN]; resumes this configuration's unfinished run by default."""
+    """Train `preset` on a segmented dataset and publish the checkpoint.
+
+    Args:
+        dataset: Segmented dataset NAME or NAME@vN (or a LeRobot dataset directory).
+        preset: Policy preset (configs/policy; `insight train --list`).
+        steps: Training steps (default: the preset's).
+        resume: Continue this configuration's unfinished run.
+        init_from: Start from this checkpoint (NAME@vN or directory).
+        out: Checkpoint name (default: <dataset>-policy).
+        store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
+    """
     from insight.policy.presets import load_policy_preset
 
     st = Store(store)
@@ -41,6 +58,5 @@ def train_flow(dataset: str, preset: str = "cpu-small", steps: int | None = None
     cfg = load_policy_preset(preset)
     run = train_task.with_options(**task_options(st.root, retries=1))
     m = run(ref, preset, steps, resume, init_from, out, str(st.root), cache_version(cfg.model_dump(mode="json")))
-    publish_lineage_artifact(st.lineage(m.checkpoint))
     get_run_logger().info("published %s (%d steps, final loss %.4f)", m.checkpoint, m.steps, m.final_loss)
     return m.checkpoint

@@ -1,4 +1,5 @@
-"""Lineage as Prefect artifacts: one key per dataset so the UI shows each dataset's history."""
+"""Lineage as Prefect artifacts: one key per dataset, checkpoint or report name (`<kind>-<name>`),
+so the UI shows each one's history."""
 
 from __future__ import annotations
 
@@ -17,10 +18,9 @@ def lineage_row(rec: LineageRecord) -> dict[str, str]:
         "version": str(rec.ref),
         "kind": rec.kind,
         "stage": rec.stage,
-        "parents": ", ".join(str(p) for p in rec.parents) or "-",
+        "parents": ", ".join(str(p) for p in rec.parents) or "none",
         "sources": str(len(rec.sources)),
-        "episodes": str(rec.num_episodes),
-        "frames": str(rec.num_frames),
+        "holds": rec.summary(),
         "code": rec.code_version,
         "config": rec.config_hash,
         "content": rec.content_hash[:16],
@@ -30,7 +30,7 @@ def lineage_row(rec: LineageRecord) -> dict[str, str]:
 
 
 def publish_lineage_artifact(rec: LineageRecord) -> str | None:
-    """Write the lineage of a version as a table artifact keyed `dataset-<name>`.
+    """Write the lineage of a version as a table artifact keyed `<kind>-<name>`.
 
     Outside a Prefect run this is a no-op that returns None.
     """

@@ -60,10 +60,11 @@ def test_custom_task_records_ingests_segments_and_is_listed(config_dir, tmp_path
     _ok(runner.invoke(app, ["ingest", str(demos), "--dataset", "lift-demos", "--no-prefect"]))
 
     monkeypatch.delenv(CONFIG_PATH_ENV)  # the bug: segmentation looked only in configs/tasks
-    lost = runner.invoke(app, ["segment", "lift-demos", "--out", "lift-prims"])
+    lost = runner.invoke(app, ["segment", "lift-demos", "--out", "lift-prims", "--no-prefect"])
     assert lost.exit_code == 2 and "no known task for instruction" in lost.output
 
-    _ok(runner.invoke(app, ["--config-dir", str(config_dir), "segment", "lift-demos", "--out", "lift-prims"]))
+    _ok(runner.invoke(app, ["--config-dir", str(config_dir), "segment", "lift-demos", "--out", "lift-prims",
+                            "--no-prefect"]))
     rec = tmp_store.lineage("lift-prims")
     assert rec.num_episodes == 2 * 3 and rec.extra["segments"] == 6
     tasks = set(tmp_store.open_dataset("lift-prims").meta.tasks.index)

@@ -49,3 +49,21 @@ def test_errors_are_one_line_and_nonzero(tmp_store, tmp_path):
     r = runner.invoke(app, ["store", "gc", "--store", str(blocker / "s")])
     assert r.exit_code != 0
     assert not (blocker.parent / "s").exists()
+
+
+def test_lineage_prints_a_shared_ancestor_once_and_a_checkpoints_training(tmp_store):
+    _build(tmp_store)
+    with tmp_store.publish("acquired", stage="acquire-accepted", parents=["raw"]) as c:
+        (c.path / "x").write_text("2")
+    with tmp_store.publish("merged", stage="merge", parents=["prims", "acquired"]) as m:
+        (m.path / "x").write_text("3")
+    with tmp_store.publish("policy", kind="checkpoint", stage="train", parents=[m.ref]) as p:
+        (p.path / "w").write_text("4")
+        p.extra.update(steps=300, final_loss=0.01234, preset="cpu-small")
+    r = runner.invoke(app, ["lineage", "policy", "--store", str(tmp_store.root)])
+    assert r.exit_code == 0, r.output
+    assert "300 steps, final loss 0.0123, preset cpu-small" in r.output and " ep," not in r.output
+    assert r.output.count("raw@v1") == 2 and r.output.count("demo_000.mcap") == 1  # the second is a reference
+    assert "raw@v1 (shown above)" in r.output
+    r = runner.invoke(app, ["store", "ls", "--store", str(tmp_store.root)])
+    assert "300 steps" in r.output and "3 episodes, 30 frames" in r.output
