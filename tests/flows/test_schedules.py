@@ -1,5 +1,6 @@
 """A skill preset's `schedule:` becomes its flywheel deployment's schedule; `insight up` creates runs
-from it, does not pause on exit, and keeps schedules and toggles set through the API on restart."""
+from it, does not pause on exit, keeps schedules and toggles set through the API on restart, and
+runs stage commands started in another shell (`insight ingest`) on its server."""
 
 from __future__ import annotations
 
@@ -92,6 +93,16 @@ def test_up_schedules_runs_and_keeps_schedules_across_restart(tmp_path):
                      or None, "a scheduled run")
         assert runs[0]["auto_scheduled"] and runs[0]["state"]["type"] == "SCHEDULED"
         assert runs[0]["parameters"] == {"skill": "nightly"}
+        assert dep["parameter_openapi_schema"]["properties"]["max_trials"]["description"]
+        # a stage command in another shell runs its flow on this server, not on a temporary one
+        cli = [sys.executable, "-m", "insight.cli.main"]
+        subprocess.run([*cli, "sim", "record", "--task", "pick_place", "--episodes", "1", "--out",
+                        str(tmp_path / "demos"), "--width", "32", "--height", "32"], env=env, check=True)
+        ingest = subprocess.run([*cli, "ingest", str(tmp_path / "demos"), "-d", "demos"], env=env, text=True,
+                                capture_output=True)
+        assert ingest.returncode == 0 and f"flow runs on http://127.0.0.1:{port} (insight up)" in ingest.stderr
+        (run,) = api("/flow_runs/filter", {"flows": {"name": {"any_": ["ingest"]}}})
+        assert run["state"]["type"] == "COMPLETED"
         # what a user does in the UI: pause the preset's schedule, add one of their own
         api(f"/deployments/{dep['id']}/schedules/{sched['id']}", {"active": False}, "PATCH")
         api(f"/deployments/{dep['id']}/schedules", [{"schedule": {"cron": "0 4 * * *"}, "active": True}])
