@@ -32,6 +32,7 @@ from insight import PROJECT_ROOT
 from insight.config import config_hash
 from insight.schemas import DatasetRef, LineageRecord, SourceFile
 from insight.schemas.dataset import check_name
+from insight.storage.card import write_dataset_card
 from insight.storage.hashing import code_version, tree_sha256
 
 KINDS = ("dataset", "checkpoint", "report")
@@ -256,6 +257,8 @@ class Store:
             ref = DatasetRef(name=pub.name, version=version)
             record = self._record(pub, ref, stage, parents, config, flow_run_id, content_hash)
             (pub.path / "lineage.json").write_text(record.model_dump_json(indent=2))
+            if pub.kind == "dataset":
+                write_dataset_card(pub.path, record)
             final = self._version_dir(pub.kind, pub.name, version)
             if final.exists():  # left by a crash between rename and catalog insert
                 shutil.rmtree(final)

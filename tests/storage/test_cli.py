@@ -67,3 +67,18 @@ def test_lineage_prints_a_shared_ancestor_once_and_a_checkpoints_training(tmp_st
     assert "raw@v1 (shown above)" in r.output
     r = runner.invoke(app, ["store", "ls", "--store", str(tmp_store.root)])
     assert "300 steps" in r.output and "3 episodes, 30 frames" in r.output
+
+
+def test_a_dataset_version_carries_a_lerobot_card_with_its_lineage(tmp_store, tmp_path):
+    from tests.policy.conftest import build_dataset
+
+    with tmp_store.publish("tiny", stage="ingest") as pub:
+        pub.path.rmdir()
+        build_dataset(pub.path)
+        pub.sources.append(SourceFile(path="demo_000.mcap", sha256="f" * 64))
+    card = (tmp_store.path(pub.ref) / "README.md").read_text()
+    assert card.startswith("---\n") and "LeRobot" in card and "insight" in card  # the hub card's front matter
+    rec = tmp_store.lineage(pub.ref)
+    assert f"InSight dataset `{rec.ref}`" in card and rec.content_hash in card and "demo_000.mcap" in card
+    assert '"codebase_version"' in card  # LeRobot's dataset structure section
+    tmp_store.open_dataset(pub.ref)  # still a dataset LeRobot loads
