@@ -40,8 +40,14 @@ def options(
              "the packaged configs/ (repeatable).")] = None,
     version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
                                           help="Print the version and exit.")] = False,
+    verbose: Annotated[bool, typer.Option("--verbose", help="Keep third-party progress bars, FFmpeg notes and "
+                                                            "library warnings.")] = False,
 ) -> None:
     """InSight: self-guided skill acquisition via steerable VLAs."""
+    if not verbose:
+        from insight.cli.quiet import silence_third_party
+
+        silence_third_party()
     if config_dir:
         from insight.config import prepend_config_dirs
 

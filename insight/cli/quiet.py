@@ -1,0 +1,30 @@
+"""Third-party noise off by default (`insight --verbose` keeps it): progress bars of `datasets`
+and LeRobot's dataset tools, FFmpeg's muxer notes, PEFT's version FutureWarning and LeRobot's
+"no accelerated backend" / device fallback lines. Our own progress and warnings stay."""
+
+from __future__ import annotations
+
+import logging
+import os
+import warnings
+
+#: messages of other libraries' loggers that say nothing a user can act on here
+_NOISE = ("No accelerated backend detected", "is not available. Switching to 'cpu'")
+
+
+class _DropNoise(logging.Filter):
+    def filter(self, record: logging.LogRecord) -> bool:
+        return not any(n in record.getMessage() for n in _NOISE)
+
+
+def silence_third_party() -> None:
+    os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")  # inherited by flow workers
+    os.environ.setdefault("TQDM_DISABLE", "1")
+    warnings.filterwarnings("ignore", category=FutureWarning, module=r"peft(\.|$)")
+    for name in ("", "lerobot.configs.policies"):
+        logging.getLogger(name).addFilter(_DropNoise())
+    try:
+        import av.logging
+    except ImportError:  # no video stack installed: nothing to quiet
+        return
+    av.logging.set_level(av.logging.ERROR)  # libav's own level: muxer notes ("second pass") go
