@@ -166,6 +166,7 @@ class _Decoder:
         if len(big):
             raise self.fail(f"action step {s.values[big[0], :6].round(4).tolist()} exceeds {lim.step_m} m / "
                             f"{lim.step_rad} rad per step: wrong units?", spec.topic, int(s.stamps[big[0]]))
+        s.values[:, 6] = self.gripper_scale(s, s.values[:, 6], (0.0, 1.0))  # the command is 0 open .. 1 closed
         return s
 
     def camera(self, spec: CameraSpec) -> _Stream:

@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from insight.cli.main import app
-from insight.ingest import ingest_files
+from insight.ingest import IngestFailed, ingest_files
 from insight.ingest.cache import cache_dir, prune_cache
 from insight.robots.base import Observation
 from insight.robots.recorder import DemoRecorder
@@ -110,3 +110,13 @@ def test_store_that_is_a_file_or_read_only(tmp_path):
         with pytest.raises(StoreError, match="not writable"):
             ingest_files([tmp_path / "in"], "x", store=ro)
         assert list(ro.iterdir()) == []  # not even the decode cache
+
+
+def test_gripper_command_outside_0_1_is_refused(tmp_path, tmp_store):
+    """1e308 in the action's gripper slot once became inf in the float32 dataset."""
+    rec.write_insight(tmp_path / "src.mcap")
+    rec.rewrite_messages(tmp_path / "src.mcap", tmp_path / "huge.mcap", lambda topic, i, data: json.dumps(
+        {"action": [0.004, 0, -0.002, 0, 0, 0.01, 1e308]}).encode() if topic == "/robot/action" and i == 11 else data)
+    (tmp_path / "src.mcap").unlink()
+    with pytest.raises(IngestFailed, match=r"huge.mcap: /robot/action at t=0.550s: gripper value 1e\+308 outside"):
+        ingest_files([tmp_path], "g", store=tmp_store)
