@@ -10,6 +10,7 @@ transaction, on the oracle's verdict.
 from __future__ import annotations
 
 import json
+import math
 import re
 import time
 from pathlib import Path
@@ -213,6 +214,7 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
     def enough() -> bool:
         return sum(r.accepted for r in results) >= cfg.target_successes
 
+    t0 = time.perf_counter()
     with task_runner_scope(runner) as tr:
         slots, i = process_slots(tr), 0
         while i < cfg.max_trials and not enough():
@@ -246,8 +248,9 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
                 if cfg.failure_aware and not r.accepted:
                     for label, attempts in r.gap_attempts().items():
                         failed.setdefault(label, []).extend(attempts)
-                log.info("trial %d (seed %d): %s%s", k, seed, "accepted" if r.accepted else "rejected",
-                         "" if r.accepted else f" ({r.failure_cause()})")
+                log.info("trial %d/%d (seed %d): %s%s; %s", k + 1, cfg.max_trials, seed,
+                         "accepted" if r.accepted else "rejected", "" if r.accepted else f" ({r.failure_cause()})",
+                         _progress(results, cfg.target_successes, cfg.max_trials - i, time.perf_counter() - t0))
     buf.discard_staged()  # trials that ran past the target
     accepted = sorted(r.seed for r in results if r.accepted)
     rejected = sorted(r.seed for r in results if not r.accepted)
@@ -270,6 +273,14 @@ def acquire(skill: str, checkpoint: str | None = None, base: str | None = None, 
         vlm_s=sum(r.vlm_s for r in results), exec_s=sum(r.exec_s for r in results),
         vlm_calls=sum(not c.cached for c in calls), vlm_cache_hits=sum(c.cached for c in calls),
         oracle=OracleScore.of(results))
+
+
+def _progress(results: list[TrialResult], target: int, left: int, elapsed_s: float) -> str:
+    """'accepted a/target, ETA ...' from the yield and pace so far (the budget caps the estimate)."""
+    accepted = sum(r.accepted for r in results)
+    per_trial = elapsed_s / len(results)
+    to_go = left if accepted == 0 else min(left, math.ceil((target - accepted) * len(results) / accepted))
+    return f"accepted {accepted}/{target}, ETA {to_go * per_trial / 60:.0f} min (at most {left} more trials)"
 
 
 # -------------------------------------------------------------------------------------- merge
