@@ -273,7 +273,7 @@ class _Decoder:
             if side.suffix != ".json":
                 return text
             data = json.loads(text)
-        except (OSError, ValueError) as e:  # unreadable, not UTF-8, not JSON
+        except (OSError, ValueError, RecursionError) as e:  # unreadable, not UTF-8, not JSON, absurdly nested
             raise self.fail(f"sidecar {side}: cannot read it as {'JSON' if side.suffix == '.json' else 'text'} "
                             f"({type(e).__name__}: {e})") from e
         if not isinstance(data, dict):

@@ -32,7 +32,7 @@ def test_garbage_protobuf_message_fails_only_its_file_without_prefect(tmp_path, 
     assert report.count("decoded") == 1 and report.ref == "fox@v1"
 
 
-@pytest.mark.parametrize("sidecar", ['{"language_instruction": "open', "[1, 2]", b"\xff\xfe"])
+@pytest.mark.parametrize("sidecar", ['{"language_instruction": "open', "[1, 2]", b"\xff\xfe", b"[" * 50_000])
 def test_broken_json_sidecar_names_the_sidecar(tmp_path, tmp_store, sidecar):
     rec.write_droid(tmp_path / "a.mcap")
     rec.write_droid(tmp_path / "b.mcap", task="")  # no instruction in the file: read the sidecar

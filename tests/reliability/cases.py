@@ -115,13 +115,13 @@ def _mcap_case(src: Path, out: Path, profile: str, kind: str, seed: int, muts: d
         else:  # sidecar
             out.write_bytes(data)
             side = out.with_suffix(".json")
-            choice = int(rng.integers(6))
-            if choice == 5:
+            choice = int(rng.integers(7))
+            if choice == 6:
                 side.unlink()
                 side.mkdir()  # a directory where the sidecar should be
             else:
                 side.write_bytes([b'{"language_instruction": "op', b"[1]", b"\xff\xfe", b"{}",
-                                  b'{"language_instruction": 7}'][choice])
+                                  b'{"language_instruction": 7}', b"[" * 50_000][choice])
         return _decode_outcome(out, profile)
 
     return run
