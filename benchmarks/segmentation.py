@@ -5,7 +5,9 @@
 Records `--episodes` scripted sim demos per base task with `insight sim record` and ingests them
 with `insight ingest` (both skipped when already there), then segments every demo with each
 method exactly as `insight segment` does. Ground truth (`/insight/ground_truth` in the source
-MCAP, via `insight.ingest.read_ground_truth`) is read only in `score`, after segmentation.
+MCAP, via `insight.ingest.read_ground_truth`) is read only in `score`, after segmentation. A
+second table puts the methods side by side per true label: the share of its frames labeled right,
+and the boundaries where it starts found within the tolerance (hits/boundaries).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import argparse
 import subprocess
 import sys
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -48,6 +51,16 @@ class Score:
     vlm_calls: int = 0
     failed: list[str] = field(default_factory=list)
     seconds: float = 0.0
+    label_ok: Counter = field(default_factory=Counter)  # true label -> frames labeled right
+    label_n: Counter = field(default_factory=Counter)
+    starts_hit: Counter = field(default_factory=Counter)  # label -> its start boundaries found
+    starts_n: Counter = field(default_factory=Counter)
+
+    def add(self, other: "Score") -> None:
+        for f in ("tp", "n_pred", "n_true", "frames_ok", "frames", "demos", "vlm_calls", "seconds",
+                  "label_ok", "label_n", "starts_hit", "starts_n"):
+            setattr(self, f, getattr(self, f) + getattr(other, f))
+        self.failed += other.failed
 
     def row(self) -> dict[str, str]:
         p = self.tp / self.n_pred if self.n_pred else 0.0
@@ -60,16 +73,15 @@ class Score:
                 "s/demo": f"{self.seconds / max(self.demos + len(self.failed), 1):.3f}"}
 
 
-def _match(pred: list[int], true: list[int], tol: int) -> int:
-    """One-to-one matches within tol (greedy by distance)."""
+def _match(pred: list[int], true: list[int], tol: int) -> set[int]:
+    """Indices of the true boundaries matched one-to-one within tol (greedy by distance)."""
     pairs = sorted((abs(p - t), i, j) for i, p in enumerate(pred) for j, t in enumerate(true)
                    if abs(p - t) <= tol)
-    used_p, used_t, n = set(), set(), 0
+    used_p, used_t = set(), set()
     for _, i, j in pairs:
         if i not in used_p and j not in used_t:
             used_p.add(i), used_t.add(j)
-            n += 1
-    return n
+    return used_t
 
 
 def score(score_: Score, res, source: dict) -> None:
@@ -84,7 +96,11 @@ def score(score_: Score, res, source: dict) -> None:
             truth.append((seg["label"], a, b))
     true_b = [a for _, a, _ in truth[1:]]
     pred_b = res.boundaries()
-    score_.tp += _match(pred_b, true_b, TOLERANCE)
+    hits = _match(pred_b, true_b, TOLERANCE)
+    score_.tp += len(hits)
+    for j, (lab, _, _) in enumerate(truth[1:]):
+        score_.starts_n[lab] += 1
+        score_.starts_hit[lab] += j in hits
     score_.n_pred += len(pred_b)
     score_.n_true += len(true_b)
     labels = np.array(res.frame_labels(), dtype=object)
@@ -94,6 +110,9 @@ def score(score_: Score, res, source: dict) -> None:
     covered = true_labels != None  # noqa: E711 - object array comparison
     score_.frames_ok += int((labels[covered] == true_labels[covered]).sum())
     score_.frames += int(covered.sum())
+    for lab, a, b in truth:
+        score_.label_ok[lab] += int((labels[a:b] == lab).sum())
+        score_.label_n[lab] += b - a
 
 
 def run_method(store, ref: str, method: str) -> Score:
@@ -147,15 +166,26 @@ def main() -> None:
         ref = ensure_dataset(store, task, args.work, args.episodes)
         for method in args.methods:
             s = run_method(store, ref, method)
-            t = totals[method]
-            for f in ("tp", "n_pred", "n_true", "frames_ok", "frames", "demos", "vlm_calls", "seconds"):
-                setattr(t, f, getattr(t, f) + getattr(s, f))
-            t.failed += s.failed
+            totals[method].add(s)
             print(f"{task:24s} {method:14s} " + " ".join(f"{v:>9s}" for v in s.row().values()))
             for msg in s.failed[:3]:
                 print(f"    failed {msg}")
     for method, t in totals.items():
         print(f"{'ALL':24s} {method:14s} " + " ".join(f"{v:>9s}" for v in t.row().values()))
+    print_per_label(totals)
+
+
+def print_per_label(totals: dict[str, Score]) -> None:
+    """Per true label, each method: frame accuracy and its start boundaries found."""
+    labels = sorted({lab for t in totals.values() for lab in t.label_n})
+    print(f"\n{'true label':40s} " + " ".join(f"{m + ' acc':>16s} {'starts hit':>11s}" for m in totals))
+    for lab in labels:
+        cells = []
+        for t in totals.values():
+            acc = t.label_ok[lab] / t.label_n[lab] if t.label_n[lab] else float("nan")
+            hit = f"{t.starts_hit[lab]}/{t.starts_n[lab]}" if t.starts_n[lab] else "-"
+            cells.append(f"{acc:>16.3f} {hit:>11s}")
+        print(f"{lab[:40]:40s} " + " ".join(cells))
 
 
 if __name__ == "__main__":

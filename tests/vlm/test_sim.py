@@ -315,6 +315,30 @@ def test_align_frames_recovers_phase_boundaries_from_motion_tags():
     assert ref.frame == 21
 
 
+def _moving(i: int, dom: str, dxy: float = 0.0, dz: float = 0.0, drxy: float = 0.0, grip: str = "") -> str:
+    g = f" | gripper={grip}" if grip else ""
+    return (f"Frame {i} | EE x=+0.100 y=+0.000 z=+0.100 rx=+3.14 ry=+0.00 rz=+0.00 | d dx={dxy:+.3f} "
+            f"dy=+0.000 dz={dz:+.3f} |dxy|={dxy:.3f} |dz|={abs(dz):.3f} |drxy|={drxy:.2f} |drz|=0.00 "
+            f"dom={dom}{g}")
+
+
+def test_align_frames_reads_mixed_motion_as_a_careful_reader():
+    """A diagonal approach tagged -z is the approach, not the gripper step after it; a descent
+    that mixes xy in is still the approach, not the lowering; wrist jitter while the gripper
+    closes stays in the gripper step; a transition frame belongs to its gripper step."""
+    caps = [_moving(i, "-z", dxy=0.004, dz=-0.012) for i in range(8)]  # diagonal approach
+    caps += [_moving(8 + i, "-z", dz=-0.012) for i in range(4)]  # straight down: still the approach
+    caps += [_moving(12, "idle", grip="close")] + [_moving(13 + i, "rxy", drxy=0.05) for i in range(3)]
+    caps += [_moving(16 + i, "+z", dz=0.012, drxy=0.05 * (i % 2)) for i in range(6)]  # lift, jittering
+    caps += [_moving(22 + i, "xy", dxy=0.01) for i in range(6)]
+    caps += [_moving(28 + i, "rxy", dz=-0.01, drxy=0.05) for i in range(5)]  # a descent tagged rxy
+    caps += [_moving(33 + i, "rxy", drxy=0.05) for i in range(2)] + [_moving(35, "idle", grip="open")]
+    caps += [_moving(36 + i, "idle") for i in range(3)]
+    vlm = make_vlm({"type": "sim"}, task_lookup=SPECS.get)
+    vlm.segment_plan(BASE.instruction, [])
+    assert vlm.align_frames(BASE.labels(), caps).boundaries == [12, 16, 22, 28, 35]
+
+
 def test_latency_is_simulated_and_ledgered():
     env = Grounding(POUR, GapMotion(axis="dz", magnitude=-0.05))
     vlm = make_vlm({"type": "sim", "sim": {"latency_s": 0.05}}, grounding=env)

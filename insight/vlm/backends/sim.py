@@ -235,28 +235,66 @@ class SimVLM(VLM):
         return [self._known.get(lab) for lab in labels]
 
 
+#: the caption's per-channel motion, and what the grounded reader counts as moving (per frame)
+_MAGNITUDES = re.compile(r"\|dxy\|=(?P<xy>[\d.]+) \|dz\|=(?P<z>[\d.]+) \|drxy\|=(?P<rxy>[\d.]+) "
+                         r"\|drz\|=(?P<rz>[\d.]+)")
+_DZ = re.compile(r"\bdz=(?P<dz>[+-]?[\d.]+)")
+_MOVING = {MotionTag.XY: 0.002, MotionTag.Z: 0.002, MotionTag.RXY: 0.02, MotionTag.RZ: 0.02}
+_KIN = {MotionTag.XY: (MotionTag.XY, MotionTag.Z), MotionTag.Z: (MotionTag.XY, MotionTag.Z),
+        MotionTag.RXY: (MotionTag.RXY, MotionTag.RZ), MotionTag.RZ: (MotionTag.RXY, MotionTag.RZ)}
+
+
+def _moves(caption: str, axis: MotionTag) -> bool:
+    mags = _MAGNITUDES.search(caption)
+    return mags is not None and float(mags[axis.value]) >= _MOVING[axis]
+
+
+def _own_axis_moves(caption: str, spec: PrimitiveSpec) -> bool:
+    """The step's own axis moves in this frame (the right way for a signed z step), whichever
+    axis leads: a diagonal approach is tagged -z, and wrist jitter tags a descent rxy."""
+    axis = spec.dominant_axis
+    if not _moves(caption, axis):
+        return False
+    if spec.direction and axis is MotionTag.Z:
+        dz = _DZ.search(caption)
+        return dz is not None and math.copysign(1, float(dz["dz"])) == spec.direction
+    return not spec.direction or axis is not MotionTag.RZ  # captions sign only dz among the axes
+
+
 def _frame_cost(caption: str, spec: PrimitiveSpec | None) -> float:
-    """0 when a frame's motion tag fits a step's signature, 1 when it contradicts it."""
+    """How badly a frame contradicts a step, read as a careful VLM reads the caption.
+
+    Motion step: 0 when the motion tag fits its signature alone; 0.5 when idle, when it fits
+    but another translation (rotation) axis moves too, or when its own axis moves under another
+    leading one (a diagonal approach is tagged -z and mixes xy in); 1 when it contradicts;
+    2 on a frame where the gripper opens or closes, which is a gripper step's. Gripper step: 0
+    on its own transition or when idle; 1 when only the wrist turns (contact jitter, as likely
+    the motion step's beside it, so the earlier step takes it); 2 when the arm translates,
+    which a gripper step never does."""
     dom, grip = _DOM.search(caption), _GRIP.search(caption)
     if spec is None or dom is None:
         return 0.5
     tag = _TAGS[dom["axis"]]
     if spec.gripper_event != GripperEvent.NONE:
-        return 0.0 if (grip and grip["event"] == spec.gripper_event.value) or tag == MotionTag.IDLE else 1.0
-    if spec.dominant_axis is None:
-        return 0.5
-    if tag == MotionTag.IDLE:
+        if (grip and grip["event"] == spec.gripper_event.value) or tag == MotionTag.IDLE:
+            return 0.0
+        return 2.0 if _moves(caption, MotionTag.XY) or _moves(caption, MotionTag.Z) else 1.0
+    if grip:
+        return 2.0
+    if spec.dominant_axis is None or tag == MotionTag.IDLE:
         return 0.5
     sign = {"+": 1, "-": -1}.get(dom["sign"], 0)
-    fits = tag == spec.dominant_axis and (spec.direction == 0 or sign in (0, spec.direction))
-    return 0.0 if fits else 1.0
+    if tag == spec.dominant_axis and (spec.direction == 0 or sign in (0, spec.direction)):
+        return 0.5 if any(_moves(caption, a) for a in _KIN[tag] if a is not tag) else 0.0
+    return 0.5 if _own_axis_moves(caption, spec) else 1.0
 
 
 def _align(specs: list[PrimitiveSpec | None], captions: Sequence[str]) -> list[int]:
-    """Monotone assignment of frames to steps (>= 1 frame each) minimizing total cost."""
+    """Monotone assignment of frames to steps (>= 1 frame each) minimizing total cost; a frame
+    that fits two steps equally (idle, mixed) goes to the earlier one."""
     n_s, n_f = len(specs), len(captions)
     inf = float("inf")
-    cost = [[_frame_cost(c, s) for c in captions] for s in specs]
+    cost = [[_frame_cost(c, s) + 1e-3 * si for c in captions] for si, s in enumerate(specs)]
     dp = [[inf] * n_f for _ in range(n_s)]
     came_from_prev = [[False] * n_f for _ in range(n_s)]
     dp[0][0] = cost[0][0]
