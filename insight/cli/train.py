@@ -34,6 +34,10 @@ def train(
     if dataset is None:
         raise ValueError("missing DATASET (NAME@vN of a segmented dataset); see --help")
     load_policy_preset(preset)  # unknown names fail here, with a suggestion (before Prefect starts)
+    if out is not None:
+        from insight.schemas.dataset import check_name
+
+        check_name(out)
     st = get_store(store)
     if prefect:
         from insight.cli.server import prefect_api

@@ -18,7 +18,7 @@ def file_sha256(path: Path, chunk: int = 1 << 20) -> str:
     return h.hexdigest()
 
 
-def tree_sha256(root: Path, exclude: tuple[str, ...] = ("lineage.json",)) -> str:
+def tree_sha256(root: Path, exclude: tuple[str, ...] = ("lineage.json", "README.md")) -> str:
     """Hash of relative paths and file contents, independent of mtimes and walk order."""
     h = hashlib.sha256()
     for p in sorted(q for q in Path(root).rglob("*") if q.is_file()):
