@@ -38,6 +38,8 @@ def parse_reply(text: str, model: type[M]) -> M:
         data = json.loads(body)
     except json.JSONDecodeError as e:
         raise ReplyRejected(f"not valid JSON ({e.msg} at line {e.lineno} column {e.colno})") from e
+    except RecursionError:  # a reply nested thousands deep: no schema has that shape
+        raise ReplyRejected("JSON nested too deeply") from None
     if not isinstance(data, dict):
         raise ReplyRejected(f"expected a JSON object, got {type(data).__name__}")
     try:

@@ -15,15 +15,11 @@ from tests.reliability.kills import concurrent_case, kill_case
 
 #: chat replies whose failure is known and owned elsewhere: `parse_reply` (insight/vlm/validation.py)
 #: lets json's RecursionError out of a deeply nested reply; left out of the fast part until fixed
-KNOWN_OPEN = ("deep-content",)
-
-
 @dataclass
 class Size:
     mcap: int = 80
     batches: int = 2
     safety: int = 150
-    chat_known_open: bool = False
     kills: dict[str, int] = field(default_factory=lambda: {"publish": 3})
     kill_delay_s: dict[str, float] = field(default_factory=lambda: {
         "publish": 1.0, "ingest": 4.0, "segment": 6.0, "merge": 6.0, "train": 12.0})
@@ -31,7 +27,7 @@ class Size:
 
 
 FAST = Size()
-LONG = Size(mcap=300, batches=6, safety=400, chat_known_open=True, concurrent=3,
+LONG = Size(mcap=300, batches=6, safety=400, concurrent=3,
             kills={"publish": 16, "ingest": 12, "segment": 8, "merge": 8, "train": 8})
 
 
@@ -46,7 +42,7 @@ def run_suite(work: Path, size: Size, seed: int = 20) -> Tally:
     tally.run(cases.mcap_cases(rng, recs, work / "mcap", size.mcap))
     tally.run(cases.batch_case(recs, work / "batch", int(rng.integers(2**31))) for _ in range(size.batches))
     tally.run(cases.name_cases(work / "names"))
-    chat = [n for n in sorted(cases.chat_replies()) if size.chat_known_open or n not in KNOWN_OPEN]
+    chat = sorted(cases.chat_replies())
     with ScriptedServer() as server:
         tally.run(cases.chat_cases(server, chat))
     tally.run(cases.safety_cases(rng, size.safety))
