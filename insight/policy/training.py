@@ -15,6 +15,7 @@ import shutil
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import torch
 
@@ -53,7 +54,30 @@ META_FILE = "insight_policy.json"  # what the runner needs beside LeRobot's file
 StepHook = Callable[[int, float], None]
 
 
-def train(
+@dataclasses.dataclass
+class Session:
+    """A run set up and ready to step: what `train` loops over (and benchmarks/train_speed.py times)."""
+
+    preset: PolicyPreset
+    steps: int
+    step: int
+    root: Path
+    parents: list[DatasetRef]
+    out: str
+    init_dir: Path | None
+    run_dir: Path
+    cfg: Any
+    tcfg: TrainPipelineConfig
+    policy: torch.nn.Module
+    pre: Any
+    post: Any
+    optimizer: torch.optim.Optimizer
+    scheduler: Any
+    data: ProgressChunks
+    loader: torch.utils.data.DataLoader
+
+
+def prepare(
     dataset: str | Path,
     preset: str | PolicyPreset = "cpu-small",
     *,
@@ -62,14 +86,8 @@ def train(
     init_from: str | Path | None = None,
     out: str | None = None,
     store: Store | None = None,
-    on_step: StepHook | None = None,
-) -> Path:
-    """Train `preset` on a segmented dataset (`NAME@vN` in the store, or a dataset dir).
-
-    `init_from` (a checkpoint ref or dir) starts from those weights (its LoRA adapter for LoRA
-    presets) instead of the preset's init; `resume` continues this run's last checkpoint.
-    `on_step(step, loss)` is called after every update. Returns the published checkpoint dir.
-    """
+) -> Session:
+    """Build the policy, processors, optimizer and data loader of a run (see `train`)."""
     store = store or Store()
     preset = load_policy_preset(preset) if isinstance(preset, str) else preset
     steps = steps or preset.train.steps
@@ -117,34 +135,62 @@ def train(
     # own generator: creating the loader iterator must not draw from the (restored) global RNG
     loader = torch.utils.data.DataLoader(data, batch_size=tcfg.batch_size, sampler=sampler, num_workers=0,
                                          generator=torch.Generator().manual_seed(preset.train.seed))
-    batches = cycle(loader)
-    grad_clip = tcfg.optimizer.grad_clip_norm
-    policy.train()
-    loss_value, t0, start_step = float("nan"), time.perf_counter(), step
-    while step < steps:
-        batch = pre(next(batches))
-        loss, _ = policy.forward(batch)
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(policy.parameters(), grad_clip)
-        optimizer.step()
-        optimizer.zero_grad()
-        if scheduler is not None:
-            scheduler.step()
-        step += 1
-        loss_value = float(loss.item())
-        if step % preset.train.save_freq == 0 or step == steps:
-            _save(run_dir, tcfg, step, steps, policy, optimizer, scheduler, pre, post, cfg)
-        if on_step is not None:
-            on_step(step, loss_value)
-    step_s = (time.perf_counter() - t0) / max(step - start_step, 1)
+    return Session(preset, steps, step, root, parents, out, init_dir, run_dir, cfg, tcfg, policy, pre, post,
+                   optimizer, scheduler, data, loader)
 
-    with store.publish(out, kind="checkpoint", stage="train", parents=parents,
-                       config=preset.model_dump(mode="json")) as pub:
+
+def update(s: Session, batch: dict) -> torch.Tensor:
+    """One optimizer step on a preprocessed batch; returns the loss."""
+    loss, _ = s.policy.forward(batch)
+    loss.backward()
+    torch.nn.utils.clip_grad_norm_(s.policy.parameters(), s.tcfg.optimizer.grad_clip_norm)
+    s.optimizer.step()
+    s.optimizer.zero_grad()
+    if s.scheduler is not None:
+        s.scheduler.step()
+    return loss
+
+
+def train(
+    dataset: str | Path,
+    preset: str | PolicyPreset = "cpu-small",
+    *,
+    steps: int | None = None,
+    resume: bool = False,
+    init_from: str | Path | None = None,
+    out: str | None = None,
+    store: Store | None = None,
+    on_step: StepHook | None = None,
+) -> Path:
+    """Train `preset` on a segmented dataset (`NAME@vN` in the store, or a dataset dir).
+
+    `init_from` (a checkpoint ref or dir) starts from those weights (its LoRA adapter for LoRA
+    presets) instead of the preset's init; `resume` continues this run's last checkpoint.
+    `on_step(step, loss)` is called after every update. Returns the published checkpoint dir.
+    """
+    store = store or Store()
+    s = prepare(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out, store=store)
+    batches = cycle(s.loader)
+    s.policy.train()
+    loss_value, t0, start_step = float("nan"), time.perf_counter(), s.step
+    while s.step < s.steps:
+        loss = update(s, s.pre(next(batches)))
+        s.step += 1
+        loss_value = float(loss.item())
+        if s.step % s.preset.train.save_freq == 0 or s.step == s.steps:
+            _save(s.run_dir, s.tcfg, s.step, s.steps, s.policy, s.optimizer, s.scheduler, s.pre, s.post, s.cfg)
+        if on_step is not None:
+            on_step(s.step, loss_value)
+    step_s = (time.perf_counter() - t0) / max(s.step - start_step, 1)
+
+    last = s.run_dir / CHECKPOINTS_DIR / LAST_CHECKPOINT_LINK
+    with store.publish(s.out, kind="checkpoint", stage="train", parents=s.parents,
+                       config=s.preset.model_dump(mode="json")) as pub:
         shutil.copytree(last.resolve() / build.PRETRAINED_DIR, pub.path / build.PRETRAINED_DIR)
         info = {
-            "preset": preset.name, "steps": step, "final_loss": loss_value, "step_s": step_s,
-            "dataset": [str(p) for p in parents] or str(root), "vocabulary": vocabulary(data.meta),
-            "image_size": preset.train.image_size, "init_from": str(init_dir) if init_dir else None,
+            "preset": s.preset.name, "steps": s.step, "final_loss": loss_value, "step_s": step_s,
+            "dataset": [str(p) for p in s.parents] or str(s.root), "vocabulary": vocabulary(s.data.meta),
+            "image_size": s.preset.train.image_size, "init_from": str(s.init_dir) if s.init_dir else None,
         }
         (pub.path / META_FILE).write_text(json.dumps(info, indent=2))
         pub.extra.update(info)
