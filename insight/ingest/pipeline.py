@@ -171,7 +171,7 @@ def ingest_files(inputs: Sequence[str | Path], dataset: str, *, store: Store | s
     results: list[FileManifest | str] = []
     with progress_bar(show_progress) as bar:
         tid = bar.add_task("decoding files", total=len(files)) if bar else None
-        with ThreadPoolExecutor(len(os.sched_getaffinity(0))) as pool:  # JPEG decoding releases the GIL
+        with ThreadPoolExecutor(os.cpu_count() or 1) as pool:  # JPEG decoding releases the GIL
             for r in pool.map(decode, files):
                 results.append(r)
                 if bar:

@@ -160,7 +160,7 @@ def write_dataset(root: Path, repo_id: str, fps: int, manifests: list[FileManife
                   on_episode: Callable[[int], None] | None = None, workers: int | None = None) -> Path:
     """One episode per manifest, in order, into `root` (which must not exist); returns `root`.
 
-    Episodes are encoded `workers` at a time (default: the usable cores); an error removes nothing
+    Episodes are encoded `workers` at a time (default: one per core); an error removes nothing
     here, the caller's staging directory is discarded whole.
     """
     from lerobot.configs import rgb_encoder_defaults
@@ -181,7 +181,7 @@ def write_dataset(root: Path, repo_id: str, fps: int, manifests: list[FileManife
 
     try:
         episodes: list[_Encoded] = []
-        with ThreadPoolExecutor(max_workers=workers or len(os.sched_getaffinity(0))) as pool:
+        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
             for i, e in enumerate(pool.map(encode, range(len(manifests)))):
                 episodes.append(e)
                 if on_episode:
