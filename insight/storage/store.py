@@ -88,7 +88,7 @@ class Store:
         try:
             for sub in ("staging", "locks"):
                 (self.root / sub).mkdir(parents=True, exist_ok=True)
-            probe = self.root / "staging" / f".probe-{os.getpid()}"
+            probe = self.root / "staging" / f".probe-{os.getpid()}-{uuid.uuid4().hex[:12]}"  # one per thread
             probe.touch()
             probe.unlink()
         except OSError as e:

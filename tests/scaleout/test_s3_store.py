@@ -32,7 +32,7 @@ def test_conditional_put_refuses_an_existing_version(bucket):
 
 def test_concurrent_publishers_get_successive_versions(bucket):
     url = f"s3://{bucket}/lab"
-    barrier, refs = threading.Barrier(4), {}
+    barrier, refs = threading.Barrier(4, timeout=120), {}  # a publisher that fails breaks it, not hangs
 
     def run(i: int) -> None:
         refs[i] = _publish(url, "race", f"publisher {i}", barrier)
