@@ -46,9 +46,10 @@ class EvalReport(BaseModel):
 def funnel(results: list[TrialResult]) -> list[FunnelStep]:
     """Per-primitive funnel over the plans' step positions (plans may differ in length)."""
     steps: list[FunnelStep] = []
-    length = max((len(r.plan.primitive_sequence) for r in results), default=0)
+    plans = [r.plan.primitive_sequence for r in results if r.plan is not None]
+    length = max((len(p) for p in plans), default=0)
     for i in range(length):
-        label = next(r.plan.primitive_sequence[i] for r in results if len(r.plan.primitive_sequence) > i)
+        label = next(p[i] for p in plans if len(p) > i)
         attempted = succeeded = 0
         for r in results:
             if len(r.primitives) > i:

@@ -48,7 +48,7 @@ class PrimitiveRecord(BaseModel):
 
 class TrialResult(BaseModel):
     seed: int
-    plan: Plan
+    plan: Plan | None = None  # None: the VLM gave no usable plan (the trial failed with that error)
     primitives: list[PrimitiveRecord] = Field(default_factory=list)
     verdict: OracleVerdict | None = None
     operator_override: bool = False  # a person replaced the oracle's verdict (real robot)
@@ -129,14 +129,14 @@ def run_trial(
     exec_s += time.perf_counter() - t
     before = obs.images["scene"]
     grounding = env if isinstance(env, GroundingSource) else None
-    if plan is None:
-        t = time.perf_counter()
-        plan = vlm.plan(instruction, sorted(vocabulary), _images(obs))
-        vlm_s += time.perf_counter() - t
     result = TrialResult(seed=seed, plan=plan)
     out = TrialOutput(result=result)
     previous: GapProposal | None = None
     try:
+        if plan is None:  # a plan the VLM cannot give even after its repair turn fails this trial only
+            t = time.perf_counter()
+            plan = result.plan = vlm.plan(instruction, sorted(vocabulary), _images(obs))
+            vlm_s += time.perf_counter() - t
         for label in plan.primitive_sequence:
             check = completion_check_for(label)
             if label in vocabulary or unknown_on_policy:

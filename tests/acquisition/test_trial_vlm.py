@@ -125,3 +125,12 @@ def test_evaluation_without_ground_truth_is_judged_by_the_oracle(env):
 
     grounded = evaluate(env, yes, _idle, task="flip", instruction="flip", vocabulary=vocab, seeds=[0])
     assert grounded.judged_by == TRUTH and grounded.successes == 0 and grounded.oracle_successes == 1
+
+
+def test_a_plan_the_vlm_cannot_give_fails_the_trial_not_the_flywheel(env):
+    """A merged step re-asked and merged again: the trial is a failure with its cause, nothing raises."""
+    vlm = make_vlm({"type": "sim", "sim": {"plan_merge_rate": 1.0}}, grounding=env)
+    r = run_trial(env, vlm, _idle, instruction=env.task_spec().instruction,
+                  vocabulary=set(load_task_spec("pick_place").labels()), seed=0).result
+    assert r.plan is None and not r.accepted and "after one repair attempt" in r.error
+    assert r.failure_cause().startswith("error: VLMError")
