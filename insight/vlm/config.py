@@ -84,9 +84,10 @@ class SimErrorModel(_Section):
         """P(the judgement is wrong) for a state `margin` units from the threshold."""
         base = self.rate(f"{role}_false_negative_rate" if truth else f"{role}_false_positive_rate")
         width = self.scaled("boundary_width")
-        if width <= 0.0 or not math.isfinite(margin):
-            return min(base, 0.5) if width > 0.0 else base
-        return min(0.5, base + (0.5 - min(base, 0.5)) * math.exp(-abs(margin) / width))
+        if width <= 0.0:
+            return base
+        base = min(base, 0.5)
+        return base if not math.isfinite(margin) else base + (0.5 - base) * math.exp(-abs(margin) / width)
 
 
 class ReplayConfig(_Section):

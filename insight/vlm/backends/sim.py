@@ -39,6 +39,7 @@ _TAGS = {"x": MotionTag.XY, "y": MotionTag.XY, "xy": MotionTag.XY, "z": MotionTa
 #: first-word synonyms a planner substitutes; the result is not a known label (the plan is re-asked)
 _SYNONYMS = {"move": "bring", "close": "shut", "open": "release", "lift": "raise", "lower": "bring down",
              "push": "shove", "pull": "draw", "rotate": "turn", "tilt": "tip", "twist": "turn"}
+_AS_GIVEN = "as the task structure gives it"  # a plan's reasoning when no planning error was drawn
 
 
 def _registry_lookup(instruction: str) -> TaskSpec | None:
@@ -122,7 +123,7 @@ class SimVLM(VLM):
         vocab = set(f["vocabulary"])
         labels, notes = spec.labels(), [p.note for p in spec.plan]
         listed = [lab for lab in labels if lab not in vocab]
-        what = "as the task structure gives it"
+        what = _AS_GIVEN
         if role == "plan":  # segmentation's plan stays exact: it labels the base demos
             labels, notes, listed, what = self._misplan(labels, notes, listed, vocab, rng)
         gaps = list(dict.fromkeys(lab for lab in listed if lab in labels))
@@ -157,7 +158,7 @@ class SimVLM(VLM):
             labels[i:i + 2] = [f"{labels[i]} and {labels[i + 1]}"]
             notes[i:i + 2] = [f"{notes[i]}; {notes[i + 1]}".strip("; ")]
             return labels, notes, listed, f"with steps {i + 1} and {i + 2} merged"
-        return labels, notes, listed, "as the task structure gives it"
+        return labels, notes, listed, _AS_GIVEN
 
     def _segment_plan(self, f: dict, rng: random.Random) -> Plan:
         return self._plan(f, rng, "segment_plan")
