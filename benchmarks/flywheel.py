@@ -35,7 +35,9 @@ from insight.storage import Store
 def _counts(text: str) -> list[int]:
     counts = [int(x) for x in text.split(",") if x.strip()]
     if not counts or any(c <= 0 for c in counts) or counts != sorted(set(counts)):
-        raise argparse.ArgumentTypeError(f"expected increasing positive counts like 25,50,100, got {text!r}")
+        raise argparse.ArgumentTypeError(
+            f"expected increasing positive counts like 25,50,100, got {text!r}"
+        )
     return counts
 
 
@@ -52,53 +54,98 @@ def main() -> None:
     ap.add_argument("--store", default=os.environ.get("INSIGHT_HOME"))
     ap.add_argument("--base", help="segmented base dataset NAME@vN (with --checkpoint)")
     ap.add_argument("--checkpoint", help="base policy NAME@vN trained on --base")
-    ap.add_argument("--vlm", default=None, help="configs/vlm preset (default: the skill's, i.e. the fallible sim)")
-    ap.add_argument("--no-oracle", action="store_true", help="ablation: accept every trial without error")
-    ap.add_argument("--failure-aware", action="store_true", help="rejected attempts feed the next proposal")
+    ap.add_argument(
+        "--vlm",
+        default=None,
+        help="configs/vlm preset (default: the skill's, i.e. the fallible sim)",
+    )
+    ap.add_argument(
+        "--no-oracle", action="store_true", help="ablation: accept every trial without error"
+    )
+    ap.add_argument(
+        "--failure-aware", action="store_true", help="rejected attempts feed the next proposal"
+    )
     ap.add_argument("--eval-seeds", type=int, default=None, help="first held-out evaluation seed")
-    ap.add_argument("--curve", type=_counts, default=None, metavar="N1,N2,...",
-                    help="accepted counts to retrain and evaluate at (a success curve; needs --base)")
+    ap.add_argument(
+        "--curve",
+        type=_counts,
+        default=None,
+        metavar="N1,N2,...",
+        help="accepted counts to retrain and evaluate at (a success curve; needs --base)",
+    )
     a = ap.parse_args()
     if a.curve and not a.base:
         ap.error("--curve needs --base and --checkpoint")
     if bool(a.base) != bool(a.checkpoint):
         ap.error("--base and --checkpoint go together")
-    variant = dict(vlm=a.vlm, oracle=False if a.no_oracle else None,
-                   failure_aware=True if a.failure_aware else None, eval_seed_offset=a.eval_seeds)
+    variant = dict(
+        vlm=a.vlm,
+        oracle=False if a.no_oracle else None,
+        failure_aware=True if a.failure_aware else None,
+        eval_seed_offset=a.eval_seeds,
+    )
     if not a.base and any(v is not None for v in variant.values()):
-        ap.error("--vlm, --no-oracle, --failure-aware and --eval-seeds need --base and --checkpoint")
-    size = demo_flows.DemoSize(demos=a.demos, train_steps=a.train_steps, max_trials=a.max_trials,
-                               target_successes=a.target, retrain_steps=a.retrain_steps,
-                               eval_episodes=a.eval, retention_episodes=a.retention)
+        ap.error(
+            "--vlm, --no-oracle, --failure-aware and --eval-seeds need --base and --checkpoint"
+        )
+    size = demo_flows.DemoSize(
+        demos=a.demos,
+        train_steps=a.train_steps,
+        max_trials=a.max_trials,
+        target_successes=a.target,
+        retrain_steps=a.retrain_steps,
+        eval_episodes=a.eval,
+        retention_episodes=a.retention,
+    )
     st = Store(a.store)
     t0 = time.perf_counter()
     if a.base:
         for target in a.curve or [a.target]:
-            summary = flywheel(a.skill, checkpoint=a.checkpoint, base=a.base, max_trials=a.max_trials,
-                               target_successes=target, retrain_steps=a.retrain_steps, eval_episodes=a.eval,
-                               retention_episodes=a.retention, store=str(st.root), **variant)
+            summary = flywheel(
+                a.skill,
+                checkpoint=a.checkpoint,
+                base=a.base,
+                max_trials=a.max_trials,
+                target_successes=target,
+                retrain_steps=a.retrain_steps,
+                eval_episodes=a.eval,
+                retention_episodes=a.retention,
+                store=str(st.root),
+                **variant,
+            )
             if a.curve:
                 p = summary.curve[-1]
-                print(f"curve point: target {target}: {p.acquired_episodes} acquired in {p.trials} trials, "
-                      f"end-to-end {100 * p.success_rate:.0f}%, retention "
-                      + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention), flush=True)
+                print(
+                    f"curve point: target {target}: {p.acquired_episodes} acquired in {p.trials} trials, "
+                    f"end-to-end {100 * p.success_rate:.0f}%, retention "
+                    + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention),
+                    flush=True,
+                )
             if summary.accepted < target:
                 break  # the trial budget ran out: a bigger target would rerun the same data
     else:
-        summary = demo_flows.demo(skill=a.skill, from_scratch=True, size=size.model_dump(), store=str(st.root))
+        summary = demo_flows.demo(
+            skill=a.skill, from_scratch=True, size=size.model_dump(), store=str(st.root)
+        )
     wall = time.perf_counter() - t0
     show_summary(summary, st.root)
     e, o = summary.evaluation, summary.oracle
-    pr = (f"oracle precision {pct(o.precision)} recall {pct(o.recall)} "
-          f"({o.true_successes}/{o.judged} trials truly succeeded)" if o else "oracle -")
-    print(f"\n{a.skill} [vlm {summary.vlm}{'' if summary.oracle_used else ', no oracle'}"
-          f"{', failure-aware' if summary.failure_aware else ''}]: trials {summary.trials}, accepted "
-          f"{summary.accepted} (yield {100 * summary.yield_rate:.0f}%), {pr}, acquired episodes "
-          f"{summary.acquired_episodes}, end-to-end {e.successes}/{e.episodes} ({100 * e.success_rate:.0f}%, "
-          f"seeds {e.seeds[0]}-{e.seeds[-1]}, judged by {e.judged_by}; oracle said {e.oracle_successes}; "
-          f"{e.undone_by_home} failed only on the retreat home), retention "
-          + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention)
-          + f", wall {wall / 60:.1f} min")
+    pr = (
+        f"oracle precision {pct(o.precision)} recall {pct(o.recall)} "
+        f"({o.true_successes}/{o.judged} trials truly succeeded)"
+        if o
+        else "oracle -"
+    )
+    print(
+        f"\n{a.skill} [vlm {summary.vlm}{'' if summary.oracle_used else ', no oracle'}"
+        f"{', failure-aware' if summary.failure_aware else ''}]: trials {summary.trials}, accepted "
+        f"{summary.accepted} (yield {100 * summary.yield_rate:.0f}%), {pr}, acquired episodes "
+        f"{summary.acquired_episodes}, end-to-end {e.successes}/{e.episodes} ({100 * e.success_rate:.0f}%, "
+        f"seeds {e.seeds[0]}-{e.seeds[-1]}, judged by {e.judged_by}; oracle said {e.oracle_successes}; "
+        f"{e.undone_by_home} failed only on the retreat home), retention "
+        + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention)
+        + f", wall {wall / 60:.1f} min"
+    )
     print(f"paper: {PAPER.get(a.skill, '-')}")
 
 

@@ -30,10 +30,14 @@ def _recording(path: Path, frames: int, size: int, seed: int) -> None:
     base = rng.integers(0, 255, (size, size, 3), dtype=np.uint8)
     with DemoRecorder(path, task="benchmark", start_ns=1_700_000_000_000_000_000) as rec:
         for k in range(frames):
-            state = np.array([0.4 + 0.002 * k, 0.0, 0.3, np.pi, 0.0, 0.005 * k, float(k > frames // 2)],
-                             np.float32)
+            state = np.array(
+                [0.4 + 0.002 * k, 0.0, 0.3, np.pi, 0.0, 0.005 * k, float(k > frames // 2)],
+                np.float32,
+            )
             imgs = {c: np.roll(base, k + 7 * i, axis=1) for i, c in enumerate(("scene", "wrist"))}
-            rec.write(Observation(state, imgs), np.r_[0.002, 0, 0, 0, 0, 0.005, float(k > frames // 2)])
+            rec.write(
+                Observation(state, imgs), np.r_[0.002, 0, 0, 0, 0, 0.005, float(k > frames // 2)]
+            )
 
 
 def _encode(job: tuple[Path, Path, int]) -> None:
@@ -56,6 +60,7 @@ def main() -> None:
     from insight.ingest import ingest_files
     from insight.ingest.cache import FileManifest, cache_dir, load_episode
     from insight.storage import Store
+
     t_import = time.perf_counter() - t
 
     work = Path(tempfile.mkdtemp(prefix="insight-bench-"))
@@ -85,8 +90,10 @@ def main() -> None:
         list(pool.map(_encode, jobs))
     t_enc = time.perf_counter() - t
 
-    print(f"{args.files} files x {args.frames} recorded frames, 2 cameras {args.size}x{args.size}; "
-          f"{frames} dataset frames")
+    print(
+        f"{args.files} files x {args.frames} recorded frames, 2 cameras {args.size}x{args.size}; "
+        f"{frames} dataset frames"
+    )
     print(f"ingest (decode + write dataset): {t_cold:7.2f} s  {frames / t_cold:8.1f} frames/s")
     print(f"ingest, cached decode          : {t_warm:7.2f} s  {frames / t_warm:8.1f} frames/s")
     print(f"lerobot encoder alone          : {t_enc:7.2f} s  {frames / t_enc:8.1f} frames/s")

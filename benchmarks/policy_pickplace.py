@@ -17,8 +17,8 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
-from insight.ingest.sources import episode_sources
 from insight.acquisition.task_plan import run_task_plan
+from insight.ingest.sources import episode_sources
 from insight.policy.runner import load_policy
 from insight.policy.training import train
 from insight.storage import Store
@@ -50,7 +50,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=50)
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--max-steps", type=int, default=150, help="step limit per primitive")
-    ap.add_argument("--checkpoint", default=None, help="skip training, evaluate this checkpoint dir")
+    ap.add_argument(
+        "--checkpoint", default=None, help="skip training, evaluate this checkpoint dir"
+    )
     ap.add_argument("--n-action-steps", type=int, default=None, help="override the checkpoint's")
     args = ap.parse_args()
 
@@ -62,14 +64,24 @@ def main() -> None:
     else:
         if overlap := sorted(set(known) & set(seeds)):
             raise SystemExit(f"evaluation seeds {overlap[:5]}... are demo seeds of {args.dataset}")
-        print(f"demo seeds of {args.dataset}: {len(known)} demos, {len(set(known))} distinct, "
-              f"none among the evaluation seeds")
+        print(
+            f"demo seeds of {args.dataset}: {len(known)} demos, {len(set(known))} distinct, "
+            f"none among the evaluation seeds"
+        )
     if args.checkpoint:
         ckpt, train_s = args.checkpoint, float("nan")
     else:
         t0 = time.perf_counter()
-        ckpt = train(args.dataset, "cpu-small", steps=args.steps, store=store, out="bench-pickplace",
-                     on_step=lambda s, loss: print(f"step {s} loss {loss:.4f}", flush=True) if s % 200 == 0 else None)
+        ckpt = train(
+            args.dataset,
+            "cpu-small",
+            steps=args.steps,
+            store=store,
+            out="bench-pickplace",
+            on_step=lambda s, loss: (
+                print(f"step {s} loss {loss:.4f}", flush=True) if s % 200 == 0 else None
+            ),
+        )
         train_s = time.perf_counter() - t0
     policy = load_policy(ckpt, n_action_steps=args.n_action_steps)
     done, ends = defaultdict(int), defaultdict(lambda: defaultdict(int))
@@ -81,12 +93,17 @@ def main() -> None:
         for p in res.primitives:
             done[p.label] += bool(p.truth_done)
             ends[p.label][p.ended_by] += 1
-        print(f"seed {seed}: {'ok' if ok else 'fail'} "
-              + " ".join(f"{int(bool(p.truth_done))}/{p.ended_by[:4]}" for p in res.primitives)
-              + (f" ({res.error})" if res.error else ""), flush=True)
+        print(
+            f"seed {seed}: {'ok' if ok else 'fail'} "
+            + " ".join(f"{int(bool(p.truth_done))}/{p.ended_by[:4]}" for p in res.primitives)
+            + (f" ({res.error})" if res.error else ""),
+            flush=True,
+        )
     n = len(seeds)
-    print(f"\ncheckpoint {ckpt} (n_action_steps {policy.config.n_action_steps})\n"
-          f"training time: {train_s / 60:.1f} min")
+    print(
+        f"\ncheckpoint {ckpt} (n_action_steps {policy.config.n_action_steps})\n"
+        f"training time: {train_s / 60:.1f} min"
+    )
     for label, k in done.items():
         print(f"  {label:28s} done {k}/{n} ({100 * k / n:.0f}%)  ended by {dict(ends[label])}")
     print(f"end-to-end success on {n} held-out seeds: {successes}/{n} ({100 * successes / n:.0f}%)")

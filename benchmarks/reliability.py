@@ -32,7 +32,9 @@ def main() -> int:
     started = time.monotonic()
     with tempfile.TemporaryDirectory() as tmp:
         tally = run_suite(Path(tmp), FAST if args.quick else LONG, seed=args.seed)
-    print_counts(tally, f"reliability, {'fast' if args.quick else 'long'} part, seed {args.seed}", started)
+    print_counts(
+        tally, f"reliability, {'fast' if args.quick else 'long'} part, seed {args.seed}", started
+    )
     return 1 if tally.bad() else 0
 
 

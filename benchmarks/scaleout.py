@@ -38,8 +38,13 @@ def base_store(root: Path):
     st = Store(root / "store")
     record_demos("pick_place", 2, root / "demos")
     ingest_files([root / "demos"], "pick_place-demos", store=st)
-    segment_dataset(st, "pick_place-demos", "pick_place-primitives", method="vlm",
-                    vlm=make_vlm(load_vlm_preset("sim"), store=st))
+    segment_dataset(
+        st,
+        "pick_place-demos",
+        "pick_place-primitives",
+        method="vlm",
+        vlm=make_vlm(load_vlm_preset("sim"), store=st),
+    )
     train("pick_place-primitives", "cpu-small", steps=2, store=st)
     return st
 
@@ -48,21 +53,31 @@ def skill_yaml(root: Path, skill: str, name: str, trials: int, offset: int, step
     data = yaml.safe_load((ROOT / "configs" / "skills" / f"{skill}.yaml").read_text())
     vlm = root / "vlm-grounded.yaml"
     vlm.write_text(yaml.safe_dump({"type": "sim", "sim": {"seed": 0}}))
-    data.update(name=name, max_trials=trials, target_successes=trials + 1, trial_seed_offset=offset,
-                max_primitive_steps=steps, vlm=str(vlm))
+    data.update(
+        name=name,
+        max_trials=trials,
+        target_successes=trials + 1,
+        trial_seed_offset=offset,
+        max_primitive_steps=steps,
+        vlm=str(vlm),
+    )
     path = root / f"{name}.yaml"
     path.write_text(yaml.safe_dump(data))
     return str(path)
 
 
-def measure(st, root: Path, skill: str, workers: int, trials: int, steps: int) -> tuple[float, float, float]:
+def measure(
+    st, root: Path, skill: str, workers: int, trials: int, steps: int
+) -> tuple[float, float, float]:
     """(warm trials/min, cold trials/min incl. cluster start and warm-up, mean seconds a trial ran)."""
     from distributed import LocalCluster
 
     from insight.flows.flywheel import acquire
 
     t0 = time.perf_counter()
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
+    with LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cl:
         warm = skill_yaml(root, skill, f"warm{workers}", workers, 70_000 + 1000 * workers, steps)
         acquire(warm, store=str(st.root), runner=cl.scheduler_address)
         t1 = time.perf_counter()
@@ -70,7 +85,11 @@ def measure(st, root: Path, skill: str, workers: int, trials: int, steps: int) -
         m = acquire(timed, store=str(st.root), runner=cl.scheduler_address)
         t2 = time.perf_counter()
     assert m.trials == trials, m
-    return 60 * trials / (t2 - t1), 60 * (trials + workers) / (t2 - t0), (m.vlm_s + m.exec_s) / trials
+    return (
+        60 * trials / (t2 - t1),
+        60 * (trials + workers) / (t2 - t0),
+        (m.vlm_s + m.exec_s) / trials,
+    )
 
 
 def main() -> None:
@@ -85,10 +104,14 @@ def main() -> None:
         root = Path(tmp)
         st = base_store(root)
         rates = {n: measure(st, root, a.skill, n, a.trials, a.steps) for n in (1, 2)}
-    print(f"\n{a.trials} trials of {a.skill} per run, {os.cpu_count()} CPU(s), load {os.getloadavg()[0]:.1f}")
+    print(
+        f"\n{a.trials} trials of {a.skill} per run, {os.cpu_count()} CPU(s), load {os.getloadavg()[0]:.1f}"
+    )
     for n, (warm, cold, per_trial) in rates.items():
-        print(f"{n} worker(s): {warm:6.1f} trials/min warm   {cold:6.1f} trials/min cold (cluster start + "
-              f"warm-up)   {per_trial:5.2f} s in a trial")
+        print(
+            f"{n} worker(s): {warm:6.1f} trials/min warm   {cold:6.1f} trials/min cold (cluster start + "
+            f"warm-up)   {per_trial:5.2f} s in a trial"
+        )
     print(f"ratio 2/1: {rates[2][0] / rates[1][0]:.2f} warm, {rates[2][1] / rates[1][1]:.2f} cold")
 
 

@@ -34,10 +34,37 @@ def ensure_dataset(store, task: str, work: Path, episodes: int) -> str:
         return task
     mcap = work / "mcap" / task
     if len(list(mcap.glob("*.mcap"))) < episodes:
-        subprocess.run([sys.executable, "-m", "insight.cli.main", "sim", "record", "--task", task,
-                        "--episodes", str(episodes), "--out", str(mcap)], check=True)
-    subprocess.run([sys.executable, "-m", "insight.cli.main", "ingest", str(mcap), "-d", task,
-                    "--no-prefect", "--store", str(store.root)], check=True)
+        subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "insight.cli.main",
+                "sim",
+                "record",
+                "--task",
+                task,
+                "--episodes",
+                str(episodes),
+                "--out",
+                str(mcap),
+            ],
+            check=True,
+        )
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "insight.cli.main",
+            "ingest",
+            str(mcap),
+            "-d",
+            task,
+            "--no-prefect",
+            "--store",
+            str(store.root),
+        ],
+        check=True,
+    )
     return task
 
 
@@ -57,9 +84,21 @@ class Score:
     starts_hit: Counter = field(default_factory=Counter)  # label -> its start boundaries found
     starts_n: Counter = field(default_factory=Counter)
 
-    def add(self, other: "Score") -> None:
-        for f in ("tp", "n_pred", "n_true", "frames_ok", "frames", "demos", "vlm_calls", "seconds",
-                  "label_ok", "label_n", "starts_hit", "starts_n"):
+    def add(self, other: Score) -> None:
+        for f in (
+            "tp",
+            "n_pred",
+            "n_true",
+            "frames_ok",
+            "frames",
+            "demos",
+            "vlm_calls",
+            "seconds",
+            "label_ok",
+            "label_n",
+            "starts_hit",
+            "starts_n",
+        ):
             setattr(self, f, getattr(self, f) + getattr(other, f))
         self.failed += other.failed
 
@@ -67,17 +106,26 @@ class Score:
         p = self.tp / self.n_pred if self.n_pred else 0.0
         r = self.tp / self.n_true if self.n_true else 0.0
         f1 = 2 * p * r / (p + r) if p + r else 0.0
-        return {"P": f"{p:.3f}", "R": f"{r:.3f}", "F1": f"{f1:.3f}",
-                "label_acc": f"{self.frames_ok / max(self.frames, 1):.3f}",
-                "vlm/demo": f"{self.vlm_calls / max(self.demos, 1):.2f}",
-                "demos": str(self.demos), "failed": str(len(self.failed)),
-                "s/demo": f"{self.seconds / max(self.demos + len(self.failed), 1):.3f}"}
+        return {
+            "P": f"{p:.3f}",
+            "R": f"{r:.3f}",
+            "F1": f"{f1:.3f}",
+            "label_acc": f"{self.frames_ok / max(self.frames, 1):.3f}",
+            "vlm/demo": f"{self.vlm_calls / max(self.demos, 1):.2f}",
+            "demos": str(self.demos),
+            "failed": str(len(self.failed)),
+            "s/demo": f"{self.seconds / max(self.demos + len(self.failed), 1):.3f}",
+        }
 
 
 def _match(pred: list[int], true: list[int], tol: int) -> set[int]:
     """Indices of the true boundaries matched one-to-one within tol (greedy by distance)."""
-    pairs = sorted((abs(p - t), i, j) for i, p in enumerate(pred) for j, t in enumerate(true)
-                   if abs(p - t) <= tol)
+    pairs = sorted(
+        (abs(p - t), i, j)
+        for i, p in enumerate(pred)
+        for j, t in enumerate(true)
+        if abs(p - t) <= tol
+    )
     used_p, used_t = set(), set()
     for _, i, j in pairs:
         if i not in used_p and j not in used_t:
@@ -156,8 +204,12 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=50)
     ap.add_argument("--tasks", nargs="+", default=list(TASKS))
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
-    ap.add_argument("--vlm", default="sim", metavar="PRESET",
-                    help="configs/vlm preset: sim (default, fallible), sim_exact, sim_doubled")
+    ap.add_argument(
+        "--vlm",
+        default="sim",
+        metavar="PRESET",
+        help="configs/vlm preset: sim (default, fallible), sim_exact, sim_doubled",
+    )
     args = ap.parse_args()
     from insight.storage import Store
 
@@ -182,7 +234,10 @@ def main() -> None:
 def print_per_label(totals: dict[str, Score]) -> None:
     """Per true label, each method: frame accuracy and its start boundaries found."""
     labels = sorted({lab for t in totals.values() for lab in t.label_n})
-    print(f"\n{'true label':40s} " + " ".join(f"{m + ' acc':>16s} {'starts hit':>11s}" for m in totals))
+    print(
+        f"\n{'true label':40s} "
+        + " ".join(f"{m + ' acc':>16s} {'starts hit':>11s}" for m in totals)
+    )
     for lab in labels:
         cells = []
         for t in totals.values():

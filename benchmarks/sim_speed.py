@@ -11,10 +11,10 @@ from __future__ import annotations
 import argparse
 import time
 
-from insight.sim import make_env  # first: it picks the headless GL backend before mujoco loads
-
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
+
+from insight.sim import make_env  # first: it picks the headless GL backend before mujoco loads
 
 
 def main() -> None:
@@ -26,7 +26,10 @@ def main() -> None:
     env = make_env(args.task, width=args.size, height=args.size)
     rng = np.random.default_rng(0)
     env.reset(0)
-    actions = rng.uniform(-1, 1, (args.steps, 7)) * [0.01, 0.01, 0.01, 0.05, 0.05, 0.05, 0.5] + np.r_[np.zeros(6), 0.5]
+    actions = (
+        rng.uniform(-1, 1, (args.steps, 7)) * [0.01, 0.01, 0.01, 0.05, 0.05, 0.05, 0.5]
+        + np.r_[np.zeros(6), 0.5]
+    )
     env.step(actions[0])  # warm the renderer
     t0 = time.perf_counter()
     for a in actions:
@@ -51,9 +54,13 @@ def main() -> None:
     physics_rate = args.steps / (time.perf_counter() - t0)
     renderer.close()
     env.close()
-    print(f"task {args.task}, cameras {list(env.cameras)} at {args.size}x{args.size}, "
-          f"{env.substeps} substeps x {m.opt.timestep * 1000:g} ms per step")
-    print(f"env steps/s (2 cameras):            {env_rate:8.1f}  ({env_rate / env.control_hz:.1f}x real time)")
+    print(
+        f"task {args.task}, cameras {list(env.cameras)} at {args.size}x{args.size}, "
+        f"{env.substeps} substeps x {m.opt.timestep * 1000:g} ms per step"
+    )
+    print(
+        f"env steps/s (2 cameras):            {env_rate:8.1f}  ({env_rate / env.control_hz:.1f}x real time)"
+    )
     print(f"raw physics+render steps/s:         {raw_rate:8.1f}")
     print(f"env / raw ratio:                    {env_rate / raw_rate:8.2f}")
     print(f"raw physics only steps/s (no render): {physics_rate:6.1f}")

@@ -1,6 +1,6 @@
 """Scripted success over many seeds: base demos (target >= 95%) and acquisition oracles (>= 90%).
 
-    .venv/bin/python benchmarks/sim_tasks.py [--seeds 50] [--tasks flip drawer_close]
+.venv/bin/python benchmarks/sim_tasks.py [--seeds 50] [--tasks flip drawer_close]
 """
 
 from __future__ import annotations
@@ -19,7 +19,9 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=50)
     ap.add_argument("--tasks", nargs="*", default=None)
     args = ap.parse_args()
-    print(f"{'task':<24}{'kind':<13}{'scripted':<9}{'success':>12}{'target':>8}{'s/ep':>7}  failed seeds")
+    print(
+        f"{'task':<24}{'kind':<13}{'scripted':<9}{'success':>12}{'target':>8}{'s/ep':>7}  failed seeds"
+    )
     for name in args.tasks or list_tasks():
         env = make_env(name, cameras=())
         t0 = time.perf_counter()
@@ -29,8 +31,11 @@ def main() -> None:
         kind = env.task.kind
         mark = "ok" if ok / args.seeds >= TARGET[kind] else "LOW"
         who = "oracle" if kind == "acquisition" else "demo"
-        print(f"{name:<24}{kind:<13}{who:<9}{ok:>5}/{args.seeds:<3}{ok / args.seeds:>4.0%}"
-              f"{TARGET[kind]:>7.0%} {mark:<3}{dt:>5.2f}  {failed[:10]}", flush=True)
+        print(
+            f"{name:<24}{kind:<13}{who:<9}{ok:>5}/{args.seeds:<3}{ok / args.seeds:>4.0%}"
+            f"{TARGET[kind]:>7.0%} {mark:<3}{dt:>5.2f}  {failed[:10]}",
+            flush=True,
+        )
         env.close()
 
 

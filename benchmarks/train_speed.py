@@ -46,8 +46,12 @@ def main() -> None:
     ap.add_argument("--preset", default="cpu-small")
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--warmup", type=int, default=10)
-    ap.add_argument("--threads", type=int, default=None,
-                    help="torch intra-op threads for both loops (default: torch's, one per core)")
+    ap.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="torch intra-op threads for both loops (default: torch's, one per core)",
+    )
     args = ap.parse_args()
     logging.disable(logging.WARNING)
     import torch
@@ -85,21 +89,35 @@ def main() -> None:
     before = bare(n // 2)  # the bare loop runs before and after ours: the machine's load drifts
     marks: dict[int, tuple[float, float]] = {}
     t_run = time.perf_counter()
-    train(data, args.preset, steps=args.steps, store=store, out="bench-train-speed",
-          on_step=lambda step, _: marks.__setitem__(step, (time.perf_counter(), time.process_time())))
+    train(
+        data,
+        args.preset,
+        steps=args.steps,
+        store=store,
+        out="bench-train-speed",
+        on_step=lambda step, _: marks.__setitem__(step, (time.perf_counter(), time.process_time())),
+    )
     t_run = time.perf_counter() - t_run
     after = bare(n - n // 2)
     ours = [(marks[args.steps - 1][i] - marks[args.warmup][i]) / n for i in (0, 1)]
     base = [(before[i] + after[i]) / n for i in (0, 1)]
 
     batch = s.tcfg.batch_size
-    print(f"{args.preset} on {data}: batch {batch}, {n} timed steps, torch threads {torch.get_num_threads()}")
-    print(f"insight train          : {1 / ours[0]:7.2f} steps/s  {1000 * ours[0]:7.1f} ms/step wall, "
-          f"{1000 * ours[1]:7.1f} ms CPU (whole run {t_run:.1f} s: set-up, steps, checkpoint, publish)")
-    print(f"bare loop, in memory   : {1 / base[0]:7.2f} steps/s  {1000 * base[0]:7.1f} ms/step wall, "
-          f"{1000 * base[1]:7.1f} ms CPU")
+    print(
+        f"{args.preset} on {data}: batch {batch}, {n} timed steps, torch threads {torch.get_num_threads()}"
+    )
+    print(
+        f"insight train          : {1 / ours[0]:7.2f} steps/s  {1000 * ours[0]:7.1f} ms/step wall, "
+        f"{1000 * ours[1]:7.1f} ms CPU (whole run {t_run:.1f} s: set-up, steps, checkpoint, publish)"
+    )
+    print(
+        f"bare loop, in memory   : {1 / base[0]:7.2f} steps/s  {1000 * base[0]:7.1f} ms/step wall, "
+        f"{1000 * base[1]:7.1f} ms CPU"
+    )
     print(f"ratio ours / bare      : {base[0] / ours[0]:7.2f} wall, {base[1] / ours[1]:.2f} CPU")
-    print(f"data loader            : {1000 * loader:7.1f} ms/batch ({loader / ours[0]:.1%} of a step)")
+    print(
+        f"data loader            : {1000 * loader:7.1f} ms/batch ({loader / ours[0]:.1%} of a step)"
+    )
     print(f"preprocessor           : {1000 * pre:7.1f} ms/batch ({pre / ours[0]:.1%} of a step)")
 
 

@@ -30,7 +30,11 @@ class PresetError(ValueError):
 
 def config_dirs() -> list[Path]:
     """The search path: `$INSIGHT_CONFIG_PATH` entries, then the packaged configs/."""
-    extra = [Path(d).expanduser().resolve() for d in os.environ.get(CONFIG_PATH_ENV, "").split(os.pathsep) if d]
+    extra = [
+        Path(d).expanduser().resolve()
+        for d in os.environ.get(CONFIG_PATH_ENV, "").split(os.pathsep)
+        if d
+    ]
     return list(dict.fromkeys([*extra, CONFIG_ROOT]))
 
 
@@ -65,8 +69,10 @@ def preset_path(kind: str, name: str, what: str | None = None) -> Path:
     close = difflib.get_close_matches(name, list(files), n=1)
     hint = f"; did you mean {close[0]!r}?" if close else ""
     searched = ", ".join(str(d / kind) for d in config_dirs())
-    raise PresetError(f"unknown {what or kind + ' preset'} {name!r} (known: {', '.join(sorted(files)) or 'none'}; "
-                      f"searched {searched}){hint}")
+    raise PresetError(
+        f"unknown {what or kind + ' preset'} {name!r} (known: {', '.join(sorted(files)) or 'none'}; "
+        f"searched {searched}){hint}"
+    )
 
 
 def load_preset(kind: str, name: str) -> dict[str, Any]:

@@ -12,9 +12,14 @@ import numpy as np
 
 def _skew(k: np.ndarray) -> np.ndarray:
     z = np.zeros(k.shape[:-1])
-    return np.stack([np.stack([z, -k[..., 2], k[..., 1]], -1),
-                     np.stack([k[..., 2], z, -k[..., 0]], -1),
-                     np.stack([-k[..., 1], k[..., 0], z], -1)], -2)
+    return np.stack(
+        [
+            np.stack([z, -k[..., 2], k[..., 1]], -1),
+            np.stack([k[..., 2], z, -k[..., 0]], -1),
+            np.stack([-k[..., 1], k[..., 0], z], -1),
+        ],
+        -2,
+    )
 
 
 def rpy_to_matrix(rpy: np.ndarray) -> np.ndarray:
@@ -22,11 +27,14 @@ def rpy_to_matrix(rpy: np.ndarray) -> np.ndarray:
     rpy = np.asarray(rpy, dtype=np.float64)
     r, p, y = rpy[..., 0], rpy[..., 1], rpy[..., 2]
     cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.stack([
-        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-        np.stack([-sp, cp * sr, cp * cr], -1),
-    ], -2)
+    return np.stack(
+        [
+            np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+            np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+            np.stack([-sp, cp * sr, cp * cr], -1),
+        ],
+        -2,
+    )
 
 
 def matrix_to_rpy(m: np.ndarray) -> np.ndarray:
@@ -35,7 +43,9 @@ def matrix_to_rpy(m: np.ndarray) -> np.ndarray:
     pitch = np.arcsin(np.clip(-m[..., 2, 0], -1.0, 1.0))
     locked = np.abs(m[..., 2, 0]) >= 1.0 - 1e-9
     roll = np.where(locked, 0.0, np.arctan2(m[..., 2, 1], m[..., 2, 2]))
-    yaw = np.where(locked, np.arctan2(-m[..., 0, 1], m[..., 1, 1]), np.arctan2(m[..., 1, 0], m[..., 0, 0]))
+    yaw = np.where(
+        locked, np.arctan2(-m[..., 0, 1], m[..., 1, 1]), np.arctan2(m[..., 1, 0], m[..., 0, 0])
+    )
     return np.stack([roll, pitch, yaw], -1)
 
 
@@ -46,11 +56,14 @@ def quat_to_matrix(q: np.ndarray, order: str = "xyzw") -> np.ndarray:
         q = q[..., [1, 2, 3, 0]]
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+            np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+            np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
 
 
 def rotvec_to_matrix(v: np.ndarray) -> np.ndarray:
@@ -66,9 +79,13 @@ def matrix_to_rotvec(m: np.ndarray) -> np.ndarray:
     """(..., 3, 3) -> (..., 3) axis * angle, stable near 0 and near 180 deg."""
     m = np.asarray(m, dtype=np.float64)
     angle = np.arccos(np.clip((np.trace(m, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0))
-    w = np.stack([m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]], -1)
+    w = np.stack(
+        [m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]], -1
+    )
     sin = np.sin(angle)
-    general = w * np.where(sin > 1e-8, angle / (2.0 * np.where(sin > 1e-8, sin, 1.0)), 0.5)[..., None]
+    general = (
+        w * np.where(sin > 1e-8, angle / (2.0 * np.where(sin > 1e-8, sin, 1.0)), 0.5)[..., None]
+    )
     # near 180 deg the antisymmetric part vanishes: the axis comes from the symmetric part
     axis = np.sqrt(np.clip((np.diagonal(m, axis1=-2, axis2=-1) + 1.0) / 2.0, 0.0, None))
     i = np.argmax(axis, axis=-1)[..., None]

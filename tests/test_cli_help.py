@@ -23,9 +23,29 @@ def test_record_max_attempts_default_is_said_once(tmp_path):
     text = _help("sim", "record")
     assert "Give up after this many rollouts (default: 2x episodes)." in text
     assert "episodes). [default" not in text
-    res = CliRunner().invoke(app, ["sim", "record", "--task", "drawer_open", "--episodes", "2", "--max-attempts", "1",
-                                   "--out", str(tmp_path), "--width", "32", "--height", "32"])
-    assert res.exit_code == 2 and "only 1 of 2 drawer_open demos succeeded within 1 attempts" in res.output
+    res = CliRunner().invoke(
+        app,
+        [
+            "sim",
+            "record",
+            "--task",
+            "drawer_open",
+            "--episodes",
+            "2",
+            "--max-attempts",
+            "1",
+            "--out",
+            str(tmp_path),
+            "--width",
+            "32",
+            "--height",
+            "32",
+        ],
+    )
+    assert (
+        res.exit_code == 2
+        and "only 1 of 2 drawer_open demos succeeded within 1 attempts" in res.output
+    )
 
 
 def test_play_seed_has_help():
@@ -38,7 +58,9 @@ def test_version():
 
 
 def test_flywheel_takes_retention_episodes():
-    assert "--retention-episodes <int> Episodes per base task for the retention check." in _help("flywheel")
+    assert "--retention-episodes <int> Episodes per base task for the retention check." in _help(
+        "flywheel"
+    )
 
 
 def test_store_ls_unknown_kind_is_a_one_line_error(tmp_store):

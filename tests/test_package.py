@@ -13,5 +13,7 @@ def test_import_creates_a_nested_prefect_home(tmp_path):
     home = tmp_path / "fresh-clone" / ".insight" / "prefect"
     env = dict(os.environ, PREFECT_HOME=str(home))
     code = "import insight, prefect.context, pathlib, os; print(pathlib.Path(os.environ['PREFECT_HOME']).is_dir())"
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    )
     assert out.stdout.strip() == "True" and "Failed to create the Prefect home" not in out.stderr

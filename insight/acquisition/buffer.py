@@ -31,7 +31,9 @@ class TrialBuffer:
         d = self._dir("staged", result.seed)
         shutil.rmtree(d, ignore_errors=True)
         d.mkdir(parents=True)
-        for k, ep in enumerate(e for e in episodes if len(e)):  # an already-complete gap has no frames
+        for k, ep in enumerate(
+            e for e in episodes if len(e)
+        ):  # an already-complete gap has no frames
             arrays = {"states": np.stack(ep.states), "actions": np.stack(ep.actions)}
             arrays.update({f"image_{cam}": np.stack(frames) for cam, frames in ep.images.items()})
             np.savez_compressed(d / f"episode-{k:02d}.npz", label=np.array(ep.label), **arrays)
@@ -40,7 +42,9 @@ class TrialBuffer:
 
     def restate(self, result: TrialResult) -> None:
         """Rewrite a staged trial's record (e.g. after an operator overrides the verdict)."""
-        (self._dir("staged", result.seed) / "trial.json").write_text(result.model_dump_json(indent=2))
+        (self._dir("staged", result.seed) / "trial.json").write_text(
+            result.model_dump_json(indent=2)
+        )
 
     def _move(self, seed: int, where: str) -> Path:
         """Idempotent: a trial already moved (e.g. a cached re-run) stays where it is."""
@@ -64,8 +68,11 @@ class TrialBuffer:
             shutil.rmtree(d, ignore_errors=True)
 
     def results(self, where: str) -> list[TrialResult]:
-        return [TrialResult.model_validate_json((d / "trial.json").read_text())
-                for d in sorted((self.root / where).iterdir()) if (d / "trial.json").is_file()]
+        return [
+            TrialResult.model_validate_json((d / "trial.json").read_text())
+            for d in sorted((self.root / where).iterdir())
+            if (d / "trial.json").is_file()
+        ]
 
     def episodes(self, where: str) -> list[PrimitiveEpisode]:
         out = []
@@ -75,11 +82,17 @@ class TrialBuffer:
                 ep = PrimitiveEpisode(label=str(z["label"]))
                 ep.states = list(z["states"])
                 ep.actions = list(z["actions"])
-                ep.images = {k[len("image_"):]: list(z[k]) for k in z.files if k.startswith("image_")}
+                ep.images = {
+                    k[len("image_") :]: list(z[k]) for k in z.files if k.startswith("image_")
+                }
                 out.append(ep)
         return out
 
     def summary(self) -> dict:
         acc, fail = self.results("accepted"), self.results("failed")
-        return {"trials": len(acc) + len(fail), "accepted": len(acc), "failed": len(fail),
-                "causes": json.dumps(sorted({r.failure_cause() for r in fail}))}
+        return {
+            "trials": len(acc) + len(fail),
+            "accepted": len(acc),
+            "failed": len(fail),
+            "causes": json.dumps(sorted({r.failure_cause() for r in fail})),
+        }

@@ -21,7 +21,9 @@ from insight.robots.safety import SafetyLimits
 from insight.schemas import AXES, GapProposal
 
 log = logging.getLogger(__name__)
-HOLDING_STATE = 0.1  # gripper state (0 open, 1 fingers touching) above which the fingers hold something
+HOLDING_STATE = (
+    0.1  # gripper state (0 open, 1 fingers touching) above which the fingers hold something
+)
 
 
 @dataclass(frozen=True)
@@ -41,7 +43,9 @@ class GapOutcome(BaseModel):
     steps: int
 
 
-def clamp_to_box(proposal: GapProposal, position: np.ndarray, limits: SafetyLimits | None) -> tuple[float, bool]:
+def clamp_to_box(
+    proposal: GapProposal, position: np.ndarray, limits: SafetyLimits | None
+) -> tuple[float, bool]:
     """Clamp a translation magnitude so the end effector stays in the workspace box."""
     mag = proposal.magnitude
     if proposal.is_rotation or limits is None:
@@ -51,8 +55,15 @@ def clamp_to_box(proposal: GapProposal, position: np.ndarray, limits: SafetyLimi
     lo, hi = limits.box_min[i], limits.box_max[i]
     clamped_target = min(max(target, lo), hi)
     if clamped_target != target:
-        log.warning("gap %s: proposal %+.3f m on %s leaves the workspace box [%.3f, %.3f]; clamped to %+.3f m",
-                    proposal.axis, mag, proposal.axis, lo, hi, clamped_target - float(position[i]))
+        log.warning(
+            "gap %s: proposal %+.3f m on %s leaves the workspace box [%.3f, %.3f]; clamped to %+.3f m",
+            proposal.axis,
+            mag,
+            proposal.axis,
+            lo,
+            hi,
+            clamped_target - float(position[i]),
+        )
         return clamped_target - float(position[i]), True
     return mag, False
 
@@ -76,8 +87,19 @@ def execute_gap(
     episode = PrimitiveEpisode(label=label)
     mag, clamped = clamp_to_box(proposal, obs.state[:3], limits)
     if proposal.already_complete:
-        return episode, GapOutcome(label=label, axis=proposal.axis, requested=proposal.magnitude,
-                                   executed=0.0, clamped=clamped, ended_by="already_complete", steps=0), obs
+        return (
+            episode,
+            GapOutcome(
+                label=label,
+                axis=proposal.axis,
+                requested=proposal.magnitude,
+                executed=0.0,
+                clamped=clamped,
+                ended_by="already_complete",
+                steps=0,
+            ),
+            obs,
+        )
     per_step = config.step_rad if proposal.is_rotation else config.step_m
     if limits is not None:  # never ask for more per step than the speed cap lets through
         cap = limits.max_rot_speed_rad_s if proposal.is_rotation else limits.max_speed_m_s
@@ -103,5 +125,16 @@ def execute_gap(
         hold = np.zeros(7, dtype=np.float32)
         hold[6] = gripper_cmd
         obs = env.step(hold).observation
-    return episode, GapOutcome(label=label, axis=proposal.axis, requested=proposal.magnitude, executed=done,
-                               clamped=clamped, ended_by=ended_by, steps=len(episode)), obs
+    return (
+        episode,
+        GapOutcome(
+            label=label,
+            axis=proposal.axis,
+            requested=proposal.magnitude,
+            executed=done,
+            clamped=clamped,
+            ended_by=ended_by,
+            steps=len(episode),
+        ),
+        obs,
+    )

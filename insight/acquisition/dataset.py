@@ -8,8 +8,15 @@ from pathlib import Path
 from insight.acquisition.episode import PrimitiveEpisode
 
 
-def write_primitive_episodes(root: Path, episodes: list[PrimitiveEpisode], *, features: dict, fps: int,
-                             robot_type: str | None, repo_id: str = "insight/acquired") -> int:
+def write_primitive_episodes(
+    root: Path,
+    episodes: list[PrimitiveEpisode],
+    *,
+    features: dict,
+    fps: int,
+    robot_type: str | None,
+    repo_id: str = "insight/acquired",
+) -> int:
     """Write episodes into a new dataset at `root`; returns the number written."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
@@ -22,13 +29,23 @@ def write_primitive_episodes(root: Path, episodes: list[PrimitiveEpisode], *, fe
         got = episodes[0].images[cam.rsplit(".", 1)[-1]][0].shape
         if tuple(got) != want:
             raise ValueError(f"acquired {cam} frames are {got}, the base dataset expects {want}")
-    ds = LeRobotDataset.create(repo_id=repo_id, fps=fps, features=features, root=root,
-                               robot_type=robot_type, use_videos=True)
+    ds = LeRobotDataset.create(
+        repo_id=repo_id,
+        fps=fps,
+        features=features,
+        root=root,
+        robot_type=robot_type,
+        use_videos=True,
+    )
     for ep in episodes:
         prog = ep.progress
         for t in range(len(ep)):
-            frame = {"observation.state": ep.states[t], "action": ep.actions[t], "progress": prog[t],
-                     "task": ep.label}
+            frame = {
+                "observation.state": ep.states[t],
+                "action": ep.actions[t],
+                "progress": prog[t],
+                "task": ep.label,
+            }
             for cam in cams:
                 frame[cam] = ep.images[cam.rsplit(".", 1)[-1]][t]
             ds.add_frame(frame)

@@ -15,7 +15,6 @@ from insight.acquisition.trial import KnownRunner, TrialResult, run_trial
 from insight.robots.base import GroundingSource, Observation, RobotEnv
 from insight.robots.operator import Operator
 
-
 TRUTH = "task predicate (sim ground truth)"
 ORACLE = "VLM oracle"
 ORACLE_OPERATOR = "VLM oracle, confirmed by the operator"
@@ -34,10 +33,14 @@ class EvalReport(BaseModel):
     episodes: int
     funnel: list[FunnelStep] = Field(default_factory=list)
     errors: list[str] = Field(default_factory=list)
-    completion_checked: list[str] = Field(default_factory=list)  # label prefixes a VLM check could end
+    completion_checked: list[str] = Field(
+        default_factory=list
+    )  # label prefixes a VLM check could end
     judged_by: str = TRUTH  # what `successes` counts: TRUTH, ORACLE or ORACLE_OPERATOR
     oracle_successes: int | None = None  # the oracle's verdicts (beside the truth, in sim)
-    undone_by_home: int = 0  # sim: failures whose task was done after the last step, undone by the retreat home
+    undone_by_home: int = (
+        0  # sim: failures whose task was done after the last step, undone by the retreat home
+    )
 
     @property
     def success_rate(self) -> float:
@@ -61,18 +64,38 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
     return steps
 
 
-def evaluate(env: RobotEnv, vlm, known: KnownRunner, *, task: str, instruction: str,
-             vocabulary: set[str], seeds: list[int], on_episode=None,
-             completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: None,
-             operator: Operator | None = None, unknown_on_policy: bool = False) -> EvalReport:
+def evaluate(
+    env: RobotEnv,
+    vlm,
+    known: KnownRunner,
+    *,
+    task: str,
+    instruction: str,
+    vocabulary: set[str],
+    seeds: list[int],
+    on_episode=None,
+    completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: (
+        None
+    ),
+    operator: Operator | None = None,
+    unknown_on_policy: bool = False,
+) -> EvalReport:
     """`completion_check_for` (label -> check or None) ends known primitives early as in trials;
     `operator` (a person at a real robot) may override each oracle verdict; `unknown_on_policy`
     prompts the policy with steps outside its vocabulary instead of failing (the base baseline)."""
     results = []
     for seed in seeds:
-        out = run_trial(env, vlm, known, instruction=instruction, vocabulary=vocabulary, seed=seed,
-                        allow_gaps=False, completion_check_for=completion_check_for,
-                        unknown_on_policy=unknown_on_policy)
+        out = run_trial(
+            env,
+            vlm,
+            known,
+            instruction=instruction,
+            vocabulary=vocabulary,
+            seed=seed,
+            allow_gaps=False,
+            completion_check_for=completion_check_for,
+            unknown_on_policy=unknown_on_policy,
+        )
         r = out.result
         if operator is not None and r.verdict is not None:
             if (override := operator.override_verdict(r.verdict)) is not None:
@@ -84,10 +107,13 @@ def evaluate(env: RobotEnv, vlm, known: KnownRunner, *, task: str, instruction: 
     oracle = sum(bool(r.verdict and r.verdict.completed) for r in ok)
     grounded = isinstance(env, GroundingSource)
     return EvalReport(
-        task=task, seeds=list(seeds), episodes=len(results),
+        task=task,
+        seeds=list(seeds),
+        episodes=len(results),
         successes=sum(bool(r.truth_success) for r in ok) if grounded else oracle,
         judged_by=TRUTH if grounded else (ORACLE_OPERATOR if operator is not None else ORACLE),
         oracle_successes=oracle,
-        funnel=funnel(results) if grounded else [], errors=sorted({r.error for r in results if r.error}),
+        funnel=funnel(results) if grounded else [],
+        errors=sorted({r.error for r in results if r.error}),
         undone_by_home=sum(bool(r.truth_before_home) and not r.truth_success for r in results),
     )

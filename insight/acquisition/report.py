@@ -20,15 +20,21 @@ class CurvePoint(BaseModel):
     acquired_primitives: int  # distinct acquired labels
     trials: int  # acquisition trials run so far, over every acquisition of the skill
     success_rate: float
-    buffer: str | None = None  # the trial buffer this point's data came from (None: before acquisition)
+    buffer: str | None = (
+        None  # the trial buffer this point's data came from (None: before acquisition)
+    )
     buffer_trials: int = 0  # trials run into that buffer by then
 
 
 def cumulative_trials(history: list[CurvePoint], buffer: str | None, trials: int) -> int:
     """Total trials after a run that ran `trials` into `buffer`: a run with a bigger target from the
     same policy resumes the same buffer (its earlier trials count once), one from another policy adds."""
-    runs = {p.buffer: p.buffer_trials for p in history if p.buffer not in (None, buffer)}  # a buffer only grows
-    unkept = max((p.trials for p in history if p.buffer is None), default=0)  # points from reports without buffers
+    runs = {
+        p.buffer: p.buffer_trials for p in history if p.buffer not in (None, buffer)
+    }  # a buffer only grows
+    unkept = max(
+        (p.trials for p in history if p.buffer is None), default=0
+    )  # points from reports without buffers
     return trials + sum(runs.values()) + unkept
 
 
@@ -57,12 +63,19 @@ class OracleScore(BaseModel):
 
     @classmethod
     def of(cls, results: list[TrialResult]) -> OracleScore | None:
-        judged = [r for r in results if r.error is None and r.verdict is not None and r.truth_success is not None]
+        judged = [
+            r
+            for r in results
+            if r.error is None and r.verdict is not None and r.truth_success is not None
+        ]
         if not judged:
             return None
-        return cls(judged=len(judged), true_successes=sum(r.truth_success for r in judged),
-                   accepted=sum(r.verdict.completed for r in judged),
-                   true_positives=sum(r.verdict.completed and r.truth_success for r in judged))
+        return cls(
+            judged=len(judged),
+            true_successes=sum(r.truth_success for r in judged),
+            accepted=sum(r.verdict.completed for r in judged),
+            true_positives=sum(r.verdict.completed and r.truth_success for r in judged),
+        )
 
 
 class FlywheelSummary(BaseModel):
@@ -94,7 +107,12 @@ def pct(x: float | None) -> str:
 
 
 #: (total task attempts, end-to-end success) the paper reports for a skill, drawn beside the curve
-PAPER_POINTS = {"flip": [(479, 0.75)], "drawer_close": [(82, 1.0)], "twist": [(23, 0.92)], "pour": [(31, 0.96)]}
+PAPER_POINTS = {
+    "flip": [(479, 0.75)],
+    "drawer_close": [(82, 1.0)],
+    "twist": [(23, 0.92)],
+    "pour": [(31, 0.96)],
+}
 #: the paper's success with every primitive scripted (fig. 4: a flip policy's ceiling)
 PAPER_UPPER_BOUND = {"flip": 0.80}
 
@@ -104,13 +122,25 @@ def plot_curve(points: list[CurvePoint], path: Path, skill: str = "") -> Path:
     xs = [p.trials for p in points]
     ax.plot(xs, [100 * p.success_rate for p in points], "o-", color="#9f1c1f", label="this run")
     for p in points:
-        ax.annotate(f"{p.acquired_episodes} acquired", (p.trials, 100 * p.success_rate),
-                    textcoords="offset points", xytext=(4, 6), fontsize=8, color="grey")
+        ax.annotate(
+            f"{p.acquired_episodes} acquired",
+            (p.trials, 100 * p.success_rate),
+            textcoords="offset points",
+            xytext=(4, 6),
+            fontsize=8,
+            color="grey",
+        )
     if skill in PAPER_POINTS:
         px, py = zip(*PAPER_POINTS[skill])
         ax.plot(px, [100 * y for y in py], "s", color="#4a6fa5", label="paper")
     if skill in PAPER_UPPER_BOUND:
-        ax.axhline(100 * PAPER_UPPER_BOUND[skill], ls=":", color="#4a6fa5", lw=1, label="paper's upper bound")
+        ax.axhline(
+            100 * PAPER_UPPER_BOUND[skill],
+            ls=":",
+            color="#4a6fa5",
+            lw=1,
+            label="paper's upper bound",
+        )
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     right = max([*xs, *(x for x, _ in PAPER_POINTS.get(skill, []))], default=1) or 1
     ax.set_xlim(-0.05 * right, 1.2 * right)
@@ -134,7 +164,9 @@ def plot_funnel(report: EvalReport, path: Path) -> Path:
         ax.text(rate + 1, y, f"{rate:.0f}%", va="center", fontsize=8)
     ax.set_xlim(0, 110)
     ax.set_xlabel(f"episodes with this and every earlier step done (%, of {report.episodes})")
-    ax.set_title(f"Per-primitive funnel: {report.task} (sim done check right after each step)", fontsize=9)
+    ax.set_title(
+        f"Per-primitive funnel: {report.task} (sim done check right after each step)", fontsize=9
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -178,32 +210,56 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
     ]
     if s.oracle:
         o = s.oracle
-        lines.append(f"| oracle vs sim truth | precision {pct(o.precision)}, recall {pct(o.recall)} "
-                     f"({o.true_positives} of {o.accepted} accepted truly succeeded; "
-                     f"{o.true_successes} of {o.judged} trials truly succeeded) |")
+        lines.append(
+            f"| oracle vs sim truth | precision {pct(o.precision)}, recall {pct(o.recall)} "
+            f"({o.true_positives} of {o.accepted} accepted truly succeeded; "
+            f"{o.true_successes} of {o.judged} trials truly succeeded) |"
+        )
     if s.before:
         b = s.before
-        lines.append(f"| before acquisition: the base policy on {b.task}, prompted with the labels it never "
-                     f"learned ({b.episodes} held-out seeds) | "
-                     f"{100 * b.success_rate:.0f}% ({b.successes}/{b.episodes}) |")
+        lines.append(
+            f"| before acquisition: the base policy on {b.task}, prompted with the labels it never "
+            f"learned ({b.episodes} held-out seeds) | "
+            f"{100 * b.success_rate:.0f}% ({b.successes}/{b.episodes}) |"
+        )
     if s.evaluation:
         e = s.evaluation
-        checked = f"; VLM completion check on: {', '.join(e.completion_checked)}" if e.completion_checked else ""
-        oracle = "" if e.oracle_successes is None or e.judged_by == ORACLE else f"; oracle said {e.oracle_successes}"
-        lines.append(f"| end-to-end success ({e.task}, {e.episodes} held-out seeds from {e.seeds[0] if e.seeds else '-'}"
-                     f"{checked}; judged by {e.judged_by}) | {100 * e.success_rate:.0f}% "
-                     f"({e.successes}/{e.episodes}{oracle}) |")
+        checked = (
+            f"; VLM completion check on: {', '.join(e.completion_checked)}"
+            if e.completion_checked
+            else ""
+        )
+        oracle = (
+            ""
+            if e.oracle_successes is None or e.judged_by == ORACLE
+            else f"; oracle said {e.oracle_successes}"
+        )
+        lines.append(
+            f"| end-to-end success ({e.task}, {e.episodes} held-out seeds from {e.seeds[0] if e.seeds else '-'}"
+            f"{checked}; judged by {e.judged_by}) | {100 * e.success_rate:.0f}% "
+            f"({e.successes}/{e.episodes}{oracle}) |"
+        )
         if e.undone_by_home:
-            lines.append(f"| failed episodes whose task was done after the last step and undone by the retreat "
-                         f"home (sim truth) | {e.undone_by_home} |")
+            lines.append(
+                f"| failed episodes whose task was done after the last step and undone by the retreat "
+                f"home (sim truth) | {e.undone_by_home} |"
+            )
     for r in s.retention:
-        lines.append(f"| retention ({r.task}, {r.episodes} seeds; judged by {r.judged_by}) | "
-                     f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes}) |")
+        lines.append(
+            f"| retention ({r.task}, {r.episodes} seeds; judged by {r.judged_by}) | "
+            f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes}) |"
+        )
     if s.evaluation and s.evaluation.funnel:
-        lines += ["", "## Per-primitive funnel", "",
-                  "Each step's check is the simulator's done predicate right after the step (strict: a 'move to'",
-                  "step that ends 1.2 cm off fails its 1 cm check yet may still lead to success).", "",
-                  "| step | attempted | achieved (cumulative) |", "|---|---|---|"]
+        lines += [
+            "",
+            "## Per-primitive funnel",
+            "",
+            "Each step's check is the simulator's done predicate right after the step (strict: a 'move to'",
+            "step that ends 1.2 cm off fails its 1 cm check yet may still lead to success).",
+            "",
+            "| step | attempted | achieved (cumulative) |",
+            "|---|---|---|",
+        ]
         lines += [f"| {f.label} | {f.attempted} | {f.succeeded} |" for f in s.evaluation.funnel]
     if plots:
         lines += ["", "## Plots", ""] + [f"![{k}]({v})" for k, v in plots.items()]

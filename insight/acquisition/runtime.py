@@ -26,23 +26,38 @@ class PolicyRunner:
     progress_threshold: float = 0.95
     on_rollout: Callable | None = None  # gets each Rollout with its observations (e.g. a recorder)
 
-    def __call__(self, env: RobotEnv, label: str, obs: Observation,
-                 completion_check: Callable[[Observation], bool] | None):
+    def __call__(
+        self,
+        env: RobotEnv,
+        label: str,
+        obs: Observation,
+        completion_check: Callable[[Observation], bool] | None,
+    ):
         from insight.policy.runner import run_primitive
 
         check = (lambda _label, o: completion_check(o)) if completion_check else None
-        rollout = run_primitive(self.policy, env, label, completion_check=check, max_steps=self.max_steps,
-                                progress_threshold=self.progress_threshold,
-                                keep_observations=self.on_rollout is not None)
+        rollout = run_primitive(
+            self.policy,
+            env,
+            label,
+            completion_check=check,
+            max_steps=self.max_steps,
+            progress_threshold=self.progress_threshold,
+            keep_observations=self.on_rollout is not None,
+        )
         if self.on_rollout is not None:
             self.on_rollout(rollout)
         out = rollout.outcome
         if out.ended_by == "error":
             raise RuntimeError(f"primitive '{label}' failed: {out.error}")
-        return KnownOutcome(ended_by=out.ended_by, steps=out.steps, final_progress=out.final_progress), env.observe()
+        return KnownOutcome(
+            ended_by=out.ended_by, steps=out.steps, final_progress=out.final_progress
+        ), env.observe()
 
 
-def completion_checks(vlm, config: CompletionCheckConfig) -> Callable[[str], Callable[[Observation], bool] | None]:
+def completion_checks(
+    vlm, config: CompletionCheckConfig
+) -> Callable[[str], Callable[[Observation], bool] | None]:
     """For labels the skill names, a VLM completion check with temporal voting; else None."""
 
     def for_label(label: str):
@@ -53,7 +68,10 @@ def completion_checks(vlm, config: CompletionCheckConfig) -> Callable[[str], Cal
 
         def check(obs: Observation) -> bool:
             step["n"] += 1
-            return voter.step(step["n"], lambda: vlm.primitive_done(label, obs.images["scene"], obs.images["wrist"]))
+            return voter.step(
+                step["n"],
+                lambda: vlm.primitive_done(label, obs.images["scene"], obs.images["wrist"]),
+            )
 
         return check
 

@@ -24,8 +24,12 @@ class SkillConfig(BaseModel):
     name: str
     task: str  # the sim task that poses the novel skill
     base_tasks: list[str]  # tasks with human demos the base policy learned from
-    base_dataset: str | None = None  # primitive dataset to merge into (default <base_task>-primitives)
-    base_checkpoint: str | None = None  # policy that runs known primitives (default <base_dataset>-policy)
+    base_dataset: str | None = (
+        None  # primitive dataset to merge into (default <base_task>-primitives)
+    )
+    base_checkpoint: str | None = (
+        None  # policy that runs known primitives (default <base_dataset>-policy)
+    )
     acquire: bool = True  # False: compose already-acquired primitives, no new trials
     target_successes: int = 20
     max_trials: int = 60
@@ -36,9 +40,13 @@ class SkillConfig(BaseModel):
     completion_check: CompletionCheckConfig = CompletionCheckConfig()
     train_preset: str = "cpu-small"
     retrain_steps: int = 2000
-    vlm: str = "sim"  # configs/vlm preset (sim = the fallible offline VLM; sim_exact = its upper bound)
+    vlm: str = (
+        "sim"  # configs/vlm preset (sim = the fallible offline VLM; sim_exact = its upper bound)
+    )
     oracle: bool = True  # False: ablation, every trial that ran without error is accepted
-    failure_aware: bool = False  # rejected attempts at a gap feed its next proposal (beyond the paper)
+    failure_aware: bool = (
+        False  # rejected attempts at a gap feed its next proposal (beyond the paper)
+    )
     robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True
     step_m: float = 0.01

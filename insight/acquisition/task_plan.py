@@ -14,8 +14,9 @@ from insight.acquisition.trial import TrialResult, run_trial
 from insight.schemas import HOME_STEP, Plan
 
 
-def run_task_plan(policy, task: str, *, seed: int = 0, max_steps: int = 200,
-                  record: Path | None = None) -> TrialResult:
+def run_task_plan(
+    policy, task: str, *, seed: int = 0, max_steps: int = 200, record: Path | None = None
+) -> TrialResult:
     """Reset `task`'s scene at `seed`, run every plan label on `policy`, return home; scored by the sim."""
     from insight.sim.tasks.registry import load_task_spec, make_env
 
@@ -26,8 +27,17 @@ def run_task_plan(policy, task: str, *, seed: int = 0, max_steps: int = 200,
     try:
         known = PolicyRunner(policy, max_steps=max_steps, on_rollout=rec.rollout if rec else None)
         labels = spec.labels()  # a HOME_STEP among them is the robot's routine, not the policy's
-        result = run_trial(env, None, known, instruction=spec.instruction, vocabulary=set(labels) - {HOME_STEP},
-                           seed=seed, plan=Plan(primitive_sequence=labels), allow_gaps=False, judge=False).result
+        result = run_trial(
+            env,
+            None,
+            known,
+            instruction=spec.instruction,
+            vocabulary=set(labels) - {HOME_STEP},
+            seed=seed,
+            plan=Plan(primitive_sequence=labels),
+            allow_gaps=False,
+            judge=False,
+        ).result
     finally:
         env.close()
     if rec:
@@ -62,9 +72,16 @@ class _Recorder:
         o = roll.outcome
         for obs, prog in zip(roll.observations[1:], roll.progress):
             self.frame(obs, float(prog))
-        self.rr.log("plan", self.rr.TextLog(f"{o.label}: ended by {o.ended_by} after {o.steps} steps"))
+        self.rr.log(
+            "plan", self.rr.TextLog(f"{o.label}: ended by {o.ended_by} after {o.steps} steps")
+        )
 
     def close(self, result: TrialResult) -> None:
-        self.rr.log("plan", self.rr.TextLog(f"task success: {result.truth_success}"
-                                            + (f" ({result.error})" if result.error else "")))
+        self.rr.log(
+            "plan",
+            self.rr.TextLog(
+                f"task success: {result.truth_success}"
+                + (f" ({result.error})" if result.error else "")
+            ),
+        )
         self.rr.disconnect()

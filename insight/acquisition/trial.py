@@ -33,8 +33,13 @@ class KnownOutcome(BaseModel):
 class KnownRunner(Protocol):
     """Runs a vocabulary primitive (the steerable policy, normally) from `obs`."""
 
-    def __call__(self, env: RobotEnv, label: str, obs: Observation,
-                 completion_check: Callable[[Observation], bool] | None) -> tuple[KnownOutcome, Observation]: ...
+    def __call__(
+        self,
+        env: RobotEnv,
+        label: str,
+        obs: Observation,
+        completion_check: Callable[[Observation], bool] | None,
+    ) -> tuple[KnownOutcome, Observation]: ...
 
 
 #: `PrimitiveRecord.ended_by` of a `HOME_STEP`: the robot's homing routine ran it
@@ -44,7 +49,9 @@ ENDED_BY_HOME = "home"
 class PrimitiveRecord(BaseModel):
     label: str
     known: bool
-    ended_by: str  # a known step: the runner's reason; a gap: the controller's; HOME_STEP: ENDED_BY_HOME
+    ended_by: (
+        str  # a known step: the runner's reason; a gap: the controller's; HOME_STEP: ENDED_BY_HOME
+    )
     steps: int  # control steps (0 for HOME_STEP: the robot's routine does not report its own)
     final_progress: float | None = None
     proposal: GapProposal | None = None
@@ -60,7 +67,9 @@ class TrialResult(BaseModel):
     verdict: OracleVerdict | None = None
     operator_override: bool = False  # a person replaced the oracle's verdict (real robot)
     truth_success: bool | None = None  # sim only: what actually happened, to score the oracle
-    truth_before_home: bool | None = None  # sim only: the task predicate after the last step, before the retreat
+    truth_before_home: bool | None = (
+        None  # sim only: the task predicate after the last step, before the retreat
+    )
     error: str | None = None
     vlm_s: float = 0.0
     exec_s: float = 0.0
@@ -86,7 +95,11 @@ class TrialResult(BaseModel):
         bad = [p for p in self.primitives if p.truth_done is False]
         if bad:
             p = bad[0]
-            extra = f" axis={p.proposal.axis} magnitude={p.proposal.magnitude:+.3f}" if p.proposal else ""
+            extra = (
+                f" axis={p.proposal.axis} magnitude={p.proposal.magnitude:+.3f}"
+                if p.proposal
+                else ""
+            )
             return f"primitive '{p.label}' not achieved{extra}"
         return "oracle rejected"
 
@@ -111,7 +124,9 @@ def run_trial(
     seed: int,
     limits: SafetyLimits | None = None,
     controller: ControllerConfig = ControllerConfig(),
-    completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: None,
+    completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: (
+        None
+    ),
     plan: Plan | None = None,
     allow_gaps: bool = True,
     judge: bool = True,
@@ -143,7 +158,9 @@ def run_trial(
     out = TrialOutput(result=result)
     previous: GapProposal | None = None
     try:
-        if plan is None:  # a plan the VLM cannot give even after its repair turn fails this trial only
+        if (
+            plan is None
+        ):  # a plan the VLM cannot give even after its repair turn fails this trial only
             t = time.perf_counter()
             plan = result.plan = vlm.plan(instruction, sorted(vocabulary), _images(obs))
             vlm_s += time.perf_counter() - t
@@ -159,7 +176,9 @@ def run_trial(
                 t = time.perf_counter()
                 outcome, obs = known(env, label, obs, check)
                 exec_s += time.perf_counter() - t
-                rec = PrimitiveRecord(label=label, known=label in vocabulary, **outcome.model_dump())
+                rec = PrimitiveRecord(
+                    label=label, known=label in vocabulary, **outcome.model_dump()
+                )
                 previous = None  # a chain of gaps ends at a known primitive
             elif not allow_gaps:
                 raise RuntimeError(f"plan step '{label}' is not in the policy's vocabulary")
@@ -170,12 +189,25 @@ def run_trial(
                 vlm_s += time.perf_counter() - t
                 previous = proposal
                 t = time.perf_counter()
-                episode, gap, obs = execute_gap(env, label, proposal, obs, limits=limits, config=controller,
-                                                completion_check=check)
+                episode, gap, obs = execute_gap(
+                    env,
+                    label,
+                    proposal,
+                    obs,
+                    limits=limits,
+                    config=controller,
+                    completion_check=check,
+                )
                 exec_s += time.perf_counter() - t
                 out.gap_episodes.append(episode)
-                rec = PrimitiveRecord(label=label, known=False, ended_by=gap.ended_by, steps=gap.steps,
-                                      proposal=proposal, gap=gap)
+                rec = PrimitiveRecord(
+                    label=label,
+                    known=False,
+                    ended_by=gap.ended_by,
+                    steps=gap.steps,
+                    proposal=proposal,
+                    gap=gap,
+                )
                 if failed_attempts is not None:
                     t = time.perf_counter()
                     rec.looked_done = vlm.primitive_done(label, *_images(obs)).done

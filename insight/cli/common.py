@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 from pydantic import ValidationError
@@ -13,8 +13,10 @@ from insight.config import first_error
 from insight.storage import Store
 
 StoreOpt = Annotated[
-    Optional[Path],
-    typer.Option("--store", help="Store root (default: $INSIGHT_HOME or <project>/.insight/store)."),
+    Path | None,
+    typer.Option(
+        "--store", help="Store root (default: $INSIGHT_HOME or <project>/.insight/store)."
+    ),
 ]
 
 #: exceptions that are the user's to fix: printed as one line, exit code 2

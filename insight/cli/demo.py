@@ -24,23 +24,33 @@ def show_summary(summary, store_root) -> None:
     from insight.acquisition.report import pct
     from insight.storage import Store
 
-    table = Table("metric", "this run", title=f"flywheel: {summary.skill} (VLM preset {summary.vlm})")
+    table = Table(
+        "metric", "this run", title=f"flywheel: {summary.skill} (VLM preset {summary.vlm})"
+    )
     table.add_row("trials", str(summary.trials))
     judge = "oracle" if summary.oracle_used else "no oracle: all without error"
-    table.add_row(f"accepted ({judge})", f"{summary.accepted} ({100 * summary.yield_rate:.0f}% yield)")
+    table.add_row(
+        f"accepted ({judge})", f"{summary.accepted} ({100 * summary.yield_rate:.0f}% yield)"
+    )
     if summary.oracle:
         o = summary.oracle
-        table.add_row("oracle vs sim truth", f"precision {pct(o.precision)}, recall {pct(o.recall)}")
+        table.add_row(
+            "oracle vs sim truth", f"precision {pct(o.precision)}, recall {pct(o.recall)}"
+        )
     table.add_row("acquired gap episodes", str(summary.acquired_episodes))
     table.add_row("acquired primitives", ", ".join(summary.acquired_primitives) or "-")
     if summary.before:
         b = summary.before
-        table.add_row(f"before acquisition: base policy ({b.episodes} held-out seeds)",
-                      f"{100 * b.success_rate:.0f}% ({b.successes}/{b.episodes})")
+        table.add_row(
+            f"before acquisition: base policy ({b.episodes} held-out seeds)",
+            f"{100 * b.success_rate:.0f}% ({b.successes}/{b.episodes})",
+        )
     if summary.evaluation:
         e = summary.evaluation
-        table.add_row(f"end-to-end success after ({e.episodes} held-out seeds; {e.judged_by})",
-                      f"{100 * e.success_rate:.0f}% ({e.successes}/{e.episodes})")
+        table.add_row(
+            f"end-to-end success after ({e.episodes} held-out seeds; {e.judged_by})",
+            f"{100 * e.success_rate:.0f}% ({e.successes}/{e.episodes})",
+        )
         for f in e.funnel:
             table.add_row(f"  {f.label} (sim check right after it)", f"{f.succeeded}/{f.attempted}")
     for r in summary.retention:
@@ -57,18 +67,32 @@ def show_summary(summary, store_root) -> None:
 @user_errors
 def flywheel(
     skill: str = typer.Argument(..., help="Skill preset (configs/skills) or a skill YAML path."),
-    checkpoint: str = typer.Option(None, help="Policy that runs known primitives (default: the skill's base)."),
-    base: str = typer.Option(None, help="Base primitive dataset to merge into (default: the skill's base)."),
+    checkpoint: str = typer.Option(
+        None, help="Policy that runs known primitives (default: the skill's base)."
+    ),
+    base: str = typer.Option(
+        None, help="Base primitive dataset to merge into (default: the skill's base)."
+    ),
     max_trials: int = typer.Option(None, help="Override the preset's trial budget."),
     target_successes: int = typer.Option(None, help="Stop after this many accepted trials."),
     retrain_steps: int = typer.Option(None, help="Training steps after the merge."),
     eval_episodes: int = typer.Option(None, help="Held-out evaluation episodes."),
-    retention_episodes: int = typer.Option(None, help="Episodes per base task for the retention check."),
+    retention_episodes: int = typer.Option(
+        None, help="Episodes per base task for the retention check."
+    ),
     runner: str = typer.Option("default", help="Task runner preset (configs/runner), e.g. dask-2."),
-    operator: str = typer.Option("auto", help="auto (sim) or cli (a person confirms resets, may override)."),
-    vlm: str = typer.Option(None, help="VLM preset (configs/vlm; default the skill's: sim, the fallible offline one)."),
-    no_oracle: bool = typer.Option(False, "--no-oracle", help="Ablation: accept every trial that ran without error."),
-    failure_aware: bool = typer.Option(False, "--failure-aware", help="Rejected attempts feed the next proposal."),
+    operator: str = typer.Option(
+        "auto", help="auto (sim) or cli (a person confirms resets, may override)."
+    ),
+    vlm: str = typer.Option(
+        None, help="VLM preset (configs/vlm; default the skill's: sim, the fallible offline one)."
+    ),
+    no_oracle: bool = typer.Option(
+        False, "--no-oracle", help="Ablation: accept every trial that ran without error."
+    ),
+    failure_aware: bool = typer.Option(
+        False, "--failure-aware", help="Rejected attempts feed the next proposal."
+    ),
     eval_seeds: int = typer.Option(None, "--eval-seeds", help="First held-out evaluation seed."),
     store: StoreOpt = None,
 ) -> None:
@@ -89,21 +113,37 @@ def flywheel(
     st = Store(store)
     require_base(st, cfg, checkpoint, base)
     with prefect_api():
-        summary = flywheel_flow(skill, checkpoint=checkpoint, base=base, max_trials=max_trials,
-                                target_successes=target_successes, retrain_steps=retrain_steps,
-                                eval_episodes=eval_episodes, retention_episodes=retention_episodes,
-                                store=str(st.root), operator=operator,
-                                runner=runner, vlm=vlm, oracle=False if no_oracle else None,
-                                failure_aware=True if failure_aware else None, eval_seed_offset=eval_seeds)
+        summary = flywheel_flow(
+            skill,
+            checkpoint=checkpoint,
+            base=base,
+            max_trials=max_trials,
+            target_successes=target_successes,
+            retrain_steps=retrain_steps,
+            eval_episodes=eval_episodes,
+            retention_episodes=retention_episodes,
+            store=str(st.root),
+            operator=operator,
+            runner=runner,
+            vlm=vlm,
+            oracle=False if no_oracle else None,
+            failure_aware=True if failure_aware else None,
+            eval_seed_offset=eval_seeds,
+        )
     show_summary(summary, st.root)
 
 
 @user_errors
 def demo(
-    quick: bool = typer.Option(False, "--quick", help="Smoke sizes (a few minutes; too little data to expect success)."),
-    from_scratch: bool = typer.Option(False, "--from-scratch",
-                                      help="Build the base here (demos, ingest, segment, train) instead of "
-                                           "importing the shipped one (about an hour on 2 cores)."),
+    quick: bool = typer.Option(
+        False, "--quick", help="Smoke sizes (a few minutes; too little data to expect success)."
+    ),
+    from_scratch: bool = typer.Option(
+        False,
+        "--from-scratch",
+        help="Build the base here (demos, ingest, segment, train) instead of "
+        "importing the shipped one (about an hour on 2 cores).",
+    ),
     skill: str = typer.Option("flip", help="Skill preset to acquire (configs/skills)."),
     store: StoreOpt = None,
 ) -> None:
@@ -116,8 +156,14 @@ def demo(
 
     load_skill(skill)  # before Prefect starts
     st = Store(store)
-    base = "built here" if from_scratch or shipped_base(skill) is None else f"shipped base {shipped_base(skill)}"
-    console.print(f"[bold]InSight demo[/bold] ({'quick' if quick else 'full'}, {base}) -> store {st.root}")
+    base = (
+        "built here"
+        if from_scratch or shipped_base(skill) is None
+        else f"shipped base {shipped_base(skill)}"
+    )
+    console.print(
+        f"[bold]InSight demo[/bold] ({'quick' if quick else 'full'}, {base}) -> store {st.root}"
+    )
     with prefect_api():
         summary = demo_flow(skill=skill, quick=quick, from_scratch=from_scratch, store=str(st.root))
     show_summary(summary, st.root)

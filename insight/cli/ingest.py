@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 from rich.console import Console
@@ -27,15 +27,26 @@ def _show(report: IngestReport) -> None:
 @user_errors
 def ingest(
     inputs: Annotated[list[Path], typer.Argument(help="MCAP files and/or directories of them.")],
-    dataset: Annotated[str, typer.Option("--dataset", "-d", help="Dataset name to publish a version of.")],
-    profile: Annotated[str, typer.Option(help="Topic-mapping profile: a name in configs/ingest or a YAML path.")]
-    = "insight",
-    fps: Annotated[Optional[int], typer.Option(help="Dataset fps (default: the profile's).")] = None,
-    strict: Annotated[bool, typer.Option("--strict", help="Fail the run if any file is bad.")] = False,
-    task: Annotated[Optional[str], typer.Option(help="Task instruction for every file (overrides the profile).")]
-    = None,
-    prefect: Annotated[bool, typer.Option("--prefect/--no-prefect",
-                                          help="Run as the Prefect flow `ingest` (cached, retriable, in the UI).")] = True,
+    dataset: Annotated[
+        str, typer.Option("--dataset", "-d", help="Dataset name to publish a version of.")
+    ],
+    profile: Annotated[
+        str, typer.Option(help="Topic-mapping profile: a name in configs/ingest or a YAML path.")
+    ] = "insight",
+    fps: Annotated[int | None, typer.Option(help="Dataset fps (default: the profile's).")] = None,
+    strict: Annotated[
+        bool, typer.Option("--strict", help="Fail the run if any file is bad.")
+    ] = False,
+    task: Annotated[
+        str | None, typer.Option(help="Task instruction for every file (overrides the profile).")
+    ] = None,
+    prefect: Annotated[
+        bool,
+        typer.Option(
+            "--prefect/--no-prefect",
+            help="Run as the Prefect flow `ingest` (cached, retriable, in the UI).",
+        ),
+    ] = True,
     store: StoreOpt = None,
 ) -> None:
     """Ingest teleop MCAP recordings into a versioned LeRobot v3 dataset; bad files are skipped."""
@@ -53,20 +64,37 @@ def ingest(
         if not prefect:
             from insight.ingest.pipeline import ingest_files
 
-            report = ingest_files(inputs, dataset, store=root, profile=profile, fps=fps, strict=strict,
-                                  task=task, show_progress=True)
+            report = ingest_files(
+                inputs,
+                dataset,
+                store=root,
+                profile=profile,
+                fps=fps,
+                strict=strict,
+                task=task,
+                show_progress=True,
+            )
         else:
             from insight.cli.server import prefect_api
             from insight.flows.ingest import ingest as ingest_flow
 
             with prefect_api():
-                report = ingest_flow(inputs=[str(p) for p in inputs], dataset=dataset, profile=profile,
-                                     fps=fps, strict=strict, task=task, store=str(root))
+                report = ingest_flow(
+                    inputs=[str(p) for p in inputs],
+                    dataset=dataset,
+                    profile=profile,
+                    fps=fps,
+                    strict=strict,
+                    task=task,
+                    store=str(root),
+                )
     except IngestFailed as e:
         if e.report is not None:
             _show(e.report)
         raise
     _show(report)
     bad = report.count("failed", "rejected")
-    console.print(f"[bold green]published {report.ref}[/]: {report.count('decoded', 'cached')} episode(s), "
-                  f"{report.num_frames} frame(s); {bad} file(s) skipped")
+    console.print(
+        f"[bold green]published {report.ref}[/]: {report.count('decoded', 'cached')} episode(s), "
+        f"{report.num_frames} frame(s); {bad} file(s) skipped"
+    )

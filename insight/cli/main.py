@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -34,14 +34,29 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def options(
-    config_dir: Annotated[Optional[list[Path]], typer.Option(
-        "--config-dir", exists=True, file_okay=False, metavar="DIR",
-        help="Dir with tasks/, skills/, ingest/, policy/, ... searched before $INSIGHT_CONFIG_PATH and "
-             "the packaged configs/ (repeatable).")] = None,
-    version: Annotated[bool, typer.Option("--version", callback=_version, is_eager=True,
-                                          help="Print the version and exit.")] = False,
-    verbose: Annotated[bool, typer.Option("--verbose", help="Keep third-party progress bars, FFmpeg notes and "
-                                                            "library warnings.")] = False,
+    config_dir: Annotated[
+        list[Path] | None,
+        typer.Option(
+            "--config-dir",
+            exists=True,
+            file_okay=False,
+            metavar="DIR",
+            help="Dir with tasks/, skills/, ingest/, policy/, ... searched before $INSIGHT_CONFIG_PATH and "
+            "the packaged configs/ (repeatable).",
+        ),
+    ] = None,
+    version: Annotated[
+        bool,
+        typer.Option(
+            "--version", callback=_version, is_eager=True, help="Print the version and exit."
+        ),
+    ] = False,
+    verbose: Annotated[
+        bool,
+        typer.Option(
+            "--verbose", help="Keep third-party progress bars, FFmpeg notes and library warnings."
+        ),
+    ] = False,
 ) -> None:
     """InSight: self-guided skill acquisition via steerable VLAs."""
     if not verbose:

@@ -6,7 +6,7 @@ import functools
 import re
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated, Any, Optional
+from typing import Annotated, Any
 
 import cv2
 import numpy as np
@@ -19,11 +19,13 @@ from insight.robots.recorder import DemoRecorder
 from insight.robots.teach import record_teach_demo
 from insight.robots.xarm import SafetyError, XArmConfig, XArmEnv, XArmError
 
-app = typer.Typer(help="Real robot (UFactory xArm): check the cell, record demos by hand-guiding.",
-                  no_args_is_help=True)
+app = typer.Typer(
+    help="Real robot (UFactory xArm): check the cell, record demos by hand-guiding.",
+    no_args_is_help=True,
+)
 
 ConfigOpt = Annotated[str, typer.Option("--config", "-c", help="Robot preset name or YAML path.")]
-IpOpt = Annotated[Optional[str], typer.Option("--ip", help="Override the config's controller IP.")]
+IpOpt = Annotated[str | None, typer.Option("--ip", help="Override the config's controller IP.")]
 
 
 def _robot_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
@@ -43,7 +45,9 @@ def _robot_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
 def _xarm_config(config: str, ip: str | None) -> XArmConfig:
     raw = load_robot_config(config)
     if raw.get("type") != "xarm":
-        raise ValueError(f"robot config {config!r} has type {raw.get('type')!r}; these commands need type: xarm")
+        raise ValueError(
+            f"robot config {config!r} has type {raw.get('type')!r}; these commands need type: xarm"
+        )
     if ip:
         raw["ip"] = ip
     return XArmConfig.parse(raw)
@@ -75,8 +79,13 @@ def run_check(env: XArmEnv, out_dir: Path) -> list[str]:
 
 @app.command()
 @_robot_errors
-def check(config: ConfigOpt = "xarm", ip: IpOpt = None,
-          out: Annotated[Path, typer.Option("--out", help="Where camera frames are saved.")] = Path("robot_check")) -> None:
+def check(
+    config: ConfigOpt = "xarm",
+    ip: IpOpt = None,
+    out: Annotated[Path, typer.Option("--out", help="Where camera frames are saved.")] = Path(
+        "robot_check"
+    ),
+) -> None:
     """Print pose, limits and controller state; save a frame from each camera. Moves nothing."""
     cfg = _xarm_config(config, ip)
     with XArmEnv(cfg, enable_motion=False) as env:
@@ -90,11 +99,18 @@ def _slug(text: str) -> str:
 
 @app.command()
 @_robot_errors
-def record(task: Annotated[str, typer.Option("--task", help="Language instruction of the demo.")],
-           out: Annotated[Path, typer.Option("--out", help="Directory for the MCAP file.")] = Path("demos"),
-           task_name: Annotated[Optional[str], typer.Option(help="Task id (default: from --task).")] = None,
-           seconds: Annotated[Optional[float], typer.Option(help="Stop after this long (default: Ctrl-C).")] = None,
-           config: ConfigOpt = "xarm", ip: IpOpt = None) -> None:
+def record(
+    task: Annotated[str, typer.Option("--task", help="Language instruction of the demo.")],
+    out: Annotated[Path, typer.Option("--out", help="Directory for the MCAP file.")] = Path(
+        "demos"
+    ),
+    task_name: Annotated[str | None, typer.Option(help="Task id (default: from --task).")] = None,
+    seconds: Annotated[
+        float | None, typer.Option(help="Stop after this long (default: Ctrl-C).")
+    ] = None,
+    config: ConfigOpt = "xarm",
+    ip: IpOpt = None,
+) -> None:
     """Hand-guide the arm in teach mode; sample at the control rate; Ctrl-C ends a valid MCAP."""
     cfg = _xarm_config(config, ip)
     name = task_name or _slug(task)
@@ -103,7 +119,11 @@ def record(task: Annotated[str, typer.Option("--task", help="Language instructio
     max_frames = None if seconds is None else max(1, int(seconds * cfg.control_hz))
     with XArmEnv(cfg) as env:
         typer.echo(f"teach mode: guide the arm; Ctrl-C to finish -> {path}")
-        with DemoRecorder(path, task=task, control_hz=cfg.control_hz,
-                          metadata={"task_name": name, "seed": "", "robot": "xarm"}) as rec:
+        with DemoRecorder(
+            path,
+            task=task,
+            control_hz=cfg.control_hz,
+            metadata={"task_name": name, "seed": "", "robot": "xarm"},
+        ) as rec:
             frames = record_teach_demo(env, rec, max_frames=max_frames)
     typer.echo(f"wrote {path} ({frames} frames at {cfg.control_hz} Hz)")

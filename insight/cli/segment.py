@@ -13,12 +13,23 @@ from insight.cli.common import StoreOpt, get_store, user_errors
 def segment(
     source: Annotated[str, typer.Argument(help="Source dataset NAME or NAME@vN (ingest output).")],
     out: Annotated[str, typer.Option("--out", help="Name of the segmented dataset to publish.")],
-    method: Annotated[str, typer.Option(help="aligner (DP, no per-demo VLM call) | vlm (paper's).")] = "aligner",
-    keep_whole: Annotated[bool, typer.Option("--keep-whole", help="Also keep each whole demo as an episode.")] = False,
+    method: Annotated[
+        str, typer.Option(help="aligner (DP, no per-demo VLM call) | vlm (paper's).")
+    ] = "aligner",
+    keep_whole: Annotated[
+        bool, typer.Option("--keep-whole", help="Also keep each whole demo as an episode.")
+    ] = False,
     preset: Annotated[str, typer.Option(help="configs/segmentation/<preset>.yaml")] = "default",
-    vlm: Annotated[str, typer.Option(help="configs/vlm/<preset>.yaml for the plan (and the vlm method).")] = "sim",
-    prefect: Annotated[bool, typer.Option("--prefect/--no-prefect",
-                                          help="Run as the Prefect flow `segment` (cached, retriable, in the UI).")] = True,
+    vlm: Annotated[
+        str, typer.Option(help="configs/vlm/<preset>.yaml for the plan (and the vlm method).")
+    ] = "sim",
+    prefect: Annotated[
+        bool,
+        typer.Option(
+            "--prefect/--no-prefect",
+            help="Run as the Prefect flow `segment` (cached, retriable, in the UI).",
+        ),
+    ] = True,
     store: StoreOpt = None,
 ) -> None:
     """Segment every demo into primitive episodes (task = primitive label, + progress)."""
@@ -38,16 +49,34 @@ def segment(
             from insight.flows.segment import segment as segment_flow
 
             with prefect_api():
-                ref = segment_flow(source, out, method=method, keep_whole=keep_whole, preset=preset,
-                                   vlm=vlm, store=str(st.root))
+                ref = segment_flow(
+                    source,
+                    out,
+                    method=method,
+                    keep_whole=keep_whole,
+                    preset=preset,
+                    vlm=vlm,
+                    store=str(st.root),
+                )
         else:
-            ref = segment_dataset(st, source, out, method=method, vlm=make_vlm(vlm_preset, store=st),
-                                  config=config, keep_whole=keep_whole)
+            ref = segment_dataset(
+                st,
+                source,
+                out,
+                method=method,
+                vlm=make_vlm(vlm_preset, store=st),
+                config=config,
+                keep_whole=keep_whole,
+            )
     except VLMError as e:
         raise ValueError(str(e)) from e
     rec = st.lineage(ref)
-    typer.echo(f"{rec.ref}: {rec.num_episodes} episodes, {rec.num_frames} frames "
-               f"({rec.extra['segments']} segments, method {method}, "
-               f"{rec.extra['vlm_calls']['per_demo']} per-demo VLM calls)")
+    typer.echo(
+        f"{rec.ref}: {rec.num_episodes} episodes, {rec.num_frames} frames "
+        f"({rec.extra['segments']} segments, method {method}, "
+        f"{rec.extra['vlm_calls']['per_demo']} per-demo VLM calls)"
+    )
     for f in rec.extra.get("lint", []):
-        typer.echo(f"warning: label lint {f['kind']}: {f['labels'][0]!r} ~ {f['labels'][1]!r}", err=True)
+        typer.echo(
+            f"warning: label lint {f['kind']}: {f['labels'][0]!r} ~ {f['labels'][1]!r}", err=True
+        )

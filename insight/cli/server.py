@@ -34,12 +34,16 @@ def prefect_api() -> Iterator[None]:
     """Run the flows started inside on the running server, if there is one."""
     from prefect.settings import PREFECT_API_AUTH_STRING, PREFECT_API_URL, temporary_settings
 
-    found = None if PREFECT_API_URL.value() else running_server()  # set: env, profile or a test harness
+    found = (
+        None if PREFECT_API_URL.value() else running_server()
+    )  # set: env, profile or a test harness
     if found is None:
         yield
         return
     url, auth = found
     typer.echo(f"flow runs on {url.removesuffix('/api')} (insight up)", err=True)
-    os.environ.update(PREFECT_API_URL=url, PREFECT_API_AUTH_STRING=auth)  # for worker processes (Dask)
+    os.environ.update(
+        PREFECT_API_URL=url, PREFECT_API_AUTH_STRING=auth
+    )  # for worker processes (Dask)
     with temporary_settings({PREFECT_API_URL: url, PREFECT_API_AUTH_STRING: auth}):
         yield

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 import typer
@@ -13,8 +12,10 @@ from rich.table import Table
 
 from insight.cli.common import user_errors
 
-app = typer.Typer(help="MuJoCo simulation: tasks, scripted demo recording, rollout playback.",
-                  no_args_is_help=True)
+app = typer.Typer(
+    help="MuJoCo simulation: tasks, scripted demo recording, rollout playback.",
+    no_args_is_help=True,
+)
 console = Console()
 
 
@@ -37,33 +38,55 @@ def tasks() -> None:
 @app.command("record")
 @user_errors
 def record(
-    task: str = typer.Option(..., "--task", help="Task name (see `insight sim tasks`) or a task YAML path."),
+    task: str = typer.Option(
+        ..., "--task", help="Task name (see `insight sim tasks`) or a task YAML path."
+    ),
     episodes: int = typer.Option(50, "--episodes", min=1, help="Successful demos to write."),
     out: Path = typer.Option(..., "--out", help="Directory for the .mcap files."),
     seed: int = typer.Option(0, "--seed", help="First seed; episode i uses seed + i (+ retries)."),
     width: int = typer.Option(64, help="Camera width."),
     height: int = typer.Option(64, help="Camera height."),
-    max_attempts: Optional[int] = typer.Option(None, min=1, show_default=False,
-                                               help="Give up after this many rollouts (default: 2x episodes)."),
+    max_attempts: int | None = typer.Option(
+        None,
+        min=1,
+        show_default=False,
+        help="Give up after this many rollouts (default: 2x episodes).",
+    ),
 ) -> None:
     """Record scripted demos (oracle rollouts for acquisition tasks) as one MCAP each; failures are dropped."""
     from insight.sim.recording import record_demos
 
-    columns = (TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("failed {task.fields[failed]}"), TimeRemainingColumn())
+    columns = (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("failed {task.fields[failed]}"),
+        TimeRemainingColumn(),
+    )
     with Progress(*columns, console=console) as bar:
         job = bar.add_task(f"{task}", total=episodes, failed=0)
-        summary = record_demos(task, episodes, out, seed=seed, width=width, height=height,
-                               max_attempts=max_attempts,
-                               on_progress=lambda kept, failed: bar.update(job, completed=kept, failed=failed))
-    console.print(f"wrote {summary.kept} demo(s) to {out}; {summary.failed} failed rollout(s) discarded")
+        summary = record_demos(
+            task,
+            episodes,
+            out,
+            seed=seed,
+            width=width,
+            height=height,
+            max_attempts=max_attempts,
+            on_progress=lambda kept, failed: bar.update(job, completed=kept, failed=failed),
+        )
+    console.print(
+        f"wrote {summary.kept} demo(s) to {out}; {summary.failed} failed rollout(s) discarded"
+    )
 
 
 @app.command("play")
 @user_errors
 def play(
     task: str = typer.Option(..., "--task", help="Task name or task YAML path."),
-    seed: int = typer.Option(0, "--seed", help="Seed of the rollout (object placement, script jitter)."),
+    seed: int = typer.Option(
+        0, "--seed", help="Seed of the rollout (object placement, script jitter)."
+    ),
     out: Path = typer.Option(None, "--out", help=".mp4, .gif or .rrd (default <task>_<seed>.mp4)."),
     size: int = typer.Option(160, help="Camera resolution for the video (square)."),
 ) -> None:
@@ -80,7 +103,7 @@ def play(
     rollout = run_scripted(env, seed, on_step=lambda o, a: frames.append((o.state, o.images, a)))
     labels = [""] * rollout.num_frames
     for seg in rollout.segments:
-        labels[seg.start_frame:seg.end_frame] = [seg.label] * (seg.end_frame - seg.start_frame)
+        labels[seg.start_frame : seg.end_frame] = [seg.label] * (seg.end_frame - seg.start_frame)
     write_rollout(out, frames, labels, fps=env.control_hz, name=env.task.name)
     env.close()
     verdict = "[green]success[/green]" if rollout.success else "[red]failure[/red]"

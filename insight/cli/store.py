@@ -13,21 +13,32 @@ from rich.tree import Tree
 from insight.cli.common import StoreOpt, get_store, user_errors
 from insight.storage.store import KINDS
 
-app = typer.Typer(help="Inspect and maintain the versioned dataset/checkpoint store.", no_args_is_help=True)
+app = typer.Typer(
+    help="Inspect and maintain the versioned dataset/checkpoint store.", no_args_is_help=True
+)
 console = Console(width=None if sys.stdout.isatty() else 160)  # piped output: do not cut names
 
 
 @app.command("ls")
 @user_errors
-def ls(kind: str = typer.Option(None, help=f"Only this kind: {' | '.join(KINDS)}."), store: StoreOpt = None) -> None:
+def ls(
+    kind: str = typer.Option(None, help=f"Only this kind: {' | '.join(KINDS)}."),
+    store: StoreOpt = None,
+) -> None:
     """List every published version."""
     if kind is not None and kind not in KINDS:
         raise ValueError(f"--kind {kind!r}: not a kind (valid: {', '.join(KINDS)})")
     s = get_store(store)
     table = Table("version", "kind", "stage", "holds", "parents", "created")
     for r in s.list(kind):
-        table.add_row(str(r.ref), r.kind, r.stage, r.summary(), ", ".join(map(str, r.parents)) or "none",
-                      r.created.strftime("%Y-%m-%d %H:%M:%S"))
+        table.add_row(
+            str(r.ref),
+            r.kind,
+            r.stage,
+            r.summary(),
+            ", ".join(map(str, r.parents)) or "none",
+            r.created.strftime("%Y-%m-%d %H:%M:%S"),
+        )
     console.print(table)
 
 
@@ -56,8 +67,11 @@ def gc(store: StoreOpt = None) -> None:
 
 @app.command("bundle")
 @user_errors
-def bundle(refs: list[str] = typer.Argument(..., help="Versions NAME@vN to put in the bundle."),
-           out: Path = typer.Option(..., help="New folder to write the bundle into."), store: StoreOpt = None) -> None:
+def bundle(
+    refs: list[str] = typer.Argument(..., help="Versions NAME@vN to put in the bundle."),
+    out: Path = typer.Option(..., help="New folder to write the bundle into."),
+    store: StoreOpt = None,
+) -> None:
     """Copy versions with their lineage records into a folder (e.g. a base policy and its dataset, to ship)."""
     from insight.storage.bundle import export_bundle
 
@@ -67,8 +81,10 @@ def bundle(refs: list[str] = typer.Argument(..., help="Versions NAME@vN to put i
 
 @app.command("import")
 @user_errors
-def import_(path: Path = typer.Argument(..., help="A bundle folder (insight store bundle)."),
-            store: StoreOpt = None) -> None:
+def import_(
+    path: Path = typer.Argument(..., help="A bundle folder (insight store bundle)."),
+    store: StoreOpt = None,
+) -> None:
     """Adopt a bundle's versions under their own NAME@vN, lineage unchanged (present and identical: kept)."""
     from insight.storage.bundle import import_bundle
 
@@ -91,7 +107,9 @@ def lineage(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: Store
             node.add(f"[bold]{rec.ref}[/bold] [dim](shown above)[/dim]")
             return
         seen.add(str(rec.ref))
-        branch = node.add(f"[bold]{rec.ref}[/bold] {rec.kind} by {rec.stage} ({rec.summary()}, {rec.code_version})")
+        branch = node.add(
+            f"[bold]{rec.ref}[/bold] {rec.kind} by {rec.stage} ({rec.summary()}, {rec.code_version})"
+        )
         for src in rec.sources:
             branch.add(f"[dim]{src.path} sha256:{src.sha256[:12]}[/dim]")
         for p in tree["parents"]:

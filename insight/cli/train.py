@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -12,15 +12,31 @@ from insight.cli.common import StoreOpt, get_store, user_errors
 
 @user_errors
 def train(
-    dataset: Annotated[Optional[str], typer.Argument(help="Segmented dataset NAME\\[@vN] (or a dataset dir).")] = None,
+    dataset: Annotated[
+        str | None, typer.Argument(help="Segmented dataset NAME\\[@vN] (or a dataset dir).")
+    ] = None,
     preset: Annotated[str, typer.Option(help="configs/policy/<preset>.yaml")] = "cpu-small",
-    steps: Annotated[Optional[int], typer.Option(help="Training steps (default: the preset's).")] = None,
-    resume: Annotated[bool, typer.Option("--resume", help="Continue this run's last checkpoint.")] = False,
-    init_from: Annotated[Optional[str], typer.Option("--init-from", help="Start from this checkpoint (NAME@vN or dir).")] = None,
-    out: Annotated[Optional[str], typer.Option(help="Checkpoint name (default: <dataset>-policy).")] = None,
+    steps: Annotated[
+        int | None, typer.Option(help="Training steps (default: the preset's).")
+    ] = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Continue this run's last checkpoint.")
+    ] = False,
+    init_from: Annotated[
+        str | None,
+        typer.Option("--init-from", help="Start from this checkpoint (NAME@vN or dir)."),
+    ] = None,
+    out: Annotated[
+        str | None, typer.Option(help="Checkpoint name (default: <dataset>-policy).")
+    ] = None,
     list_: Annotated[bool, typer.Option("--list", help="List the presets and exit.")] = False,
-    prefect: Annotated[bool, typer.Option("--prefect/--no-prefect",
-                                          help="Run as the Prefect flow `train` (cached, retriable, in the UI).")] = True,
+    prefect: Annotated[
+        bool,
+        typer.Option(
+            "--prefect/--no-prefect",
+            help="Run as the Prefect flow `train` (cached, retriable, in the UI).",
+        ),
+    ] = True,
     store: StoreOpt = None,
 ) -> None:
     """Train a primitive-conditioned policy with a progress head; publish it as a checkpoint."""
@@ -46,8 +62,15 @@ def train(
         if "/" not in dataset:
             st.resolve(dataset)
         with prefect_api():
-            ref = train_flow(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out,
-                             store=str(st.root))
+            ref = train_flow(
+                dataset,
+                preset,
+                steps=steps,
+                resume=resume,
+                init_from=init_from,
+                out=out,
+                store=str(st.root),
+            )
         rec = st.lineage(ref)
     else:
         from insight.policy.training import train as run_train
@@ -56,12 +79,22 @@ def train(
             if status.step % 50 == 0 or status.step == status.steps:
                 typer.echo(status.line(), err=True)
 
-        path = run_train(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out,
-                         store=st, on_step=report)
+        path = run_train(
+            dataset,
+            preset,
+            steps=steps,
+            resume=resume,
+            init_from=init_from,
+            out=out,
+            store=st,
+            on_step=report,
+        )
         rec = st.lineage(f"{path.parent.name}@{path.name}")
     x = rec.extra
-    typer.echo(f"{rec.ref}: {x['steps']} steps, final loss {x['final_loss']:.4f}, "
-               f"{x['step_s']:.3f} s/step, labels {', '.join(x['vocabulary'])}")
+    typer.echo(
+        f"{rec.ref}: {x['steps']} steps, final loss {x['final_loss']:.4f}, "
+        f"{x['step_s']:.3f} s/step, labels {', '.join(x['vocabulary'])}"
+    )
 
 
 @user_errors
@@ -69,7 +102,9 @@ def run_plan(
     checkpoint: Annotated[str, typer.Option(help="Checkpoint NAME@vN or directory.")],
     task: Annotated[str, typer.Option(help="Task name (configs/tasks/<task>.yaml).")],
     seed: Annotated[int, typer.Option(help="Scene seed.")] = 0,
-    record: Annotated[Optional[Path], typer.Option(help="Write a rerun recording (.rrd) here.")] = None,
+    record: Annotated[
+        Path | None, typer.Option(help="Write a rerun recording (.rrd) here.")
+    ] = None,
     max_steps: Annotated[int, typer.Option(help="Step limit per primitive.")] = 200,
     store: StoreOpt = None,
 ) -> None:
@@ -82,10 +117,14 @@ def run_plan(
     policy = load_policy(resolve_checkpoint(st, checkpoint).parent)
     result = run_task_plan(policy, task, seed=seed, max_steps=max_steps, record=record)
     for o in result.primitives:
-        typer.echo(f"{o.label:28s} {o.ended_by:16s} {o.steps:4d} steps  progress {o.final_progress:.2f}  "
-                   f"{'done' if o.truth_done else 'not done'}")
+        typer.echo(
+            f"{o.label:28s} {o.ended_by:16s} {o.steps:4d} steps  progress {o.final_progress:.2f}  "
+            f"{'done' if o.truth_done else 'not done'}"
+        )
     if result.error:
         typer.echo(f"stopped: {result.error}")
-    typer.echo(f"task {task} seed {seed}: {'success' if result.truth_success and not result.error else 'failure'}")
+    typer.echo(
+        f"task {task} seed {seed}: {'success' if result.truth_success and not result.error else 'failure'}"
+    )
     if record:
         typer.echo(f"recording: {record}")

@@ -18,7 +18,6 @@ import sys
 import time
 import urllib.request
 from pathlib import Path
-from typing import Optional
 
 import typer
 
@@ -33,7 +32,9 @@ def _wait_healthy(url: str, proc: subprocess.Popen, timeout_s: float = 120.0) ->
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            raise RuntimeError(f"prefect server exited with code {proc.returncode} before becoming healthy")
+            raise RuntimeError(
+                f"prefect server exited with code {proc.returncode} before becoming healthy"
+            )
         try:
             with urllib.request.urlopen(f"{url}/health", timeout=2) as r:
                 if r.status == 200:
@@ -54,19 +55,27 @@ def stored_auth_string(prefect_home: Path) -> str:
             f.write(f"insight:{secrets.token_urlsafe(24)}")
     text = path.read_text().strip()
     if ":" not in text:
-        raise ValueError(f"{path}: expected an auth string USER:PASSWORD, got {len(text)} chars without ':'")
+        raise ValueError(
+            f"{path}: expected an auth string USER:PASSWORD, got {len(text)} chars without ':'"
+        )
     return text
 
 
 def server_env(port: int, auth: str) -> dict[str, str]:
     """Prefect settings for the server process (and, for the client half, everything it starts)."""
     origins = ",".join(f"http://{h}:{port}" for h in ALLOWED_HOSTS)
-    return dict(os.environ, PREFECT_SERVER_ANALYTICS_ENABLED="false", DO_NOT_TRACK="1",
-                PREFECT_SERVER_UI_SHOW_PROMOTIONAL_CONTENT="false",
-                PREFECT_UI_API_URL=f"http://{HOST}:{port}/api",
-                PREFECT_SERVER_API_AUTH_STRING=auth, PREFECT_API_AUTH_STRING=auth,
-                PREFECT_SERVER_API_CSRF_PROTECTION_ENABLED="true", PREFECT_CLIENT_CSRF_SUPPORT_ENABLED="true",
-                PREFECT_SERVER_API_CORS_ALLOWED_ORIGINS=origins)
+    return dict(
+        os.environ,
+        PREFECT_SERVER_ANALYTICS_ENABLED="false",
+        DO_NOT_TRACK="1",
+        PREFECT_SERVER_UI_SHOW_PROMOTIONAL_CONTENT="false",
+        PREFECT_UI_API_URL=f"http://{HOST}:{port}/api",
+        PREFECT_SERVER_API_AUTH_STRING=auth,
+        PREFECT_API_AUTH_STRING=auth,
+        PREFECT_SERVER_API_CSRF_PROTECTION_ENABLED="true",
+        PREFECT_CLIENT_CSRF_SUPPORT_ENABLED="true",
+        PREFECT_SERVER_API_CORS_ALLOWED_ORIGINS=origins,
+    )
 
 
 def ensure_crash_automation() -> None:
@@ -91,13 +100,25 @@ def ensure_crash_automation() -> None:
         name=CRASH_AUTOMATION,
         trigger=EventTrigger(
             after={"prefect.flow-run.heartbeat"},
-            expect={"prefect.flow-run.heartbeat", "prefect.flow-run.Completed", "prefect.flow-run.Failed",
-                    "prefect.flow-run.Cancelled", "prefect.flow-run.Crashed"},
+            expect={
+                "prefect.flow-run.heartbeat",
+                "prefect.flow-run.Completed",
+                "prefect.flow-run.Failed",
+                "prefect.flow-run.Cancelled",
+                "prefect.flow-run.Crashed",
+            },
             match=ResourceSpecification({"prefect.resource.id": ["prefect.flow-run.*"]}),
-            for_each={"prefect.resource.id"}, posture=Posture.Proactive, threshold=1,
-            within=timedelta(seconds=3 * every + 30)),
-        actions=[ChangeFlowRunState(state=StateType.CRASHED,
-                                    message=f"no heartbeat for {3 * every + 30} s: its process is gone")],
+            for_each={"prefect.resource.id"},
+            posture=Posture.Proactive,
+            threshold=1,
+            within=timedelta(seconds=3 * every + 30),
+        ),
+        actions=[
+            ChangeFlowRunState(
+                state=StateType.CRASHED,
+                message=f"no heartbeat for {3 * every + 30} s: its process is gone",
+            )
+        ],
     ).create()
 
 
@@ -115,31 +136,49 @@ def up(
     port: int = typer.Option(4200, help="Port for the Prefect API and UI."),
     serve: bool = typer.Option(True, help="Serve the project's deployments."),
     pause_on_exit: bool = typer.Option(
-        False, "--pause-on-exit", help="Pause every deployment (and so its schedules) when stopping."),
-    auth_string: Optional[str] = typer.Option(
-        None, "--auth-string", envvar="INSIGHT_API_AUTH_STRING",
-        help="API Basic auth USER:PASSWORD (default: generated once into $PREFECT_HOME/api-auth-string)."),
+        False,
+        "--pause-on-exit",
+        help="Pause every deployment (and so its schedules) when stopping.",
+    ),
+    auth_string: str | None = typer.Option(
+        None,
+        "--auth-string",
+        envvar="INSIGHT_API_AUTH_STRING",
+        help="API Basic auth USER:PASSWORD (default: generated once into $PREFECT_HOME/api-auth-string).",
+    ),
 ) -> None:
     """Start a Prefect server on 127.0.0.1 and serve all deployments; Ctrl-C stops both.
 
     Schedules and pauses set in the UI are kept across restarts (insight.flows.schedules)."""
     signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started with SIGINT ignored
-    from prefect.settings import PREFECT_API_AUTH_STRING, PREFECT_API_URL, PREFECT_HOME, temporary_settings
+    from prefect.settings import (
+        PREFECT_API_AUTH_STRING,
+        PREFECT_API_URL,
+        PREFECT_HOME,
+        temporary_settings,
+    )
 
     if auth_string is not None and ":" not in auth_string:
         raise typer.BadParameter("expected USER:PASSWORD", param_hint="--auth-string")
     home = Path(PREFECT_HOME.value())
     auth = auth_string or stored_auth_string(home)
     api = f"http://{HOST}:{port}/api"
-    server = subprocess.Popen([sys.executable, "-m", "insight.cli.up", str(port)], env=server_env(port, auth),
-                              start_new_session=True)
+    server = subprocess.Popen(
+        [sys.executable, "-m", "insight.cli.up", str(port)],
+        env=server_env(port, auth),
+        start_new_session=True,
+    )
     try:
         _wait_healthy(api, server)
         where = "--auth-string" if auth_string else f"{home / AUTH_FILE}"
         (home / URL_FILE).write_text(api)
         typer.echo(f"Prefect UI: http://{HOST}:{port}  (API {api}; auth string in {where})")
-        os.environ.update(PREFECT_API_URL=api, PREFECT_API_AUTH_STRING=auth)  # for flow-run subprocesses
-        with temporary_settings({PREFECT_API_URL: api, PREFECT_API_AUTH_STRING: auth}):  # read at import
+        os.environ.update(
+            PREFECT_API_URL=api, PREFECT_API_AUTH_STRING=auth
+        )  # for flow-run subprocesses
+        with temporary_settings(
+            {PREFECT_API_URL: api, PREFECT_API_AUTH_STRING: auth}
+        ):  # read at import
             from insight.tasks.runners import ensure_gpu_limit
 
             ensure_gpu_limit(api)  # one GPU task (training, GPU policy server) at a time
@@ -153,7 +192,9 @@ def up(
                 deployments = build_deployments()
                 keep_user_state(deployments)
                 typer.echo(f"serving {len(deployments)} deployment(s); Ctrl-C to stop")
-                prefect_serve(*deployments, print_starting_message=False, pause_on_shutdown=pause_on_exit)
+                prefect_serve(
+                    *deployments, print_starting_message=False, pause_on_shutdown=pause_on_exit
+                )
             else:
                 server.wait()
     except KeyboardInterrupt:

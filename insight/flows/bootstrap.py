@@ -42,12 +42,16 @@ def import_shipped_base(st: Store, skill: str) -> BaseManifest:
 
     path = shipped_base(skill)
     if path is None:
-        raise StoreError(f"no shipped base for skill {skill!r} (looked for {SHIPPED_DIR / skill / 'base.json'})")
+        raise StoreError(
+            f"no shipped base for skill {skill!r} (looked for {SHIPPED_DIR / skill / 'base.json'})"
+        )
     manifest = BaseManifest.model_validate_json((path / "base.json").read_text())
     imported = {str(r) for r in import_bundle(st, path)}
     missing = {manifest.dataset, manifest.checkpoint} - imported
     if missing:
-        raise StoreError(f"{path / 'base.json'} names {', '.join(sorted(missing))}, which the bundle does not hold")
+        raise StoreError(
+            f"{path / 'base.json'} names {', '.join(sorted(missing))}, which the bundle does not hold"
+        )
     return manifest
 
 
@@ -58,26 +62,38 @@ def how_to_build(cfg: SkillConfig) -> str:
     return f"run the 'flywheel/{producer}' deployment or `insight flywheel {producer}` first"
 
 
-def require_base(st: Store, cfg: SkillConfig, checkpoint: str | None = None, base: str | None = None
-                 ) -> tuple[str, str | None]:
+def require_base(
+    st: Store, cfg: SkillConfig, checkpoint: str | None = None, base: str | None = None
+) -> tuple[str, str | None]:
     """(checkpoint, base dataset) pinned to versions; the dataset only when the skill acquires."""
-    wanted = [(checkpoint, cfg.base_checkpoint_name)] + ([(base, cfg.base_dataset_name)] if cfg.acquire else [])
+    wanted = [(checkpoint, cfg.base_checkpoint_name)] + (
+        [(base, cfg.base_dataset_name)] if cfg.acquire else []
+    )
     for given, default in wanted:
         if given is None and not st.versions(default):
-            raise StoreError(f"skill {cfg.name!r} builds on {default!r}, which is not in store {st.root}: "
-                             f"{how_to_build(cfg)}")
+            raise StoreError(
+                f"skill {cfg.name!r} builds on {default!r}, which is not in store {st.root}: "
+                f"{how_to_build(cfg)}"
+            )
     ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
     return ck, str(st.resolve(base or cfg.base_dataset_name)) if cfg.acquire else None
 
 
 @task(name="record-demos", task_run_name="record {episodes} {task_name} demos")
-def record_task(task_name: str, episodes: int, out: str, seed: int, version: str) -> RecordingSummary:
+def record_task(
+    task_name: str, episodes: int, out: str, seed: int, version: str
+) -> RecordingSummary:
     return record_demos(task_name, episodes, Path(out), seed=seed)
 
 
 @flow(name="bootstrap", log_prints=True)
-def bootstrap(skill: str, demos: int = 50, train_steps: int = 8000, store: str | None = None,
-              workdir: str | None = None) -> BaseManifest:
+def bootstrap(
+    skill: str,
+    demos: int = 50,
+    train_steps: int = 8000,
+    store: str | None = None,
+    workdir: str | None = None,
+) -> BaseManifest:
     """Build the skill's base: scripted demos of its base tasks -> ingest -> segment -> train.
 
     Args:
@@ -95,14 +111,21 @@ def bootstrap(skill: str, demos: int = 50, train_steps: int = 8000, store: str |
     st = Store(store)
     cfg = load_skill(skill)
     if not cfg.base_dataset_name.endswith("-primitives"):
-        raise ValueError(f"skill {skill!r} builds on {cfg.base_dataset_name!r}, not on demos: {how_to_build(cfg)}")
+        raise ValueError(
+            f"skill {skill!r} builds on {cfg.base_dataset_name!r}, not on demos: {how_to_build(cfg)}"
+        )
     work = Path(workdir or tempfile.mkdtemp(prefix="insight-bootstrap-"))
     record = record_task.with_options(**task_options(st.root))
     dirs = []
     for base_task in cfg.base_tasks:  # e.g. top and side bottle grasps: one demo set each
         rec = record(base_task, demos, str(work / f"{base_task}-mcap"), 0, cache_version())
-        log.info("recorded %d %s demos (%d scripted failures dropped) in %s", rec.kept, base_task,
-                 rec.failed, rec.out)
+        log.info(
+            "recorded %d %s demos (%d scripted failures dropped) in %s",
+            rec.kept,
+            base_task,
+            rec.failed,
+            rec.out,
+        )
         dirs.append(rec.out)
     demo_set = cfg.base_dataset_name.removesuffix("-primitives") + "-demos"
     ingest(dirs, demo_set, store=str(st.root))

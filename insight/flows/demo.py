@@ -30,21 +30,55 @@ class DemoSize(BaseModel):
 
 
 #: from the shipped base, sized by `benchmarks/flywheel.py --curve` (README): the flywheel only
-SHIPPED = DemoSize(demos=0, train_steps=0, max_trials=250, target_successes=120, retrain_steps=2000,
-                   eval_episodes=25, retention_episodes=10)
+SHIPPED = DemoSize(
+    demos=0,
+    train_steps=0,
+    max_trials=250,
+    target_successes=120,
+    retrain_steps=2000,
+    eval_episodes=25,
+    retention_episodes=10,
+)
 #: `--quick`: the same path at smoke size (a few minutes; too little data to expect success)
-QUICK = DemoSize(demos=0, train_steps=0, max_trials=12, target_successes=6, retrain_steps=300,
-                 eval_episodes=5, retention_episodes=3)
+QUICK = DemoSize(
+    demos=0,
+    train_steps=0,
+    max_trials=12,
+    target_successes=6,
+    retrain_steps=300,
+    eval_episodes=5,
+    retention_episodes=3,
+)
 #: `--from-scratch`: the base built here first, then the skill preset's budgets (and at smoke size)
-SCRATCH = DemoSize(demos=50, train_steps=8000, max_trials=60, target_successes=20, retrain_steps=2000,
-                   eval_episodes=25, retention_episodes=10)
-SCRATCH_QUICK = DemoSize(demos=20, train_steps=1500, max_trials=6, target_successes=3, retrain_steps=300,
-                         eval_episodes=5, retention_episodes=3)
+SCRATCH = DemoSize(
+    demos=50,
+    train_steps=8000,
+    max_trials=60,
+    target_successes=20,
+    retrain_steps=2000,
+    eval_episodes=25,
+    retention_episodes=10,
+)
+SCRATCH_QUICK = DemoSize(
+    demos=20,
+    train_steps=1500,
+    max_trials=6,
+    target_successes=3,
+    retrain_steps=300,
+    eval_episodes=5,
+    retention_episodes=3,
+)
 
 
 @flow(name="demo", log_prints=True)
-def demo(skill: str = "flip", quick: bool = False, from_scratch: bool = False, store: str | None = None,
-         workdir: str | None = None, size: dict | None = None) -> FlywheelSummary:
+def demo(
+    skill: str = "flip",
+    quick: bool = False,
+    from_scratch: bool = False,
+    store: str | None = None,
+    workdir: str | None = None,
+    size: dict | None = None,
+) -> FlywheelSummary:
     """The skill's base (shipped, or built by bootstrap), then flywheel(skill), on embedded defaults.
 
     Args:
@@ -58,14 +92,34 @@ def demo(skill: str = "flip", quick: bool = False, from_scratch: bool = False, s
     """
     st = Store(store)
     scratch = from_scratch or shipped_base(skill) is None
-    preset = {(True, False): SCRATCH, (True, True): SCRATCH_QUICK, (False, False): SHIPPED, (False, True): QUICK}
+    preset = {
+        (True, False): SCRATCH,
+        (True, True): SCRATCH_QUICK,
+        (False, False): SHIPPED,
+        (False, True): QUICK,
+    }
     size = DemoSize.model_validate(size) if size else preset[scratch, quick]
     if scratch:
-        base = bootstrap(skill, demos=size.demos, train_steps=size.train_steps, store=str(st.root), workdir=workdir)
+        base = bootstrap(
+            skill,
+            demos=size.demos,
+            train_steps=size.train_steps,
+            store=str(st.root),
+            workdir=workdir,
+        )
     else:
         base = import_shipped_base(st, skill)
-        get_run_logger().info("base from %s: %s, %s", shipped_base(skill), base.dataset, base.checkpoint)
-    return flywheel(skill, checkpoint=base.checkpoint, base=base.dataset, max_trials=size.max_trials,
-                    target_successes=size.target_successes, retrain_steps=size.retrain_steps,
-                    eval_episodes=size.eval_episodes, retention_episodes=size.retention_episodes,
-                    store=str(st.root))
+        get_run_logger().info(
+            "base from %s: %s, %s", shipped_base(skill), base.dataset, base.checkpoint
+        )
+    return flywheel(
+        skill,
+        checkpoint=base.checkpoint,
+        base=base.dataset,
+        max_trials=size.max_trials,
+        target_successes=size.target_successes,
+        retrain_steps=size.retrain_steps,
+        eval_episodes=size.eval_episodes,
+        retention_episodes=size.retention_episodes,
+        store=str(st.root),
+    )

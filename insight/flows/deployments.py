@@ -31,22 +31,53 @@ def _flywheel_skills() -> list[str]:
 
 def deployment_specs() -> list[DeploymentSpec]:
     specs = [
-        DeploymentSpec("insight.flows.ingest:ingest", "default", description="MCAP files -> dataset version"),
-        DeploymentSpec("insight.flows.segment:segment", "default", description="demos -> primitive episodes"),
-        DeploymentSpec("insight.flows.train:train", "default", description="train a steerable policy"),
+        DeploymentSpec(
+            "insight.flows.ingest:ingest", "default", description="MCAP files -> dataset version"
+        ),
+        DeploymentSpec(
+            "insight.flows.segment:segment", "default", description="demos -> primitive episodes"
+        ),
+        DeploymentSpec(
+            "insight.flows.train:train", "default", description="train a steerable policy"
+        ),
     ]
     for skill in _flywheel_skills():
-        specs.append(DeploymentSpec("insight.flows.flywheel:flywheel", skill, {"skill": skill},
-                                    f"acquire, merge, retrain and evaluate the {skill} skill",
-                                    skill_schedule(skill)))
-        if load_skill(skill).base_dataset_name.endswith("-primitives"):  # else another skill's output
-            specs.append(DeploymentSpec("insight.flows.bootstrap:bootstrap", skill, {"skill": skill},
-                                        f"build the {skill} skill's base policy from scripted demos"))
-    specs.append(DeploymentSpec("insight.flows.demo:demo", "quick", {"quick": True},
-                                "the flip flywheel from the shipped base at smoke size (insight demo --quick)"))
+        specs.append(
+            DeploymentSpec(
+                "insight.flows.flywheel:flywheel",
+                skill,
+                {"skill": skill},
+                f"acquire, merge, retrain and evaluate the {skill} skill",
+                skill_schedule(skill),
+            )
+        )
+        if load_skill(skill).base_dataset_name.endswith(
+            "-primitives"
+        ):  # else another skill's output
+            specs.append(
+                DeploymentSpec(
+                    "insight.flows.bootstrap:bootstrap",
+                    skill,
+                    {"skill": skill},
+                    f"build the {skill} skill's base policy from scripted demos",
+                )
+            )
+    specs.append(
+        DeploymentSpec(
+            "insight.flows.demo:demo",
+            "quick",
+            {"quick": True},
+            "the flip flywheel from the shipped base at smoke size (insight demo --quick)",
+        )
+    )
     for stage in ("acquire", "merge", "evaluate"):
-        specs.append(DeploymentSpec(f"insight.flows.flywheel:{stage}", "default",
-                                    description=f"flywheel stage '{stage}' on its own"))
+        specs.append(
+            DeploymentSpec(
+                f"insight.flows.flywheel:{stage}",
+                "default",
+                description=f"flywheel stage '{stage}' on its own",
+            )
+        )
     return specs
 
 
@@ -76,10 +107,15 @@ def build_deployments(skip_missing: bool = True) -> list:
                 raise
             missing.append(str(e))
             continue
-        out.append(fl.to_deployment(name=spec.name, parameters=spec.parameters,
-                                    description=spec.description,
-                                    schedule=spec.schedule.to_prefect() if spec.schedule else None,
-                                    tags=["insight"]))
+        out.append(
+            fl.to_deployment(
+                name=spec.name,
+                parameters=spec.parameters,
+                description=spec.description,
+                schedule=spec.schedule.to_prefect() if spec.schedule else None,
+                tags=["insight"],
+            )
+        )
     for m in missing:
         import logging
 

@@ -15,8 +15,21 @@ from prefect import flow, get_run_logger, task
 from prefect.artifacts import create_table_artifact
 from prefect.cache_policies import INPUTS, TASK_SOURCE
 
-from insight.ingest.cache import FileManifest, cache_dir, decode_cached, decode_version, source_files
-from insight.ingest.pipeline import IngestReport, collect_inputs, plan, progress_bar, publish, refusal
+from insight.ingest.cache import (
+    FileManifest,
+    cache_dir,
+    decode_cached,
+    decode_version,
+    source_files,
+)
+from insight.ingest.pipeline import (
+    IngestReport,
+    collect_inputs,
+    plan,
+    progress_bar,
+    publish,
+    refusal,
+)
 from insight.ingest.profile import Profile, load_profile
 from insight.schemas import SourceFile
 from insight.schemas.dataset import check_name
@@ -27,20 +40,30 @@ from insight.tasks.runners import task_runner_scope
 
 
 @task(name="decode-mcap", task_run_name="decode {path.name}")
-def decode_task(path: Path, sources: list[SourceFile], profile: Profile, fps: int, task_text: str | None,
-                cache_root: Path, version: str) -> FileManifest:
-    return decode_cached(path, profile, fps=fps, task=task_text, root=cache_root, version=version,
-                         sources=sources)
+def decode_task(
+    path: Path,
+    sources: list[SourceFile],
+    profile: Profile,
+    fps: int,
+    task_text: str | None,
+    cache_root: Path,
+    version: str,
+) -> FileManifest:
+    return decode_cached(
+        path, profile, fps=fps, task=task_text, root=cache_root, version=version, sources=sources
+    )
 
 
 @task(name="publish-dataset")
-def publish_task(store_root: Path, report: IngestReport, profile: Profile,
-                 keep: list[FileManifest]) -> IngestReport:
+def publish_task(
+    store_root: Path, report: IngestReport, profile: Profile, keep: list[FileManifest]
+) -> IngestReport:
     return publish(Store(store_root), report, profile, keep)
 
 
-def _manifest(f: Path, fut, decode, prof: Profile, fps: int, task: str | None, root: Path,
-              version: str) -> FileManifest | str:
+def _manifest(
+    f: Path, fut, decode, prof: Profile, fps: int, task: str | None, root: Path, version: str
+) -> FileManifest | str:
     """The file's manifest, or its error message when its task failed."""
     fut.wait()
     state = fut.state
@@ -50,15 +73,23 @@ def _manifest(f: Path, fut, decode, prof: Profile, fps: int, task: str | None, r
         return err
     m = state.result()
     if not Path(m.cache_path).is_file():  # the cache entry was removed since: decode again
-        m = decode.with_options(refresh_cache=True)(f, source_files(f, prof), prof, fps, task, cache_dir(root),
-                                                    version)
+        m = decode.with_options(refresh_cache=True)(
+            f, source_files(f, prof), prof, fps, task, cache_dir(root), version
+        )
     return m.model_copy(update={"path": str(f), "decoded": m.decoded and state.name != "Cached"})
 
 
 @flow(name="ingest", log_prints=True)
-def ingest(inputs: list[str], dataset: str, profile: str = "insight", fps: int | None = None,
-           strict: bool = False, task: str | None = None, store: str | None = None,
-           runner: str = "default") -> IngestReport:
+def ingest(
+    inputs: list[str],
+    dataset: str,
+    profile: str = "insight",
+    fps: int | None = None,
+    strict: bool = False,
+    task: str | None = None,
+    store: str | None = None,
+    runner: str = "default",
+) -> IngestReport:
     """Ingest MCAP files / directories into a new version of `dataset` (see insight.ingest).
 
     Args:
@@ -83,8 +114,10 @@ def ingest(inputs: list[str], dataset: str, profile: str = "insight", fps: int |
     decode = decode_task.with_options(**opts)
     results: list[FileManifest | str] = []
     with task_runner_scope(runner), progress_bar(sys.stderr.isatty()) as bar:
-        futures = [decode.submit(f, source_files(f, prof), prof, fps, task, cache_dir(st.root), version)
-                   for f in files]
+        futures = [
+            decode.submit(f, source_files(f, prof), prof, fps, task, cache_dir(st.root), version)
+            for f in files
+        ]
         tid = bar.add_task("decoding files", total=len(files)) if bar else None
         for f, fut in zip(files, futures):
             results.append(_manifest(f, fut, decode, prof, fps, task, st.root, version))
@@ -93,11 +126,21 @@ def ingest(inputs: list[str], dataset: str, profile: str = "insight", fps: int |
     report, keep = plan(dataset, prof, fps, files, results)
     failure = refusal(report, keep, strict)
     if failure is None:
-        report = publish_task.with_options(**task_options(st.root, cache=False))(st.root, report, prof, keep)
-    create_table_artifact(key=artifact_key("ingest", dataset), table=report.rows(),
-                          description=f"ingest {dataset}: per-file outcome ({report.ref or 'nothing published'})")
+        report = publish_task.with_options(**task_options(st.root, cache=False))(
+            st.root, report, prof, keep
+        )
+    create_table_artifact(
+        key=artifact_key("ingest", dataset),
+        table=report.rows(),
+        description=f"ingest {dataset}: per-file outcome ({report.ref or 'nothing published'})",
+    )
     if failure is not None:
         raise failure
-    log.info("published %s: %d episode(s), %d frame(s), %d bad file(s)", report.ref,
-             report.count("decoded", "cached"), report.num_frames, report.count("failed", "rejected"))
+    log.info(
+        "published %s: %d episode(s), %d frame(s), %d bad file(s)",
+        report.ref,
+        report.count("decoded", "cached"),
+        report.num_frames,
+        report.count("failed", "rejected"),
+    )
     return report

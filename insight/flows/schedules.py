@@ -40,7 +40,9 @@ class ScheduleConfig(BaseModel):
             try:
                 ZoneInfo(v)
             except (ZoneInfoNotFoundError, ValueError):
-                raise ValueError(f"unknown timezone {v!r} (an IANA name such as Europe/Berlin)") from None
+                raise ValueError(
+                    f"unknown timezone {v!r} (an IANA name such as Europe/Berlin)"
+                ) from None
         return v
 
     @model_validator(mode="after")
@@ -59,8 +61,13 @@ class ScheduleConfig(BaseModel):
         """The `prefect.schedules.Schedule` for `to_deployment(schedule=...)`."""
         from prefect.schedules import Schedule
 
-        return Schedule(cron=self.cron, interval=self.interval, timezone=self.timezone, active=self.active,
-                        slug=PRESET_SLUG)
+        return Schedule(
+            cron=self.cron,
+            interval=self.interval,
+            timezone=self.timezone,
+            active=self.active,
+            slug=PRESET_SLUG,
+        )
 
 
 def skill_schedule(skill: str) -> ScheduleConfig | None:
@@ -73,7 +80,9 @@ def skill_schedule(skill: str) -> ScheduleConfig | None:
     except ValidationError as e:
         err = e.errors()[0]
         where = ".".join(["schedule", *(str(x) for x in err["loc"])])
-        raise PresetError(f"skill {skill!r}: {where}: {err['msg'].removeprefix('Value error, ')}") from None
+        raise PresetError(
+            f"skill {skill!r}: {where}: {err['msg'].removeprefix('Value error, ')}"
+        ) from None
 
 
 def _timing(schedule) -> dict:
@@ -98,9 +107,19 @@ def keep_user_state(deployments: list) -> None:
             current = next((s for s in old.schedules if s.slug == PRESET_SLUG), None)
             if preset is None and current is not None:  # dropped from the preset
                 client.delete_deployment_schedule(old.id, current.id)
-            unchanged = preset is not None and current is not None and _timing(current.schedule) == _timing(
-                preset.schedule)  # then the server's is kept: its active flag may have been toggled
+            unchanged = (
+                preset is not None
+                and current is not None
+                and _timing(current.schedule) == _timing(preset.schedule)
+            )  # then the server's is kept: its active flag may have been toggled
             kept = [s for s in old.schedules if s.slug != PRESET_SLUG or unchanged]
             d.schedules = ([] if unchanged or preset is None else [preset]) + [
-                DeploymentScheduleCreate(schedule=s.schedule, active=s.active, parameters=s.parameters,
-                                         max_scheduled_runs=s.max_scheduled_runs, slug=s.slug) for s in kept]
+                DeploymentScheduleCreate(
+                    schedule=s.schedule,
+                    active=s.active,
+                    parameters=s.parameters,
+                    max_scheduled_runs=s.max_scheduled_runs,
+                    slug=s.slug,
+                )
+                for s in kept
+            ]

@@ -39,8 +39,16 @@ def _vlm(vlm_config: dict, store_root: str):
 
 @task(name="segment-episode", task_run_name="segment episode {episode_index}")
 def segment_episode_task(
-    source_path: str, episode_index: int, episode_sha: str, method: str, prompt_version: str,
-    plan: list[Primitive], cfg: SegmentConfig, vlm_config: dict, store_root: str, version: str,
+    source_path: str,
+    episode_index: int,
+    episode_sha: str,
+    method: str,
+    prompt_version: str,
+    plan: list[Primitive],
+    cfg: SegmentConfig,
+    vlm_config: dict,
+    store_root: str,
+    version: str,
 ) -> EpisodeSegmentation:
     """Segment one episode (episode_sha/prompt_version/version only key the cache)."""
     ds = _open(source_path)
@@ -54,8 +62,14 @@ def segment_episode_task(
 
 @flow(name="segment", log_prints=True)
 def segment(
-    source: str, out: str, method: str = "aligner", keep_whole: bool = False,
-    preset: str = "default", vlm: str = "sim", store: str | None = None, runner: str = "default",
+    source: str,
+    out: str,
+    method: str = "aligner",
+    keep_whole: bool = False,
+    preset: str = "default",
+    vlm: str = "sim",
+    store: str | None = None,
+    runner: str = "default",
 ) -> str:
     """Segment dataset `source` into primitive episodes published as `out`.
 
@@ -82,31 +96,55 @@ def segment(
     model = _vlm(vlm_config, str(st.root))
     planning = Planning(model, cfg, st.root, salt=f"{vlm}|{model.model}")
     opts = task_options(
-        st.root, cache_policy=(INPUTS - "source_path" - "episode_index" - "store_root") + TASK_SOURCE)
+        st.root,
+        cache_policy=(INPUTS - "source_path" - "episode_index" - "store_root") + TASK_SOURCE,
+    )
     run = segment_episode_task.with_options(**opts)
     version = cache_version(cfg, vlm_config)
     episodes = read_episodes(ds)
     with task_runner_scope(runner):
         futures = [
-            run.submit(path, ep.index, episode_hash(ds, ep), method, cfg.prompt_version,
-                       planning.primitives(ep.instruction), cfg, vlm_config, str(st.root), version)
+            run.submit(
+                path,
+                ep.index,
+                episode_hash(ds, ep),
+                method,
+                cfg.prompt_version,
+                planning.primitives(ep.instruction),
+                cfg,
+                vlm_config,
+                str(st.root),
+                version,
+            )
             for ep in episodes
         ]
-        results = [f.result().model_copy(update={"episode_index": ep.index})
-                   for ep, f in zip(episodes, futures)]
+        results = [
+            f.result().model_copy(update={"episode_index": ep.index})
+            for ep, f in zip(episodes, futures)
+        ]
     publish = task(name="publish-segments")(publish_segmented).with_options(
-        **task_options(st.root, cache=False, retries=0))
+        **task_options(st.root, cache=False, retries=0)
+    )
     new = publish(st, ref, out, ds, results, cfg, planning, keep_whole=keep_whole)
     rec = st.lineage(new)
     publish_lineage_artifact(rec)
     lint = rec.extra.get("lint", [])
     create_markdown_artifact(
         key=artifact_key("segment-lint", out),
-        markdown="\n".join(f"- **{f['kind']}**: `{f['labels'][0]}` ~ `{f['labels'][1]}` ({f['detail']})"
-                           for f in lint) or "no findings",
+        markdown="\n".join(
+            f"- **{f['kind']}**: `{f['labels'][0]}` ~ `{f['labels'][1]}` ({f['detail']})"
+            for f in lint
+        )
+        or "no findings",
         description=f"label lint of {new}",
     )
-    log.info("published %s: %d segments from %d demos (%s); plan VLM calls %d, per-demo calls %d",
-             new, rec.extra["segments"], len(results), method, planning.cache.calls,
-             rec.extra["vlm_calls"]["per_demo"])
+    log.info(
+        "published %s: %d segments from %d demos (%s); plan VLM calls %d, per-demo calls %d",
+        new,
+        rec.extra["segments"],
+        len(results),
+        method,
+        planning.cache.calls,
+        rec.extra["vlm_calls"]["per_demo"],
+    )
     return str(new)

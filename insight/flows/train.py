@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from prefect import flow, get_run_logger, task
 from pydantic import BaseModel
-
-from typing import TYPE_CHECKING
 
 from insight.storage import Store
 from insight.tasks.artifacts import publish_lineage_artifact
@@ -28,23 +28,50 @@ def _log_progress(status: StepStatus) -> None:
 
 
 @task(name="train-policy", tags=["gpu"])
-def train_task(dataset: str, preset: str, steps: int | None, resume: bool, init_from: str | None,
-               out: str | None, store_root: str, version: str) -> TrainManifest:
+def train_task(
+    dataset: str,
+    preset: str,
+    steps: int | None,
+    resume: bool,
+    init_from: str | None,
+    out: str | None,
+    store_root: str,
+    version: str,
+) -> TrainManifest:
     """Train and publish (`version` only keys the cache)."""
     from insight.policy.training import train
 
     st = Store(store_root)
-    path = train(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out, store=st,
-                 on_step=_log_progress)
+    path = train(
+        dataset,
+        preset,
+        steps=steps,
+        resume=resume,
+        init_from=init_from,
+        out=out,
+        store=st,
+        on_step=_log_progress,
+    )
     rec = st.lineage(f"{path.parent.name}@{path.name}")
     publish_lineage_artifact(rec)
-    return TrainManifest(checkpoint=str(rec.ref), path=str(path), steps=rec.extra["steps"],
-                         final_loss=rec.extra["final_loss"])
+    return TrainManifest(
+        checkpoint=str(rec.ref),
+        path=str(path),
+        steps=rec.extra["steps"],
+        final_loss=rec.extra["final_loss"],
+    )
 
 
 @flow(name="train", log_prints=True)
-def train_flow(dataset: str, preset: str = "cpu-small", steps: int | None = None, resume: bool = True,
-               init_from: str | None = None, out: str | None = None, store: str | None = None) -> str:
+def train_flow(
+    dataset: str,
+    preset: str = "cpu-small",
+    steps: int | None = None,
+    resume: bool = True,
+    init_from: str | None = None,
+    out: str | None = None,
+    store: str | None = None,
+) -> str:
     """Train `preset` on a segmented dataset and publish the checkpoint.
 
     Args:
@@ -62,6 +89,17 @@ def train_flow(dataset: str, preset: str = "cpu-small", steps: int | None = None
     ref = str(st.resolve(dataset)) if "/" not in dataset else dataset
     cfg = load_policy_preset(preset)
     run = train_task.with_options(**task_options(st.root, retries=1))
-    m = run(ref, preset, steps, resume, init_from, out, str(st.root), cache_version(cfg.model_dump(mode="json")))
-    get_run_logger().info("published %s (%d steps, final loss %.4f)", m.checkpoint, m.steps, m.final_loss)
+    m = run(
+        ref,
+        preset,
+        steps,
+        resume,
+        init_from,
+        out,
+        str(st.root),
+        cache_version(cfg.model_dump(mode="json")),
+    )
+    get_run_logger().info(
+        "published %s (%d steps, final loss %.4f)", m.checkpoint, m.steps, m.final_loss
+    )
     return m.checkpoint

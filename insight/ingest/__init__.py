@@ -9,7 +9,18 @@ from insight.ingest.profile import Profile, load_profile
 from insight.ingest.sources import episode_sources
 
 __all__ = [
-    "Episode", "FileManifest", "FileOutcome", "IngestError", "IngestFailed", "IngestReport", "Profile",
-    "collect_inputs", "decode_cached", "decode_file", "episode_sources", "ingest_files", "load_profile",
+    "Episode",
+    "FileManifest",
+    "FileOutcome",
+    "IngestError",
+    "IngestFailed",
+    "IngestReport",
+    "Profile",
+    "collect_inputs",
+    "decode_cached",
+    "decode_file",
+    "episode_sources",
+    "ingest_files",
+    "load_profile",
     "read_ground_truth",
 ]

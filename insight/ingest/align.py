@@ -31,7 +31,9 @@ def make_clock(stamps: list[np.ndarray], fps: int) -> np.ndarray:
     return start + np.round(np.arange(n) * step).astype(np.int64)
 
 
-def resample(stamps: np.ndarray, clock: np.ndarray, method: str, max_skew_ns: int) -> tuple[np.ndarray, int]:
+def resample(
+    stamps: np.ndarray, clock: np.ndarray, method: str, max_skew_ns: int
+) -> tuple[np.ndarray, int]:
     """Index of the sample used at each tick, and the first tick with no sample within the skew
     (-1 when none). hold: the latest sample at or before the tick; nearest: the closest one."""
     after = np.searchsorted(stamps, clock, side="right")
@@ -52,9 +54,11 @@ def active_span(state: np.ndarray, idle: IdleSpec) -> tuple[int, int]:
     if not idle.enabled or n < 2:
         return 0, n
     d = np.abs(np.diff(state, axis=0))
-    moving = ((np.linalg.norm(d[:, :3], axis=1) > idle.position_m)
-              | (np.abs(np.angle(np.exp(1j * d[:, 3:6]))).max(axis=1) > idle.angle_rad)
-              | (d[:, 6] > idle.gripper))
+    moving = (
+        (np.linalg.norm(d[:, :3], axis=1) > idle.position_m)
+        | (np.abs(np.angle(np.exp(1j * d[:, 3:6]))).max(axis=1) > idle.angle_rad)
+        | (d[:, 6] > idle.gripper)
+    )
     steps = np.flatnonzero(moving)
     if len(steps) == 0:
         return 0, 0

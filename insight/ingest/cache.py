@@ -44,8 +44,9 @@ def cache_dir(store_root: Path) -> Path:
 
 
 def source_files(path: Path, profile: Profile) -> list[SourceFile]:
-    files = [path] + [path.with_name(s.sidecar.format(stem=path.stem)) for s in profile.instruction
-                      if s.sidecar]
+    files = [path] + [
+        path.with_name(s.sidecar.format(stem=path.stem)) for s in profile.instruction if s.sidecar
+    ]
     return [SourceFile(path=str(f.resolve()), sha256=file_sha256(f)) for f in files if f.is_file()]
 
 
@@ -53,26 +54,49 @@ def decode_version(profile: Profile, fps: int, task: str | None) -> str:
     return cache_version(profile, {"fps": fps, "task": task})
 
 
-def decode_cached(path: Path, profile: Profile, *, fps: int, task: str | None, root: Path,
-                  version: str, sources: list[SourceFile] | None = None) -> FileManifest:
+def decode_cached(
+    path: Path,
+    profile: Profile,
+    *,
+    fps: int,
+    task: str | None,
+    root: Path,
+    version: str,
+    sources: list[SourceFile] | None = None,
+) -> FileManifest:
     """Decode `path` into the cache unless an entry for the same content and settings exists.
 
     Both files of an entry are written to a temporary name and renamed, the manifest last; an
     entry a crash left unreadable is decoded again (and overwritten)."""
     sources = sources or source_files(path, profile)
-    key = hashlib.sha256("|".join([*(s.sha256 for s in sources), version]).encode()).hexdigest()[:32]
+    key = hashlib.sha256("|".join([*(s.sha256 for s in sources), version]).encode()).hexdigest()[
+        :32
+    ]
     npz, meta = root / f"{key}.npz", root / f"{key}.json"
     if (m := _read_entry(npz, meta)) is not None:
         return m.model_copy(update={"path": str(path), "sources": sources, "decoded": False})
     ep = decode_file(path, profile, fps=fps, task=task)
     root.mkdir(parents=True, exist_ok=True)
     tmp = npz.with_suffix(f".{_writer_id()}.tmp.npz")
-    np.savez(tmp, state=ep.state, action=ep.action, clock_ns=ep.clock_ns,
-             **{f"image.{n}": im for n, im in ep.images.items()})
+    np.savez(
+        tmp,
+        state=ep.state,
+        action=ep.action,
+        clock_ns=ep.clock_ns,
+        **{f"image.{n}": im for n, im in ep.images.items()},
+    )
     os.replace(tmp, npz)
-    m = FileManifest(path=str(path), sources=sources, cache_path=str(npz), frames=ep.num_frames,
-                     task=ep.task, cameras={n: list(im.shape[1:3]) for n, im in ep.images.items()},
-                     frame_offset=ep.frame_offset, start_ns=int(ep.clock_ns[0]), decoded=True)
+    m = FileManifest(
+        path=str(path),
+        sources=sources,
+        cache_path=str(npz),
+        frames=ep.num_frames,
+        task=ep.task,
+        cameras={n: list(im.shape[1:3]) for n, im in ep.images.items()},
+        frame_offset=ep.frame_offset,
+        start_ns=int(ep.clock_ns[0]),
+        decoded=True,
+    )
     tmp_meta = meta.with_suffix(f".{_writer_id()}.tmp.json")
     tmp_meta.write_text(m.model_dump_json())
     os.replace(tmp_meta, meta)
@@ -92,8 +116,11 @@ def _read_entry(npz: Path, meta: Path) -> FileManifest | None:
     try:
         return FileManifest.model_validate_json(meta.read_bytes())
     except (OSError, ValidationError) as e:
-        log.warning("ingest cache entry %s is unreadable (%s); decoding again", meta.name,
-                    str(e).splitlines()[0])
+        log.warning(
+            "ingest cache entry %s is unreadable (%s); decoding again",
+            meta.name,
+            str(e).splitlines()[0],
+        )
         return None
 
 
@@ -122,5 +149,13 @@ def prune_cache(store_root: Path) -> list[Path]:
 def load_episode(m: FileManifest, fps: int) -> Episode:
     with np.load(m.cache_path) as z:
         images = {k.split(".", 1)[1]: z[k] for k in z.files if k.startswith("image.")}
-        return Episode(Path(m.path), m.task, fps, z["clock_ns"], m.frame_offset, z["state"], z["action"], images)
-
+        return Episode(
+            Path(m.path),
+            m.task,
+            fps,
+            z["clock_ns"],
+            m.frame_offset,
+            z["state"],
+            z["action"],
+            images,
+        )

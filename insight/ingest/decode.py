@@ -13,15 +13,31 @@ import numpy as np
 
 from insight.ingest.align import active_span, make_clock, resample, unique_stamps
 from insight.ingest.errors import IngestError
-from insight.ingest.mcapio import MESSAGE_ERRORS, Recording, Sample, as_bytes, get_field, read_mcap, stamp_ns
+from insight.ingest.mcapio import (
+    MESSAGE_ERRORS,
+    Recording,
+    Sample,
+    as_bytes,
+    get_field,
+    read_mcap,
+    stamp_ns,
+)
 from insight.ingest.profile import (
-    ANGLE_TO_RAD, LENGTH_TO_M, CameraSpec, CommandSpec, GripperSpec, PoseSpec, Profile,
+    ANGLE_TO_RAD,
+    LENGTH_TO_M,
+    CameraSpec,
+    CommandSpec,
+    GripperSpec,
+    PoseSpec,
+    Profile,
 )
 from insight.rotations import local_delta, matrix_to_rpy, quat_to_matrix
 
 log = logging.getLogger(__name__)
-DUPLICATE_HINT = {"error": "; duplicate_stamps: drop (or dedupe) in the profile keeps the file",
-                  "dedupe": ", a different payload; duplicate_stamps: drop keeps the file"}
+DUPLICATE_HINT = {
+    "error": "; duplicate_stamps: drop (or dedupe) in the profile keeps the file",
+    "dedupe": ", a different payload; duplicate_stamps: drop keeps the file",
+}
 
 
 @dataclass
@@ -54,8 +70,9 @@ class _Decoder:
         self.rec: Recording
 
     def fail(self, what: str, channel: str | None = None, ns: int | None = None) -> IngestError:
-        return IngestError(self.path, what, channel=channel,
-                           time_s=self.rec.rel_s(ns) if ns is not None else None)
+        return IngestError(
+            self.path, what, channel=channel, time_s=self.rec.rel_s(ns) if ns is not None else None
+        )
 
     # ---------------------------------------------------------------- streams
     def stream(self, topic: str, stamp: str | None, extract) -> _Stream:
@@ -70,19 +87,36 @@ class _Decoder:
                 stamps[i] = stamp_ns(s, stamp or self.p.stamp, msg)
                 rows.append(extract(msg))
             except MESSAGE_ERRORS as e:
-                raise self.fail(f"cannot read message ({type(e).__name__}: {e})", topic, s.log_time) from e
-        kept = np.flatnonzero(unique_stamps(stamps, [s.raw for s in samples], self.p.duplicate_stamps))
+                raise self.fail(
+                    f"cannot read message ({type(e).__name__}: {e})", topic, s.log_time
+                ) from e
+        kept = np.flatnonzero(
+            unique_stamps(stamps, [s.raw for s in samples], self.p.duplicate_stamps)
+        )
         if len(kept) < len(samples):
-            log.warning("%s: %s: dropped %d sample(s) with a repeated stamp (duplicate_stamps: %s)",
-                        self.path.name, topic, len(samples) - len(kept), self.p.duplicate_stamps)
-            stamps, samples, rows = stamps[kept], [samples[k] for k in kept], [rows[k] for k in kept]
+            log.warning(
+                "%s: %s: dropped %d sample(s) with a repeated stamp (duplicate_stamps: %s)",
+                self.path.name,
+                topic,
+                len(samples) - len(kept),
+                self.p.duplicate_stamps,
+            )
+            stamps, samples, rows = (
+                stamps[kept],
+                [samples[k] for k in kept],
+                [rows[k] for k in kept],
+            )
         d = np.diff(stamps)
         if len(d) and (d <= 0).any():
             i = int(np.flatnonzero(d <= 0)[0]) + 1
             kind = "duplicate stamp" if d[i - 1] == 0 else "stamps go backwards"
             hint = DUPLICATE_HINT[self.p.duplicate_stamps] if d[i - 1] == 0 else ""
-            raise self.fail(f"{kind} (message {kept[i]} at {self.rec.rel_s(int(stamps[i])):.3f}s follows "
-                            f"{self.rec.rel_s(int(stamps[i - 1])):.3f}s){hint}", topic, int(stamps[i]))
+            raise self.fail(
+                f"{kind} (message {kept[i]} at {self.rec.rel_s(int(stamps[i])):.3f}s follows "
+                f"{self.rec.rel_s(int(stamps[i - 1])):.3f}s){hint}",
+                topic,
+                int(stamps[i]),
+            )
         try:
             values = np.asarray(rows, dtype=np.float64).reshape(len(samples), -1)
         except ValueError:
@@ -111,8 +145,10 @@ class _Decoder:
         pos = v[:, :3] * LENGTH_TO_M[spec.units.position]
         if spec.orientation_format == "rpy":
             if v.shape[1] != 7:
-                raise self.fail(f"orientation {spec.orientation!r} has {v.shape[1] - 4} values, expected 3 (rpy)",
-                                spec.topic)
+                raise self.fail(
+                    f"orientation {spec.orientation!r} has {v.shape[1] - 4} values, expected 3 (rpy)",
+                    spec.topic,
+                )
             rpy = v[:, 3:6] * ANGLE_TO_RAD[spec.units.angle]
         else:
             if v.shape[1] != 8:
@@ -121,10 +157,18 @@ class _Decoder:
             norm = np.linalg.norm(q, axis=1)
             bad = np.flatnonzero(np.abs(norm - 1.0) > 0.05)
             if len(bad):
-                raise self.fail(f"quaternion norm {norm[bad[0]]:.3f} is not 1", spec.topic, int(s.stamps[bad[0]]))
+                raise self.fail(
+                    f"quaternion norm {norm[bad[0]]:.3f} is not 1",
+                    spec.topic,
+                    int(s.stamps[bad[0]]),
+                )
             rpy = matrix_to_rpy(quat_to_matrix(q, spec.orientation_format[5:]))
         self.check_units(s, pos, rpy, spec.topic)
-        grip = self.gripper_scale(s, v[:, -1], spec.gripper_range) if spec.gripper else np.full(len(v), np.nan)
+        grip = (
+            self.gripper_scale(s, v[:, -1], spec.gripper_range)
+            if spec.gripper
+            else np.full(len(v), np.nan)
+        )
         s.values = np.concatenate([pos, rpy, grip[:, None]], axis=1)
         return s
 
@@ -137,16 +181,23 @@ class _Decoder:
             over = np.flatnonzero(np.abs(arr).max(axis=1) > bound)
             if len(over):
                 i = int(over[0])
-                raise self.fail(f"{name} {np.abs(arr[i]).max():.4g} {unit} exceeds {bound} {unit} after unit "
-                                f"conversion: wrong units? declare {hint} in the profile", topic, int(s.stamps[i]))
+                raise self.fail(
+                    f"{name} {np.abs(arr[i]).max():.4g} {unit} exceeds {bound} {unit} after unit "
+                    f"conversion: wrong units? declare {hint} in the profile",
+                    topic,
+                    int(s.stamps[i]),
+                )
 
     def gripper_scale(self, s: _Stream, raw: np.ndarray, rng: tuple[float, float]) -> np.ndarray:
         g = (raw - rng[0]) / (rng[1] - rng[0])
         out = np.flatnonzero((g < -0.05) | (g > 1.05))
         if len(out):
             i = int(out[0])
-            raise self.fail(f"gripper value {raw[i]:.4g} outside the declared range {list(rng)}",
-                            s.topic, int(s.stamps[i]))
+            raise self.fail(
+                f"gripper value {raw[i]:.4g} outside the declared range {list(rng)}",
+                s.topic,
+                int(s.stamps[i]),
+            )
         return np.clip(g, 0.0, 1.0)
 
     def gripper(self, spec: GripperSpec) -> _Stream:
@@ -155,18 +206,28 @@ class _Decoder:
         return s
 
     def command(self, spec: CommandSpec) -> _Stream:
-        s = self.stream(spec.topic, spec.stamp, lambda m: [float(x) for x in get_field(m, spec.field)])
+        s = self.stream(
+            spec.topic, spec.stamp, lambda m: [float(x) for x in get_field(m, spec.field)]
+        )
         if s.values.shape[1] != 7:
             raise self.fail(f"action has {s.values.shape[1]} values, expected 7", spec.topic)
         s.values[:, :3] *= LENGTH_TO_M[spec.units.position]
         s.values[:, 3:6] *= ANGLE_TO_RAD[spec.units.angle]
         lim = self.p.limits
-        big = np.flatnonzero((np.abs(s.values[:, :3]).max(1) > lim.step_m)
-                             | (np.abs(s.values[:, 3:6]).max(1) > lim.step_rad))
+        big = np.flatnonzero(
+            (np.abs(s.values[:, :3]).max(1) > lim.step_m)
+            | (np.abs(s.values[:, 3:6]).max(1) > lim.step_rad)
+        )
         if len(big):
-            raise self.fail(f"action step {s.values[big[0], :6].round(4).tolist()} exceeds {lim.step_m} m / "
-                            f"{lim.step_rad} rad per step: wrong units?", spec.topic, int(s.stamps[big[0]]))
-        s.values[:, 6] = self.gripper_scale(s, s.values[:, 6], (0.0, 1.0))  # the command is 0 open .. 1 closed
+            raise self.fail(
+                f"action step {s.values[big[0], :6].round(4).tolist()} exceeds {lim.step_m} m / "
+                f"{lim.step_rad} rad per step: wrong units?",
+                spec.topic,
+                int(s.stamps[big[0]]),
+            )
+        s.values[:, 6] = self.gripper_scale(
+            s, s.values[:, 6], (0.0, 1.0)
+        )  # the command is 0 open .. 1 closed
         return s
 
     def camera(self, spec: CameraSpec) -> _Stream:
@@ -181,11 +242,19 @@ class _Decoder:
                 img = _imdecode(sample.raw)
             else:
                 msg = sample.message()
-                img = _imdecode(as_bytes(get_field(msg, "data"))) if spec.format == "compressed" else _raw(msg)
+                img = (
+                    _imdecode(as_bytes(get_field(msg, "data")))
+                    if spec.format == "compressed"
+                    else _raw(msg)
+                )
         except (*MESSAGE_ERRORS, cv2.error) as e:
-            raise self.fail(f"image decode failed ({type(e).__name__}: {e})", spec.topic, sample.log_time) from e
+            raise self.fail(
+                f"image decode failed ({type(e).__name__}: {e})", spec.topic, sample.log_time
+            ) from e
         if img is None:
-            raise self.fail("image decode failed (corrupt or truncated image data)", spec.topic, sample.log_time)
+            raise self.fail(
+                "image decode failed (corrupt or truncated image data)", spec.topic, sample.log_time
+            )
         if self.p.cameras.resize and img.shape[:2] != tuple(self.p.cameras.resize):
             h, w = self.p.cameras.resize
             img = cv2.resize(img, (w, h), interpolation=cv2.INTER_AREA)
@@ -199,19 +268,28 @@ class _Decoder:
             if k not in decoded:
                 decoded[k] = self.image(spec, s.samples[k])
                 if decoded[k].shape != next(iter(decoded.values())).shape:
-                    raise self.fail(f"image size changed to {decoded[k].shape} from "
-                                    f"{next(iter(decoded.values())).shape}", spec.topic, s.samples[k].log_time)
+                    raise self.fail(
+                        f"image size changed to {decoded[k].shape} from "
+                        f"{next(iter(decoded.values())).shape}",
+                        spec.topic,
+                        s.samples[k].log_time,
+                    )
             frames.append(decoded[k])
         return np.stack(frames)
 
     # ---------------------------------------------------------------- episode
     def run(self, task: str | None) -> Episode:
         p = self.p
-        self.rec = read_mcap(self.path, _topics(p), untimed={s.topic for s in p.instruction if s.topic})
+        self.rec = read_mcap(
+            self.path, _topics(p), untimed={s.topic for s in p.instruction if s.topic}
+        )
         missing = [t for t in _required_topics(p) if t not in self.rec.topics]
         if missing:
-            raise self.fail(f"missing required channel {missing[0]} (file has: "
-                            f"{', '.join(sorted(self.rec.topics)) or 'no channels'})", missing[0])
+            raise self.fail(
+                f"missing required channel {missing[0]} (file has: "
+                f"{', '.join(sorted(self.rec.topics)) or 'no channels'})",
+                missing[0],
+            )
         streams = {"state": self.pose(p.state)}
         if p.gripper is not None and p.gripper.topic in self.rec.topics:
             streams["gripper"] = self.gripper(p.gripper)
@@ -227,31 +305,55 @@ class _Decoder:
 
         clock = make_clock([s.stamps for s in streams.values()], self.fps)
         if len(clock) < p.min_frames:
-            raise self.fail(f"streams overlap for only {len(clock)} frame(s) at {self.fps} fps "
-                            f"(need {p.min_frames})")
+            raise self.fail(
+                f"streams overlap for only {len(clock)} frame(s) at {self.fps} fps "
+                f"(need {p.min_frames})"
+            )
         idx = {}
         for name, s in streams.items():
-            idx[name], gap = resample(s.stamps, clock, p.resample.method, int(p.resample.max_skew_s * 1e9))
+            idx[name], gap = resample(
+                s.stamps, clock, p.resample.method, int(p.resample.max_skew_s * 1e9)
+            )
             if gap >= 0:
-                raise self.fail(f"gap: no sample within {p.resample.max_skew_s}s of this frame "
-                                f"({p.resample.method})", s.topic, int(clock[gap]))
+                raise self.fail(
+                    f"gap: no sample within {p.resample.max_skew_s}s of this frame "
+                    f"({p.resample.method})",
+                    s.topic,
+                    int(clock[gap]),
+                )
         state = streams["state"].values[idx["state"]]
         if "gripper" in streams:
             state[:, 6] = streams["gripper"].values[idx["gripper"], 0]
         action = self.actions(state, streams, idx)
         start, stop = active_span(state, p.idle)
         if stop - start < p.min_frames:
-            raise self.fail(f"only {stop - start} frame(s) with motion (idle threshold: "
-                            f"{p.idle.position_m} m, {p.idle.angle_rad} rad)")
+            raise self.fail(
+                f"only {stop - start} frame(s) with motion (idle threshold: "
+                f"{p.idle.position_m} m, {p.idle.angle_rad} rad)"
+            )
         jump = np.linalg.norm(np.diff(state[start:stop, :3], axis=0), axis=1)
         if len(jump) and jump.max() > p.limits.step_m:
             i = int(np.argmax(jump))
-            raise self.fail(f"the pose jumps {jump[i]:.3f} m in one frame (limits.step_m {p.limits.step_m} m): "
-                            "a tracking glitch or mixed units", p.state.topic, int(clock[start + i + 1]))
-        images = {n: self.images(c, streams[f"camera:{n}"], idx[f"camera:{n}"][start:stop])
-                  for n, c in cams.items()}
-        return Episode(self.path, self.instruction(task), self.fps, clock[start:stop], start,
-                       state[start:stop].astype(np.float32), action[start:stop].astype(np.float32), images)
+            raise self.fail(
+                f"the pose jumps {jump[i]:.3f} m in one frame (limits.step_m {p.limits.step_m} m): "
+                "a tracking glitch or mixed units",
+                p.state.topic,
+                int(clock[start + i + 1]),
+            )
+        images = {
+            n: self.images(c, streams[f"camera:{n}"], idx[f"camera:{n}"][start:stop])
+            for n, c in cams.items()
+        }
+        return Episode(
+            self.path,
+            self.instruction(task),
+            self.fps,
+            clock[start:stop],
+            start,
+            state[start:stop].astype(np.float32),
+            action[start:stop].astype(np.float32),
+            images,
+        )
 
     def actions(self, state: np.ndarray, streams: dict[str, _Stream], idx: dict) -> np.ndarray:
         src = self.p.action.source
@@ -263,8 +365,14 @@ class _Decoder:
         else:  # pose_delta: where the next frame is; the last frame holds still
             target = np.concatenate([state[1:], state[-1:]])
             grip = target[:, 6]
-        return np.concatenate([target[:, :3] - state[:, :3],
-                               local_delta(state[:, 3:6], target[:, 3:6]), grip[:, None]], axis=1)
+        return np.concatenate(
+            [
+                target[:, :3] - state[:, :3],
+                local_delta(state[:, 3:6], target[:, 3:6]),
+                grip[:, None],
+            ],
+            axis=1,
+        )
 
     def sidecar(self, side: Path, key: str) -> Any:
         """A sidecar's text, or for `.json` its `key` (None when absent); a broken one fails the file."""
@@ -273,12 +381,20 @@ class _Decoder:
             if side.suffix != ".json":
                 return text
             data = json.loads(text)
-        except (OSError, ValueError, RecursionError) as e:  # unreadable, not UTF-8, not JSON, absurdly nested
-            raise self.fail(f"sidecar {side}: cannot read it as {'JSON' if side.suffix == '.json' else 'text'} "
-                            f"({type(e).__name__}: {e})") from e
+        except (
+            OSError,
+            ValueError,
+            RecursionError,
+        ) as e:  # unreadable, not UTF-8, not JSON, absurdly nested
+            raise self.fail(
+                f"sidecar {side}: cannot read it as {'JSON' if side.suffix == '.json' else 'text'} "
+                f"({type(e).__name__}: {e})"
+            ) from e
         if not isinstance(data, dict):
-            raise self.fail(f"sidecar {side}: expected a JSON object with a {key!r} string, got "
-                            f"{type(data).__name__}")
+            raise self.fail(
+                f"sidecar {side}: expected a JSON object with a {key!r} string, got "
+                f"{type(data).__name__}"
+            )
         return data.get(key)
 
     def instruction(self, task: str | None) -> str:
@@ -293,16 +409,21 @@ class _Decoder:
                 try:
                     text = get_field(sample.message(), src.field)
                 except MESSAGE_ERRORS as e:
-                    raise self.fail(f"cannot read the instruction ({type(e).__name__}: {e})", src.topic,
-                                    sample.log_time) from e
+                    raise self.fail(
+                        f"cannot read the instruction ({type(e).__name__}: {e})",
+                        src.topic,
+                        sample.log_time,
+                    ) from e
             elif src.sidecar:
                 side = self.path.with_name(src.sidecar.format(stem=self.path.stem))
                 if side.is_file():
                     text = self.sidecar(side, src.key or "task")
             if isinstance(text, str) and text.strip():
                 return text.strip()
-        raise self.fail("no task instruction found (profile instruction sources: "
-                        f"{[s.model_dump(exclude_defaults=True) for s in self.p.instruction]}); pass --task")
+        raise self.fail(
+            "no task instruction found (profile instruction sources: "
+            f"{[s.model_dump(exclude_defaults=True) for s in self.p.instruction]}); pass --task"
+        )
 
 
 def _vec(v: Any, names: tuple[str, ...]) -> list[float]:
@@ -354,7 +475,8 @@ def _topics(p: Profile) -> set[str]:
     return set(_required_topics(p)) | set(extra)
 
 
-def decode_file(path: str | Path, profile: Profile, *, fps: int | None = None,
-                task: str | None = None) -> Episode:
+def decode_file(
+    path: str | Path, profile: Profile, *, fps: int | None = None, task: str | None = None
+) -> Episode:
     """Read, validate, align and trim one recording; raises IngestError naming what is wrong."""
     return _Decoder(Path(path), profile, fps or profile.fps).run(task)

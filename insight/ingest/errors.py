@@ -9,11 +9,18 @@ from pathlib import Path
 class IngestError(ValueError):
     """One file cannot be ingested as-is (bad input, not a bug): it is reported and skipped."""
 
-    def __init__(self, file: str | Path, what: str, *, channel: str | None = None,
-                 time_s: float | None = None) -> None:
+    def __init__(
+        self,
+        file: str | Path,
+        what: str,
+        *,
+        channel: str | None = None,
+        time_s: float | None = None,
+    ) -> None:
         self.file, self.channel, self.time_s, self.what = str(file), channel, time_s, what
-        where = "".join([f" {channel}" if channel else "",
-                         f" at t={time_s:.3f}s" if time_s is not None else ""])
+        where = "".join(
+            [f" {channel}" if channel else "", f" at t={time_s:.3f}s" if time_s is not None else ""]
+        )
         super().__init__(f"{Path(file).name}:{where + ':' if where else ''} {what}")
 
 

@@ -29,7 +29,15 @@ from insight.ingest.errors import IngestError
 GROUND_TRUTH_TOPIC = "/insight/ground_truth"
 #: what a damaged message (JSON, protobuf, ROS 2 CDR) or a field path that does not fit it raises
 MESSAGE_ERRORS: tuple[type[Exception], ...] = (
-    KeyError, AttributeError, IndexError, TypeError, ValueError, DecodeError, struct.error, RuntimeError)
+    KeyError,
+    AttributeError,
+    IndexError,
+    TypeError,
+    ValueError,
+    DecodeError,
+    struct.error,
+    RuntimeError,
+)
 #: (seconds, nanoseconds) field pairs a stamp message may carry: ROS 2, protobuf Timestamp, JSON
 STAMP_FIELDS = (("sec", "nanosec"), ("seconds", "nanos"), ("sec", "nsec"))
 
@@ -82,9 +90,15 @@ def read_mcap(path: Path, topics: set[str], untimed: set[str] = frozenset()) -> 
                     if r.channel_id in channels:
                         ch, dec = channels[r.channel_id]
                         if ch.topic in topics:
-                            rec.samples[ch.topic].append(Sample(r.log_time, r.publish_time, r.data, dec))
+                            rec.samples[ch.topic].append(
+                                Sample(r.log_time, r.publish_time, r.data, dec)
+                            )
                             if ch.topic not in untimed:
-                                rec.start_ns = r.log_time if rec.start_ns is None else min(rec.start_ns, r.log_time)
+                                rec.start_ns = (
+                                    r.log_time
+                                    if rec.start_ns is None
+                                    else min(rec.start_ns, r.log_time)
+                                )
                 elif isinstance(r, Schema):
                     schemas[r.id] = r
                 elif isinstance(r, Channel):
@@ -92,16 +106,28 @@ def read_mcap(path: Path, topics: set[str], untimed: set[str] = frozenset()) -> 
                     try:
                         channels[r.id] = (r, _decoder(r, schemas.get(r.schema_id), factories))
                     except MESSAGE_ERRORS as e:
-                        raise IngestError(path, f"cannot read the schema ({type(e).__name__}: {e})",
-                                          channel=r.topic) from e
+                        raise IngestError(
+                            path,
+                            f"cannot read the schema ({type(e).__name__}: {e})",
+                            channel=r.topic,
+                        ) from e
                 elif isinstance(r, Metadata):
                     rec.metadata[r.name] = dict(r.metadata)
                 elif isinstance(r, Footer):
                     saw_footer = True
     except OSError as e:
         raise IngestError(path, f"cannot read file: {e.strerror or e}") from e
-    except (McapError, ValueError, EOFError, struct.error, ZstdError, RuntimeError) as e:  # RuntimeError: lz4
-        raise IngestError(path, f"truncated or corrupt MCAP file ({type(e).__name__}: {e or 'no detail'})") from e
+    except (
+        McapError,
+        ValueError,
+        EOFError,
+        struct.error,
+        ZstdError,
+        RuntimeError,
+    ) as e:  # RuntimeError: lz4
+        raise IngestError(
+            path, f"truncated or corrupt MCAP file ({type(e).__name__}: {e or 'no detail'})"
+        ) from e
     if not saw_footer:
         raise IngestError(path, "truncated MCAP file (no footer)")
     return rec
@@ -130,7 +156,7 @@ def get_field(msg: Any, path: str) -> Any:
         elif stop is None and ":" not in m.group(0):
             cur = list(cur)[int(start)]
         else:
-            cur = list(cur)[int(start) if start else None:int(stop) if stop else None]
+            cur = list(cur)[int(start) if start else None : int(stop) if stop else None]
     return cur
 
 
@@ -147,8 +173,10 @@ def stamp_ns(sample: Sample, stamp: str, msg: Any | None = None) -> int:
         if _has(v, sec) and _has(v, nsec):
             return int(get_field(v, sec)) * 1_000_000_000 + int(get_field(v, nsec))
     names = sorted(v) if isinstance(v, dict) else type(v).__name__
-    raise ValueError(f"stamp field {stamp!r} is not a time: expected integer ns or "
-                     f"{' / '.join('{%s, %s}' % f for f in STAMP_FIELDS)}, got {names}")
+    raise ValueError(
+        f"stamp field {stamp!r} is not a time: expected integer ns or "
+        f"{' / '.join('{%s, %s}' % f for f in STAMP_FIELDS)}, got {names}"
+    )
 
 
 def _has(v: Any, name: str) -> bool:

@@ -53,9 +53,16 @@ class IngestReport(BaseModel):
 
     def rows(self) -> list[dict[str, str]]:
         """Per-file outcome table (CLI and Prefect artifact)."""
-        return [{"file": Path(f.path).name, "outcome": f.status, "frames": str(f.frames),
-                 "episode": "-" if f.episode_index is None else str(f.episode_index),
-                 "error": f.error or ""} for f in self.files]
+        return [
+            {
+                "file": Path(f.path).name,
+                "outcome": f.status,
+                "frames": str(f.frames),
+                "episode": "-" if f.episode_index is None else str(f.episode_index),
+                "error": f.error or "",
+            }
+            for f in self.files
+        ]
 
 
 def collect_inputs(inputs: Sequence[str | Path]) -> list[Path]:
@@ -83,14 +90,18 @@ def _camera_groups(manifests: list[FileManifest]) -> tuple[list[FileManifest], d
     best = Counter(sig).most_common(1)[0][0]
     keep = [m for m, s in zip(manifests, sig) if s == best]
     layout = ", ".join(f"{n} {h}x{w}" for n, (h, w) in best) or "no cameras"
-    rejected = {m.path: f"camera layout {', '.join(f'{n} {h}x{w}' for n, (h, w) in s) or 'no cameras'} "
-                        f"differs from the batch ({layout}); ingest it into another dataset"
-                for m, s in zip(manifests, sig) if s != best}
+    rejected = {
+        m.path: f"camera layout {', '.join(f'{n} {h}x{w}' for n, (h, w) in s) or 'no cameras'} "
+        f"differs from the batch ({layout}); ingest it into another dataset"
+        for m, s in zip(manifests, sig)
+        if s != best
+    }
     return keep, rejected
 
 
-def plan(dataset: str, profile: Profile, fps: int, files: list[Path],
-         results: list[FileManifest | str]) -> tuple[IngestReport, list[FileManifest]]:
+def plan(
+    dataset: str, profile: Profile, fps: int, files: list[Path], results: list[FileManifest | str]
+) -> tuple[IngestReport, list[FileManifest]]:
     """Per-file outcomes (a str result is that file's error) and the manifests to write, in order."""
     good = [r for r in results if isinstance(r, FileManifest)]
     keep, rejected = _camera_groups(good) if good else ([], {})
@@ -99,9 +110,15 @@ def plan(dataset: str, profile: Profile, fps: int, files: list[Path],
         if isinstance(r, str):
             outcomes.append(FileOutcome(path=str(f), status="failed", error=r))
         elif r.path in rejected:
-            outcomes.append(FileOutcome(path=str(f), status="rejected", frames=r.frames, error=rejected[r.path]))
+            outcomes.append(
+                FileOutcome(path=str(f), status="rejected", frames=r.frames, error=rejected[r.path])
+            )
         else:
-            outcomes.append(FileOutcome(path=str(f), status="decoded" if r.decoded else "cached", frames=r.frames))
+            outcomes.append(
+                FileOutcome(
+                    path=str(f), status="decoded" if r.decoded else "cached", frames=r.frames
+                )
+            )
     return IngestReport(dataset=dataset, profile=profile.name, fps=fps, files=outcomes), keep
 
 
@@ -110,29 +127,57 @@ def refusal(report: IngestReport, keep: list[FileManifest], strict: bool) -> Ing
     bad = report.count("failed", "rejected")
     first = next((o.error for o in report.files if o.error), None)
     if strict and bad:
-        return IngestFailed(f"--strict: {bad} of {len(report.files)} file(s) bad, nothing published; "
-                            f"first: {first}", report)
+        return IngestFailed(
+            f"--strict: {bad} of {len(report.files)} file(s) bad, nothing published; "
+            f"first: {first}",
+            report,
+        )
     if not keep:
-        return IngestFailed(f"no good file among {len(report.files)}, nothing published; first: {first}", report)
+        return IngestFailed(
+            f"no good file among {len(report.files)}, nothing published; first: {first}", report
+        )
     return None
 
 
-def publish(store: Store, report: IngestReport, profile: Profile, keep: list[FileManifest],
-            progress: Progress | None = None) -> IngestReport:
+def publish(
+    store: Store,
+    report: IngestReport,
+    profile: Profile,
+    keep: list[FileManifest],
+    progress: Progress | None = None,
+) -> IngestReport:
     """Write the kept episodes as one new version; returns the report with the ref and episodes."""
     task_id = progress.add_task("writing episodes", total=len(keep)) if progress else None
     config = {"profile": profile.model_dump(mode="json"), "fps": report.fps}
     with store.publish(report.dataset, kind="dataset", stage=STAGE, config=config) as pub:
         pub.path.rmdir()  # lerobot creates the dataset root itself
-        write_dataset(pub.path, f"insight/{report.dataset}", report.fps, keep,
-                      on_episode=(lambda _: progress.advance(task_id)) if progress else None)
+        write_dataset(
+            pub.path,
+            f"insight/{report.dataset}",
+            report.fps,
+            keep,
+            on_episode=(lambda _: progress.advance(task_id)) if progress else None,
+        )
         pub.sources = [s for m in keep for s in m.sources]
         pub.extra = {
             "profile": profile.name,
-            "episodes": [{"episode_index": i, "source": m.sources[0].path, "sha256": m.sources[0].sha256,
-                          "frames": m.frames, "frame_offset": m.frame_offset, "start_ns": m.start_ns,
-                          "task": m.task} for i, m in enumerate(keep)],
-            "rejected": [{"path": o.path, "outcome": o.status, "error": o.error} for o in report.files if o.error],
+            "episodes": [
+                {
+                    "episode_index": i,
+                    "source": m.sources[0].path,
+                    "sha256": m.sources[0].sha256,
+                    "frames": m.frames,
+                    "frame_offset": m.frame_offset,
+                    "start_ns": m.start_ns,
+                    "task": m.task,
+                }
+                for i, m in enumerate(keep)
+            ],
+            "rejected": [
+                {"path": o.path, "outcome": o.status, "error": o.error}
+                for o in report.files
+                if o.error
+            ],
         }
     index = {m.path: i for i, m in enumerate(keep)}
     files = [o.model_copy(update={"episode_index": index.get(o.path)}) for o in report.files]
@@ -145,14 +190,27 @@ def progress_bar(enabled: bool) -> Iterator[Progress | None]:
     if not enabled:
         yield None
         return
-    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                  transient=False) as bar:
+    with Progress(
+        TextColumn("{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        transient=False,
+    ) as bar:
         yield bar
 
 
-def ingest_files(inputs: Sequence[str | Path], dataset: str, *, store: Store | str | Path | None = None,
-                 profile: str | Path = "insight", fps: int | None = None, strict: bool = False,
-                 task: str | None = None, show_progress: bool = False) -> IngestReport:
+def ingest_files(
+    inputs: Sequence[str | Path],
+    dataset: str,
+    *,
+    store: Store | str | Path | None = None,
+    profile: str | Path = "insight",
+    fps: int | None = None,
+    strict: bool = False,
+    task: str | None = None,
+    show_progress: bool = False,
+) -> IngestReport:
     """Ingest MCAP files (or directories of them) into a new version of `dataset`."""
     store = store if isinstance(store, Store) else Store(store)
     check_name(dataset)
@@ -164,7 +222,9 @@ def ingest_files(inputs: Sequence[str | Path], dataset: str, *, store: Store | s
 
     def decode(f: Path) -> FileManifest | str:
         try:
-            return decode_cached(f, prof, fps=fps, task=task, root=cache_dir(store.root), version=version)
+            return decode_cached(
+                f, prof, fps=fps, task=task, root=cache_dir(store.root), version=version
+            )
         except IngestError as e:
             return str(e)
 

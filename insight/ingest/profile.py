@@ -159,7 +159,9 @@ class Profile(_Spec):
 def load_profile(name_or_path: str | Path) -> Profile:
     """A preset name (`ingest/<name>.yaml` on the config search path) or a path to a YAML profile."""
     p = Path(name_or_path)
-    data = load_yaml(p) if p.suffix in (".yaml", ".yml") else load_preset("ingest", str(name_or_path))
+    data = (
+        load_yaml(p) if p.suffix in (".yaml", ".yml") else load_preset("ingest", str(name_or_path))
+    )
     data.setdefault("name", p.stem)
     try:
         return Profile.model_validate(data)

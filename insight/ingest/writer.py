@@ -38,7 +38,11 @@ def dataset_features(cameras: dict[str, list[int]]) -> dict:
         "action": {"dtype": "float32", "shape": (7,), "names": list(ACTION_NAMES)},
     }
     for name, (h, w) in sorted(cameras.items()):
-        feats[image_key(name)] = {"dtype": "video", "shape": (h, w, 3), "names": ["height", "width", "channels"]}
+        feats[image_key(name)] = {
+            "dtype": "video",
+            "shape": (h, w, 3),
+            "names": ["height", "width", "channels"],
+        }
     return feats
 
 
@@ -57,7 +61,9 @@ def _encode_video(frames: np.ndarray, path: Path, fps: int, encoder) -> None:
     import av
 
     with av.open(str(path), "w") as out:
-        stream = out.add_stream(encoder.vcodec, fps, options=encoder.get_codec_options(as_strings=True))
+        stream = out.add_stream(
+            encoder.vcodec, fps, options=encoder.get_codec_options(as_strings=True)
+        )
         stream.pix_fmt = encoder.pix_fmt
         stream.height, stream.width = frames.shape[1:3]
         stream.time_base = Fraction(1, fps)
@@ -70,7 +76,11 @@ def _encode_video(frames: np.ndarray, path: Path, fps: int, encoder) -> None:
 
 def _image_stats(frames: np.ndarray) -> dict:
     """Per-channel stats in [0, 1] over sampled frames, as lerobot's `compute_episode_stats` for videos."""
-    from lerobot.datasets.compute_stats import auto_downsample_height_width, get_feature_stats, sample_indices
+    from lerobot.datasets.compute_stats import (
+        auto_downsample_height_width,
+        get_feature_stats,
+        sample_indices,
+    )
 
     picked = sample_indices(len(frames))
     imgs = np.stack([auto_downsample_height_width(frames[i].transpose(2, 0, 1)) for i in picked])
@@ -78,17 +88,30 @@ def _image_stats(frames: np.ndarray) -> dict:
     return {k: v if k == "count" else np.squeeze(v / 255.0, axis=0) for k, v in stats.items()}
 
 
-def _encode_episode(m: FileManifest, index: int, start: int, task_index: int, fps: int, features: dict,
-                    tmp: Path, encoder) -> _Encoded:
+def _encode_episode(
+    m: FileManifest,
+    index: int,
+    start: int,
+    task_index: int,
+    fps: int,
+    features: dict,
+    tmp: Path,
+    encoder,
+) -> _Encoded:
     """Episode `index`, whose first frame is dataset frame `start`: its columns, stats and videos."""
     from lerobot.datasets.compute_stats import compute_episode_stats
 
     ep = load_episode(m, fps)
     n = ep.num_frames
-    columns = {"observation.state": ep.state, "action": ep.action,
-               "timestamp": (np.arange(n) / fps).astype(np.float32), "frame_index": np.arange(n),
-               "episode_index": np.full(n, index), "index": np.arange(start, start + n),
-               "task_index": np.full(n, task_index)}
+    columns = {
+        "observation.state": ep.state,
+        "action": ep.action,
+        "timestamp": (np.arange(n) / fps).astype(np.float32),
+        "frame_index": np.arange(n),
+        "episode_index": np.full(n, index),
+        "index": np.arange(start, start + n),
+        "task_index": np.full(n, task_index),
+    }
     stats = compute_episode_stats(columns, features)
     videos = {}
     for cam, frames in ep.images.items():
@@ -123,8 +146,14 @@ def _write_videos(meta, key: str, paths: list[Path]) -> list[dict]:
     for p, (chunk, file) in zip(paths, where):
         start = offset.get((chunk, file), 0.0)
         offset[(chunk, file)] = start + get_video_duration_in_s(p)
-        rows.append({f"videos/{key}/chunk_index": chunk, f"videos/{key}/file_index": file,
-                     f"videos/{key}/from_timestamp": start, f"videos/{key}/to_timestamp": offset[(chunk, file)]})
+        rows.append(
+            {
+                f"videos/{key}/chunk_index": chunk,
+                f"videos/{key}/file_index": file,
+                f"videos/{key}/from_timestamp": start,
+                f"videos/{key}/to_timestamp": offset[(chunk, file)],
+            }
+        )
     for chunk, file in dict.fromkeys(where):
         dst = meta.root / meta.video_path.format(video_key=key, chunk_index=chunk, file_index=file)
         dst.parent.mkdir(parents=True, exist_ok=True)
@@ -144,20 +173,37 @@ def _write_data(meta, episodes: list[_Encoded]) -> list[dict]:
     from lerobot.datasets.feature_utils import get_hf_features_from_features
 
     hf_features = get_hf_features_from_features(meta.features)
-    tables = [datasets.Dataset.from_dict({k: e.columns[k] for k in hf_features}, features=hf_features)
-              .with_format("arrow")[:] for e in episodes]
+    tables = [
+        datasets.Dataset.from_dict(
+            {k: e.columns[k] for k in hf_features}, features=hf_features
+        ).with_format("arrow")[:]
+        for e in episodes
+    ]
     where = _files([t.nbytes / 2**20 for t in tables], meta.data_files_size_in_mb, meta.chunks_size)
     for chunk, file in dict.fromkeys(where):
         path = meta.root / meta.data_path.format(chunk_index=chunk, file_index=file)
         path.parent.mkdir(parents=True, exist_ok=True)
         group = pa.concat_tables([t for t, w in zip(tables, where) if w == (chunk, file)])
         pq.write_table(group, path, compression="snappy", use_dictionary=True)
-    return [{"data/chunk_index": c, "data/file_index": f, "dataset_from_index": int(e.columns["index"][0]),
-             "dataset_to_index": int(e.columns["index"][-1]) + 1} for (c, f), e in zip(where, episodes)]
+    return [
+        {
+            "data/chunk_index": c,
+            "data/file_index": f,
+            "dataset_from_index": int(e.columns["index"][0]),
+            "dataset_to_index": int(e.columns["index"][-1]) + 1,
+        }
+        for (c, f), e in zip(where, episodes)
+    ]
 
 
-def write_dataset(root: Path, repo_id: str, fps: int, manifests: list[FileManifest],
-                  on_episode: Callable[[int], None] | None = None, workers: int | None = None) -> Path:
+def write_dataset(
+    root: Path,
+    repo_id: str,
+    fps: int,
+    manifests: list[FileManifest],
+    on_episode: Callable[[int], None] | None = None,
+    workers: int | None = None,
+) -> Path:
     """One episode per manifest, in order, into `root` (which must not exist); returns `root`.
 
     Episodes are encoded `workers` at a time (default: one per core); an error removes nothing
@@ -166,8 +212,14 @@ def write_dataset(root: Path, repo_id: str, fps: int, manifests: list[FileManife
     from lerobot.configs import rgb_encoder_defaults
     from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
 
-    meta = LeRobotDatasetMetadata.create(repo_id=repo_id, fps=fps, features=dataset_features(manifests[0].cameras),
-                                         root=root, robot_type=ROBOT_TYPE, use_videos=True)
+    meta = LeRobotDatasetMetadata.create(
+        repo_id=repo_id,
+        fps=fps,
+        features=dataset_features(manifests[0].cameras),
+        root=root,
+        robot_type=ROBOT_TYPE,
+        use_videos=True,
+    )
     encoder = rgb_encoder_defaults()
     for task in dict.fromkeys(m.task for m in manifests):
         meta.save_episode_tasks([task])
@@ -177,7 +229,9 @@ def write_dataset(root: Path, repo_id: str, fps: int, manifests: list[FileManife
     tmp = Path(tempfile.mkdtemp(dir=root, prefix=".encode-"))
 
     def encode(i: int) -> _Encoded:
-        return _encode_episode(manifests[i], i, starts[i], task_index[i], fps, numeric, tmp, encoder)
+        return _encode_episode(
+            manifests[i], i, starts[i], task_index[i], fps, numeric, tmp, encoder
+        )
 
     try:
         episodes: list[_Encoded] = []

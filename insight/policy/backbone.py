@@ -12,8 +12,14 @@ from pathlib import Path
 
 from insight.config import config_hash
 
-SPECIAL_TOKENS = ("<|im_start|>", "<end_of_utterance>", "<fake_token_around_image>", "<image>",
-                  "<global-img>", "<pad>")
+SPECIAL_TOKENS = (
+    "<|im_start|>",
+    "<end_of_utterance>",
+    "<fake_token_around_image>",
+    "<image>",
+    "<global-img>",
+    "<pad>",
+)
 
 
 def backbone_dir(cache_root: Path, dims: dict) -> Path:
@@ -83,11 +89,15 @@ def _write(path: Path, dims: dict) -> None:
     )
     cfg.save_pretrained(path)
     image_processor = SmolVLMImageProcessor(
-        do_resize=True, size={"longest_edge": img}, max_image_size={"longest_edge": img},
+        do_resize=True,
+        size={"longest_edge": img},
+        max_image_size={"longest_edge": img},
         do_image_splitting=False,
     )
     seq_len = (img // dims["patch_size"]) ** 2 // dims["scale_factor"] ** 2
     SmolVLMProcessor(
-        image_processor=image_processor, tokenizer=tok, video_processor=SmolVLMVideoProcessor(),
+        image_processor=image_processor,
+        tokenizer=tok,
+        video_processor=SmolVLMVideoProcessor(),
         image_seq_len=seq_len,
     ).save_pretrained(path)

@@ -28,7 +28,9 @@ def policy_config(
     """The LeRobot config for `preset` with our features (a tiny backbone is built if declared)."""
     fields = dict(preset.policy)
     if preset.backbone is not None:
-        fields["vlm_model_name"] = str(backbone_dir(Path(cache_root) / "backbones", preset.backbone))
+        fields["vlm_model_name"] = str(
+            backbone_dir(Path(cache_root) / "backbones", preset.backbone)
+        )
     if "resize_imgs_with_padding" in fields:
         fields["resize_imgs_with_padding"] = tuple(fields["resize_imgs_with_padding"])
     if "image_resolution" in fields:
@@ -50,7 +52,11 @@ def _fields_of(cfg: PreTrainedConfig) -> dict:
     import dataclasses
 
     skip = {"input_features", "output_features", "pretrained_path"}
-    return {f.name: getattr(cfg, f.name) for f in dataclasses.fields(cfg) if f.init and f.name not in skip}
+    return {
+        f.name: getattr(cfg, f.name)
+        for f in dataclasses.fields(cfg)
+        if f.init and f.name not in skip
+    }
 
 
 def build_policy(preset: PolicyPreset, cfg: PreTrainedConfig) -> PreTrainedPolicy:
@@ -109,7 +115,10 @@ def processor_overrides(cfg: PreTrainedConfig, model_dir: Path) -> dict:
     local = Path(model_dir) / BACKBONE_DIR
     if not local.is_dir():
         return {}
-    return {"tokenizer_processor": {"tokenizer_name": str(local)}, "device_processor": {"device": cfg.device}}
+    return {
+        "tokenizer_processor": {"tokenizer_name": str(local)},
+        "device_processor": {"device": cfg.device},
+    }
 
 
 def read_json(path: Path) -> dict:

@@ -16,7 +16,6 @@ from pathlib import Path
 import numpy as np
 import torch
 import torch.nn.functional as F
-
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
 from lerobot.utils.feature_utils import dataset_to_policy_features
@@ -61,9 +60,14 @@ def action_progress_stats(stats: dict) -> dict:
     out = {k: v for k, v in stats.items() if k not in (ACTION, PROGRESS)}
     a, p = stats[ACTION], stats[PROGRESS]
     out[ACTION] = {
-        k: np.concatenate([np.asarray(a[k], dtype=np.float64).reshape(-1),
-                           np.asarray(p[k], dtype=np.float64).reshape(-1)])
-        for k in a if k in p and k != "count"
+        k: np.concatenate(
+            [
+                np.asarray(a[k], dtype=np.float64).reshape(-1),
+                np.asarray(p[k], dtype=np.float64).reshape(-1),
+            ]
+        )
+        for k in a
+        if k in p and k != "count"
     }
     return out
 
@@ -73,8 +77,13 @@ def resize_images(img: torch.Tensor, size: int | None) -> torch.Tensor:
     if size is None or img.shape[-2:] == (size, size):
         return img
     lead = img.shape[:-3]
-    out = F.interpolate(img.reshape(-1, *img.shape[-3:]), size=(size, size), mode="bilinear",
-                        antialias=True, align_corners=False)
+    out = F.interpolate(
+        img.reshape(-1, *img.shape[-3:]),
+        size=(size, size),
+        mode="bilinear",
+        antialias=True,
+        align_corners=False,
+    )
     return out.reshape(*lead, 3, size, size)
 
 
@@ -85,7 +94,11 @@ def segment_ends(episode: np.ndarray, task: np.ndarray, progress: np.ndarray) ->
     """
     n = len(task)
     start = np.ones(n, dtype=bool)
-    start[1:] = (episode[1:] != episode[:-1]) | (task[1:] != task[:-1]) | (progress[1:] < progress[:-1] - 1e-6)
+    start[1:] = (
+        (episode[1:] != episode[:-1])
+        | (task[1:] != task[:-1])
+        | (progress[1:] < progress[:-1] - 1e-6)
+    )
     starts = np.flatnonzero(start)
     nxt = np.append(starts[1:], n)
     return np.repeat(nxt, np.diff(np.append(starts, n)))
@@ -105,14 +118,23 @@ class ProgressChunks(torch.utils.data.Dataset):
         self.meta = open_meta(root)
         ds = LeRobotDataset(repo_id=self.meta.repo_id, root=root)
         cols = ds.hf_dataset.with_format("arrow")[:]
-        self._state = torch.tensor(arrow_column(cols, STATE), dtype=torch.float32)  # a copy: Arrow's is read-only
+        self._state = torch.tensor(
+            arrow_column(cols, STATE), dtype=torch.float32
+        )  # a copy: Arrow's is read-only
         progress = arrow_column(cols, PROGRESS).astype(np.float64).reshape(-1)
-        self._action = torch.cat([torch.tensor(arrow_column(cols, ACTION), dtype=torch.float32),
-                                  torch.as_tensor(progress, dtype=torch.float32).reshape(-1, 1)], dim=-1)
+        self._action = torch.cat(
+            [
+                torch.tensor(arrow_column(cols, ACTION), dtype=torch.float32),
+                torch.as_tensor(progress, dtype=torch.float32).reshape(-1, 1),
+            ],
+            dim=-1,
+        )
         task_index = arrow_column(cols, "task_index")
         tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
         self._task = [tasks[int(i)] for i in task_index]
-        self._seg_end = torch.as_tensor(segment_ends(arrow_column(cols, "episode_index"), task_index, progress))
+        self._seg_end = torch.as_tensor(
+            segment_ends(arrow_column(cols, "episode_index"), task_index, progress)
+        )
         self._offsets = torch.arange(chunk_size)
         self.image_size = image_size
         self.camera_keys = list(self.meta.camera_keys)
@@ -120,11 +142,19 @@ class ProgressChunks(torch.utils.data.Dataset):
         episodes = episodes_from_table(ds, cols)
         for key in self.camera_keys:
             decoded = [decode_episode(ds, ep, key) for ep in episodes]
-            frames = torch.from_numpy(np.concatenate(decoded)).permute(0, 3, 1, 2)  # (N, 3, H, W) uint8
+            frames = torch.from_numpy(np.concatenate(decoded)).permute(
+                0, 3, 1, 2
+            )  # (N, 3, H, W) uint8
             if len(frames) != len(self._task):
-                raise ValueError(f"{root}: {key} decodes to {len(frames)} frames, the tables have {len(self._task)}")
+                raise ValueError(
+                    f"{root}: {key} decodes to {len(frames)} frames, the tables have {len(self._task)}"
+                )
             if image_size is not None and frames.shape[-2:] != (image_size, image_size):
-                frames = (resize_images(frames.float() / 255.0, image_size) * 255).round().to(torch.uint8)
+                frames = (
+                    (resize_images(frames.float() / 255.0, image_size) * 255)
+                    .round()
+                    .to(torch.uint8)
+                )
             self._frames[key] = frames
 
     def __len__(self) -> int:
@@ -137,8 +167,12 @@ class ProgressChunks(torch.utils.data.Dataset):
         rows = rows.clamp(max=end - 1)  # padded entries repeat the segment's last action
         action = self._action[rows]  # a copy (advanced indexing)
         action[pad, PROGRESS_INDEX] = 1.0
-        item = {STATE: self._state[idx], ACTION: action, f"{ACTION}_is_pad": pad,
-                "task": self._task[idx]}
+        item = {
+            STATE: self._state[idx],
+            ACTION: action,
+            f"{ACTION}_is_pad": pad,
+            "task": self._task[idx],
+        }
         for key in self.camera_keys:
             item[key] = self._frames[key][idx].float() / 255.0
         return item

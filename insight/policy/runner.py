@@ -10,9 +10,8 @@ from typing import Literal
 
 import numpy as np
 import torch
-from pydantic import BaseModel
-
 from lerobot.policies.factory import make_pre_post_processors
+from pydantic import BaseModel
 
 from insight.policy import build
 from insight.policy.data import ACTION_DIM, resize_images
@@ -43,32 +42,46 @@ class Rollout:
     observations: list[Observation] = field(default_factory=list)  # kept only when asked
 
     def save(self, path: Path) -> Path:
-        np.savez_compressed(path, states=self.states, actions=self.actions, progress=self.progress,
-                            outcome=self.outcome.model_dump_json())
+        np.savez_compressed(
+            path,
+            states=self.states,
+            actions=self.actions,
+            progress=self.progress,
+            outcome=self.outcome.model_dump_json(),
+        )
         return Path(path)
 
 
 class LoadedPolicy:
     """A trained checkpoint behind `reset()` / `act(observation, label) -> (action7, progress)`."""
 
-    def __init__(self, model_dir: Path, device: str = "cpu", n_action_steps: int | None = None) -> None:
-        self.policy, self.config = build.load_checkpoint_policy(model_dir, trainable=False, device=device)
+    def __init__(
+        self, model_dir: Path, device: str = "cpu", n_action_steps: int | None = None
+    ) -> None:
+        self.policy, self.config = build.load_checkpoint_policy(
+            model_dir, trainable=False, device=device
+        )
         self.policy.eval()
         if n_action_steps is not None:  # how many actions of each chunk run before re-planning
             chunk = int(getattr(self.config, "chunk_size", 1))
             if not 1 <= n_action_steps <= chunk:
-                raise ValueError(f"n_action_steps must be in [1, {chunk}] (the chunk size), got {n_action_steps}")
+                raise ValueError(
+                    f"n_action_steps must be in [1, {chunk}] (the chunk size), got {n_action_steps}"
+                )
             self.config.n_action_steps = n_action_steps
             self.policy.reset()
         self.pre, self.post = make_pre_post_processors(
-            self.config, pretrained_path=str(model_dir),
+            self.config,
+            pretrained_path=str(model_dir),
             preprocessor_overrides=build.processor_overrides(self.config, model_dir),
         )
         meta = model_dir.parent / _meta_name()
         info = json.loads(meta.read_text()) if meta.is_file() else {}
         self.vocabulary: list[str] = info.get("vocabulary", [])
         self.image_size: int | None = info.get("image_size")
-        self.camera_keys = [k for k in self.config.input_features if k.startswith("observation.images.")]
+        self.camera_keys = [
+            k for k in self.config.input_features if k.startswith("observation.images.")
+        ]
         self.n_action_steps = int(getattr(self.config, "n_action_steps", 1))
 
     def reset(self) -> None:
@@ -77,7 +90,10 @@ class LoadedPolicy:
     @torch.no_grad()
     def act(self, obs: Observation, label: str) -> tuple[np.ndarray, float]:
         """One control step: the 7-D action for `obs` under prompt `label`, and predicted progress."""
-        batch: dict = {"observation.state": torch.as_tensor(obs.state, dtype=torch.float32), "task": label}
+        batch: dict = {
+            "observation.state": torch.as_tensor(obs.state, dtype=torch.float32),
+            "task": label,
+        }
         for key in self.camera_keys:
             img = torch.from_numpy(np.ascontiguousarray(obs.images[key.rsplit(".", 1)[-1]]))
             img = img.permute(2, 0, 1).float() / 255.0
@@ -95,7 +111,9 @@ def _meta_name() -> str:
     return META_FILE
 
 
-def load_policy(checkpoint: str | Path, device: str = "cpu", n_action_steps: int | None = None) -> LoadedPolicy:
+def load_policy(
+    checkpoint: str | Path, device: str = "cpu", n_action_steps: int | None = None
+) -> LoadedPolicy:
     """Load a published checkpoint dir (or its `pretrained_model` dir) for execution;
     `n_action_steps` overrides the checkpoint's (actions run per predicted chunk)."""
     path = Path(checkpoint)
@@ -147,7 +165,11 @@ def run_primitive(
                 kept.append(obs)
             moved = np.linalg.norm(states[-1][:3] - states[-2][:3])
             turned = np.linalg.norm(local_delta(states[-2][3:6], states[-1][3:6]))
-            idle = moved < stall_speed and turned < stall_rot and abs(states[-1][6] - states[-2][6]) < 1e-3
+            idle = (
+                moved < stall_speed
+                and turned < stall_rot
+                and abs(states[-1][6] - states[-2][6]) < 1e-3
+            )
             still = still + 1 if idle else 0
             if still >= stall_steps:
                 ended = "stall"
@@ -157,7 +179,13 @@ def run_primitive(
                 break
     except Exception as e:  # noqa: BLE001 - a failed primitive is an outcome, not a crash
         ended, error = "error", f"{type(e).__name__}: {e}"
-    outcome = PrimitiveOutcome(label=label, ended_by=ended, steps=len(actions),
-                               final_progress=last_prog, error=error)
-    return Rollout(outcome, np.asarray(states, np.float32), np.asarray(actions, np.float32).reshape(-1, 7),
-                   np.asarray(progress, np.float32), kept)
+    outcome = PrimitiveOutcome(
+        label=label, ended_by=ended, steps=len(actions), final_progress=last_prog, error=error
+    )
+    return Rollout(
+        outcome,
+        np.asarray(states, np.float32),
+        np.asarray(actions, np.float32).reshape(-1, 7),
+        np.asarray(progress, np.float32),
+        kept,
+    )

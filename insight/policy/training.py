@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any
 
 import torch
-
 from lerobot.common.train_utils import (
     get_step_checkpoint_dir,
     load_training_state,
@@ -114,8 +113,14 @@ def prepare(
     root, parents, data_name = _resolve_dataset(store, dataset)
     init_dir = resolve_checkpoint(store, init_from) if init_from else None
     out = check_name(out or f"{data_name}-policy")  # before anything is written under runs/<out>-*
-    run_key = config_hash({"data": [str(p) for p in parents] or str(root), "preset": preset,
-                           "steps": steps, "init": str(init_dir)})
+    run_key = config_hash(
+        {
+            "data": [str(p) for p in parents] or str(root),
+            "preset": preset,
+            "steps": steps,
+            "init": str(init_dir),
+        }
+    )
     run_dir = store.root / "runs" / f"{out}-{run_key}"
     last = run_dir / CHECKPOINTS_DIR / LAST_CHECKPOINT_LINK
     if not resume and run_dir.exists():
@@ -128,7 +133,9 @@ def prepare(
     stats = action_progress_stats(meta.stats)
     start_dir = last / build.PRETRAINED_DIR if resuming else init_dir
     if start_dir is not None:
-        policy, cfg = build.load_checkpoint_policy(start_dir, trainable=True, device=preset.train.device)
+        policy, cfg = build.load_checkpoint_policy(
+            start_dir, trainable=True, device=preset.train.device
+        )
         _check_features(cfg, inputs, outputs, start_dir)
         if preset.peft and not getattr(cfg, "use_peft", False):  # LoRA on top of full weights
             cfg.pretrained_path = str(start_dir)
@@ -147,16 +154,40 @@ def prepare(
         log.info("resuming %s at step %d", run_dir.name, step)
 
     sampler = EpisodeAwareSampler(
-        data.meta.episodes["dataset_from_index"], data.meta.episodes["dataset_to_index"],
-        shuffle=True, seed=preset.train.seed,
+        data.meta.episodes["dataset_from_index"],
+        data.meta.episodes["dataset_to_index"],
+        shuffle=True,
+        seed=preset.train.seed,
     )
     if step:
         sampler.load_state_dict(compute_sampler_state(step, len(sampler), tcfg.batch_size, 1))
     # own generator: creating the loader iterator must not draw from the (restored) global RNG
-    loader = torch.utils.data.DataLoader(data, batch_size=tcfg.batch_size, sampler=sampler, num_workers=0,
-                                         generator=torch.Generator().manual_seed(preset.train.seed))
-    return Session(preset, steps, step, root, parents, out, init_dir, run_dir, cfg, tcfg, policy, pre, post,
-                   optimizer, scheduler, data, loader)
+    loader = torch.utils.data.DataLoader(
+        data,
+        batch_size=tcfg.batch_size,
+        sampler=sampler,
+        num_workers=0,
+        generator=torch.Generator().manual_seed(preset.train.seed),
+    )
+    return Session(
+        preset,
+        steps,
+        step,
+        root,
+        parents,
+        out,
+        init_dir,
+        run_dir,
+        cfg,
+        tcfg,
+        policy,
+        pre,
+        post,
+        optimizer,
+        scheduler,
+        data,
+        loader,
+    )
 
 
 def update(s: Session, batch: dict) -> torch.Tensor:
@@ -189,7 +220,9 @@ def train(
     `on_step(StepStatus)` is called after every update. Returns the published checkpoint dir.
     """
     store = store or Store()
-    s = prepare(dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out, store=store)
+    s = prepare(
+        dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out, store=store
+    )
     batches = cycle(s.loader)
     s.policy.train()
     loss_value, t0, start_step = float("nan"), time.perf_counter(), s.step
@@ -198,19 +231,40 @@ def train(
         s.step += 1
         loss_value = float(loss.item())
         if s.step % s.preset.train.save_freq == 0 or s.step == s.steps:
-            _save(s.run_dir, s.tcfg, s.step, s.steps, s.policy, s.optimizer, s.scheduler, s.pre, s.post, s.cfg)
+            _save(
+                s.run_dir,
+                s.tcfg,
+                s.step,
+                s.steps,
+                s.policy,
+                s.optimizer,
+                s.scheduler,
+                s.pre,
+                s.post,
+                s.cfg,
+            )
         if on_step is not None:
             on_step(StepStatus(s.step, s.steps, loss_value, start_step, time.perf_counter() - t0))
     step_s = (time.perf_counter() - t0) / max(s.step - start_step, 1)
 
     last = s.run_dir / CHECKPOINTS_DIR / LAST_CHECKPOINT_LINK
-    with store.publish(s.out, kind="checkpoint", stage="train", parents=s.parents,
-                       config=s.preset.model_dump(mode="json")) as pub:
+    with store.publish(
+        s.out,
+        kind="checkpoint",
+        stage="train",
+        parents=s.parents,
+        config=s.preset.model_dump(mode="json"),
+    ) as pub:
         shutil.copytree(last.resolve() / build.PRETRAINED_DIR, pub.path / build.PRETRAINED_DIR)
         info = {
-            "preset": s.preset.name, "steps": s.step, "final_loss": loss_value, "step_s": step_s,
-            "dataset": [str(p) for p in s.parents] or str(s.root), "vocabulary": vocabulary(s.data.meta),
-            "image_size": s.preset.train.image_size, "init_from": str(s.init_dir) if s.init_dir else None,
+            "preset": s.preset.name,
+            "steps": s.step,
+            "final_loss": loss_value,
+            "step_s": step_s,
+            "dataset": [str(p) for p in s.parents] or str(s.root),
+            "vocabulary": vocabulary(s.data.meta),
+            "image_size": s.preset.train.image_size,
+            "init_from": str(s.init_dir) if s.init_dir else None,
         }
         (pub.path / META_FILE).write_text(json.dumps(info, indent=2))
         pub.extra.update(info)
@@ -219,13 +273,25 @@ def train(
 
 def _save(run_dir, tcfg, step, steps, policy, optimizer, scheduler, pre, post, cfg) -> None:
     ckpt = get_step_checkpoint_dir(run_dir, steps, step)
-    save_checkpoint(ckpt, step, tcfg, policy, optimizer, scheduler, pre, post, num_processes=1,
-                    batch_size=tcfg.batch_size)
+    save_checkpoint(
+        ckpt,
+        step,
+        tcfg,
+        policy,
+        optimizer,
+        scheduler,
+        pre,
+        post,
+        num_processes=1,
+        batch_size=tcfg.batch_size,
+    )
     build.save_backbone(cfg, ckpt / build.PRETRAINED_DIR)
     update_last_checkpoint(ckpt)
 
 
-def _pipeline_config(preset: PolicyPreset, cfg, root: Path, run_dir: Path, steps: int) -> TrainPipelineConfig:
+def _pipeline_config(
+    preset: PolicyPreset, cfg, root: Path, run_dir: Path, steps: int
+) -> TrainPipelineConfig:
     """LeRobot's train config for this run (optimizer/scheduler from the policy's own presets)."""
     peft = None
     if preset.peft:
@@ -233,9 +299,16 @@ def _pipeline_config(preset: PolicyPreset, cfg, root: Path, run_dir: Path, steps
         peft = PeftConfig(**{k: v for k, v in preset.peft.items() if k in known})
     return TrainPipelineConfig(
         dataset=DatasetConfig(repo_id=f"insight/{root.name}", root=str(root)),
-        policy=cfg, output_dir=run_dir, steps=steps, batch_size=preset.train.batch_size,
-        seed=preset.train.seed, num_workers=0, save_freq=preset.train.save_freq,
-        optimizer=cfg.get_optimizer_preset(), scheduler=cfg.get_scheduler_preset(), peft=peft,
+        policy=cfg,
+        output_dir=run_dir,
+        steps=steps,
+        batch_size=preset.train.batch_size,
+        seed=preset.train.seed,
+        num_workers=0,
+        save_freq=preset.train.save_freq,
+        optimizer=cfg.get_optimizer_preset(),
+        scheduler=cfg.get_scheduler_preset(),
+        peft=peft,
     )
 
 
@@ -243,7 +316,9 @@ def _check_features(cfg, inputs, outputs, where: Path) -> None:
     theirs = {k: tuple(v.shape) for k, v in {**cfg.input_features, **cfg.output_features}.items()}
     ours = {k: tuple(v.shape) for k, v in {**inputs, **outputs}.items()}
     if theirs != ours:
-        raise ValueError(f"checkpoint {where} was trained on features {theirs}, this dataset has {ours}")
+        raise ValueError(
+            f"checkpoint {where} was trained on features {theirs}, this dataset has {ours}"
+        )
 
 
 def _resolve_dataset(store: Store, dataset: str | Path) -> tuple[Path, list[DatasetRef], str]:

@@ -59,8 +59,14 @@ def _fit(image: np.ndarray, cfg: CameraConfig) -> np.ndarray:
 class OpenCVCamera:
     """`cv2.VideoCapture` with a one-frame buffer so reads are fresh, not queued."""
 
-    def __init__(self, name: str, cfg: CameraConfig, *, factory: CaptureFactory = cv2.VideoCapture,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self,
+        name: str,
+        cfg: CameraConfig,
+        *,
+        factory: CaptureFactory = cv2.VideoCapture,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         self.name, self._cfg, self._clock = name, cfg, clock
         self._cap = factory(cfg.source)
         if not self._cap.isOpened():
@@ -90,22 +96,30 @@ class OpenCVCamera:
 class RealSenseCamera:
     """Colour stream of an Intel RealSense (needs the optional `pyrealsense2` package)."""
 
-    def __init__(self, name: str, cfg: CameraConfig, *, clock: Callable[[], float] = time.monotonic) -> None:
+    def __init__(
+        self, name: str, cfg: CameraConfig, *, clock: Callable[[], float] = time.monotonic
+    ) -> None:
         try:
             import pyrealsense2 as rs
         except ImportError:
-            raise CameraError(f"camera {name!r}: kind 'realsense' needs pyrealsense2 "
-                              "(pip install pyrealsense2) or use kind 'opencv'") from None
+            raise CameraError(
+                f"camera {name!r}: kind 'realsense' needs pyrealsense2 "
+                "(pip install pyrealsense2) or use kind 'opencv'"
+            ) from None
         self.name, self._cfg, self._clock = name, cfg, clock
         rs_cfg = rs.config()
         if cfg.source is not None:
             rs_cfg.enable_device(str(cfg.source))
-        rs_cfg.enable_stream(rs.stream.color, cfg.width or 640, cfg.height or 480, rs.format.rgb8, cfg.fps)
+        rs_cfg.enable_stream(
+            rs.stream.color, cfg.width or 640, cfg.height or 480, rs.format.rgb8, cfg.fps
+        )
         self._pipe = rs.pipeline()
         try:
             self._pipe.start(rs_cfg)
         except RuntimeError as e:
-            raise CameraError(f"camera {name!r}: cannot start RealSense {cfg.source!r}: {e}") from None
+            raise CameraError(
+                f"camera {name!r}: cannot start RealSense {cfg.source!r}: {e}"
+            ) from None
         self.read()
 
     def read(self) -> Frame:
@@ -120,8 +134,12 @@ class RealSenseCamera:
         self._pipe.stop()
 
 
-def open_cameras(configs: Mapping[str, CameraConfig], *, factory: CaptureFactory = cv2.VideoCapture,
-                 clock: Callable[[], float] = time.monotonic) -> dict[str, Camera]:
+def open_cameras(
+    configs: Mapping[str, CameraConfig],
+    *,
+    factory: CaptureFactory = cv2.VideoCapture,
+    clock: Callable[[], float] = time.monotonic,
+) -> dict[str, Camera]:
     """Open every camera or none: on the first failure the ones already open are closed."""
     opened: dict[str, Camera] = {}
     try:

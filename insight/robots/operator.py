@@ -38,7 +38,9 @@ class CliOperator:
 
     def confirm_reset(self, trial_index: int) -> bool:
         while True:
-            a = self._ask(f"Trial {trial_index}: reset the scene, then Enter (or 'x' = invalid trial): ")
+            a = self._ask(
+                f"Trial {trial_index}: reset the scene, then Enter (or 'x' = invalid trial): "
+            )
             if a.strip().lower() in ("", "y", "yes"):
                 return True
             if a.strip().lower() in ("x", "n", "no", "invalid"):
@@ -47,17 +49,25 @@ class CliOperator:
     def override_verdict(self, verdict: OracleVerdict) -> OracleVerdict | None:
         said = "success" if verdict.completed else "failure"
         while True:
-            a = self._ask(f"Oracle says {said} ({verdict.reasoning}). Enter = keep, 's' = success, "
-                          "'f' = failure: ").strip().lower()
+            a = (
+                self._ask(
+                    f"Oracle says {said} ({verdict.reasoning}). Enter = keep, 's' = success, "
+                    "'f' = failure: "
+                )
+                .strip()
+                .lower()
+            )
             if a == "":
                 return None
             if a in ("s", "f"):
                 why = self._ask("Reason (optional): ").strip()
-                return OracleVerdict(completed=a == "s", reasoning=f"operator override: {why}".rstrip(": "))
+                return OracleVerdict(
+                    completed=a == "s", reasoning=f"operator override: {why}".rstrip(": ")
+                )
 
 
 def make_operator(name: str) -> Operator:
-    """"auto" for the simulator, "cli" for a person at the terminal next to the robot."""
+    """ "auto" for the simulator, "cli" for a person at the terminal next to the robot."""
     operators = {"auto": AutoOperator, "cli": CliOperator}
     if name not in operators:
         raise ValueError(f"unknown operator {name!r}; expected one of {sorted(operators)}")

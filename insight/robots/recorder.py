@@ -50,7 +50,9 @@ _STATE_SCHEMA = {
 }
 _ACTION_SCHEMA = {
     "type": "object",
-    "properties": {"action": {"type": "array", "items": {"type": "number"}, "minItems": 7, "maxItems": 7}},
+    "properties": {
+        "action": {"type": "array", "items": {"type": "number"}, "minItems": 7, "maxItems": 7}
+    },
     "required": ["action"],
 }
 _GT_SCHEMA = {
@@ -81,8 +83,16 @@ class GroundTruthSegment:
 class DemoRecorder:
     """Context manager: `write(obs, action)` once per control step, then `close()`."""
 
-    def __init__(self, path: str | Path, *, task: str, metadata: dict[str, str] | None = None,
-                 jpeg_quality: int = 90, start_ns: int | None = None, control_hz: float = 20.0) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        task: str,
+        metadata: dict[str, str] | None = None,
+        jpeg_quality: int = 90,
+        start_ns: int | None = None,
+        control_hz: float = 20.0,
+    ) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._f = open(self.path, "wb")
@@ -94,11 +104,14 @@ class DemoRecorder:
         self._frame = 0
         self._channels: dict[str, int] = {}
         json_ids = {
-            STATE_TOPIC: _STATE_SCHEMA, ACTION_TOPIC: _ACTION_SCHEMA, GROUND_TRUTH_TOPIC: _GT_SCHEMA,
+            STATE_TOPIC: _STATE_SCHEMA,
+            ACTION_TOPIC: _ACTION_SCHEMA,
+            GROUND_TRUTH_TOPIC: _GT_SCHEMA,
         }
         for topic, schema in json_ids.items():
             sid = self._w.register_schema(
-                name=topic.strip("/").replace("/", "."), encoding=SchemaEncoding.JSONSchema,
+                name=topic.strip("/").replace("/", "."),
+                encoding=SchemaEncoding.JSONSchema,
                 data=json.dumps(schema).encode(),
             )
             self._channels[topic] = self._w.register_channel(topic, MessageEncoding.JSON, sid)
@@ -112,25 +125,42 @@ class DemoRecorder:
 
     def _channel(self, topic: str) -> int:
         if topic not in self._channels:
-            self._channels[topic] = self._w.register_channel(topic, MessageEncoding.Protobuf, self._img_schema)
+            self._channels[topic] = self._w.register_channel(
+                topic, MessageEncoding.Protobuf, self._img_schema
+            )
         return self._channels[topic]
 
     def write(self, obs: Observation, action: np.ndarray) -> None:
         """Record one control step: the observation seen and the action commanded after it."""
         stamp = self._t0 + self._frame * self._dt_ns
         s = obs.state
-        self._json(STATE_TOPIC, {"ee_position": s[:3].tolist(), "ee_rpy": s[3:6].tolist(),
-                                 "gripper": float(s[6])}, stamp)
+        self._json(
+            STATE_TOPIC,
+            {"ee_position": s[:3].tolist(), "ee_rpy": s[3:6].tolist(), "gripper": float(s[6])},
+            stamp,
+        )
         self._json(ACTION_TOPIC, {"action": np.asarray(action, dtype=float).tolist()}, stamp)
         for name, img in obs.images.items():
-            ok, buf = cv2.imencode(".jpg", cv2.cvtColor(img, cv2.COLOR_RGB2BGR),
-                                   [cv2.IMWRITE_JPEG_QUALITY, self._jpeg_quality])
+            ok, buf = cv2.imencode(
+                ".jpg",
+                cv2.cvtColor(img, cv2.COLOR_RGB2BGR),
+                [cv2.IMWRITE_JPEG_QUALITY, self._jpeg_quality],
+            )
             if not ok:
                 raise RuntimeError(f"JPEG encoding failed for camera {name}")
-            msg = CompressedImage(timestamp=Timestamp(seconds=stamp // 10**9, nanos=stamp % 10**9),
-                                  frame_id=name, data=buf.tobytes(), format="jpeg")
-            self._w.add_message(self._channel(camera_topic(name)), log_time=stamp, data=msg.SerializeToString(),
-                                publish_time=stamp, sequence=self._frame)
+            msg = CompressedImage(
+                timestamp=Timestamp(seconds=stamp // 10**9, nanos=stamp % 10**9),
+                frame_id=name,
+                data=buf.tobytes(),
+                format="jpeg",
+            )
+            self._w.add_message(
+                self._channel(camera_topic(name)),
+                log_time=stamp,
+                data=msg.SerializeToString(),
+                publish_time=stamp,
+                sequence=self._frame,
+            )
         self._frame += 1
 
     def write_ground_truth(self, segments: list[GroundTruthSegment]) -> None:
@@ -138,8 +168,13 @@ class DemoRecorder:
         self._json(GROUND_TRUTH_TOPIC, {"segments": [s.__dict__ for s in segments]}, stamp)
 
     def _json(self, topic: str, payload: dict, stamp: int) -> None:
-        self._w.add_message(self._channels[topic], log_time=stamp, publish_time=stamp,
-                            data=json.dumps(payload).encode(), sequence=self._frame)
+        self._w.add_message(
+            self._channels[topic],
+            log_time=stamp,
+            publish_time=stamp,
+            data=json.dumps(payload).encode(),
+            sequence=self._frame,
+        )
 
     def close(self) -> None:
         if self._f.closed:

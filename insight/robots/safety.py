@@ -21,13 +21,18 @@ class SafetyLimits:
 
     def __post_init__(self) -> None:
         if any(lo >= hi for lo, hi in zip(self.box_min, self.box_max)):
-            raise ValueError(f"workspace box_min {self.box_min} must be below box_max {self.box_max}")
+            raise ValueError(
+                f"workspace box_min {self.box_min} must be below box_max {self.box_max}"
+            )
         if self.max_speed_m_s <= 0 or self.max_rot_speed_rad_s <= 0:
             raise ValueError("speed caps must be positive")
 
 
 def clip_action(
-    action: np.ndarray, position: np.ndarray, limits: SafetyLimits, control_hz: float,
+    action: np.ndarray,
+    position: np.ndarray,
+    limits: SafetyLimits,
+    control_hz: float,
     log_level: int = logging.WARNING,
 ) -> tuple[np.ndarray, list[str]]:
     """Clip an EE-delta action so the target stays in the box and under the speed caps.
@@ -56,10 +61,14 @@ def clip_action(
     target = np.asarray(position, dtype=np.float64) + a[:3]
     lo, hi = np.asarray(limits.box_min), np.asarray(limits.box_max)
     clipped_target = np.clip(target, lo, hi)
-    if np.any(clipped_target != target):  # exact: allclose's rtol let targets ~5 um past a face through
+    if np.any(
+        clipped_target != target
+    ):  # exact: allclose's rtol let targets ~5 um past a face through
         reasons.append(f"target {np.round(target, 4).tolist()} outside workspace box")
         a[:3] = clipped_target - np.asarray(position, dtype=np.float64)
-        if (n := float(np.linalg.norm(a[:3]))) > max_step:  # from outside the box: toward it, at the cap
+        if (
+            n := float(np.linalg.norm(a[:3]))
+        ) > max_step:  # from outside the box: toward it, at the cap
             a[:3] *= max_step / n
     g = float(np.clip(a[6], 0.0, 1.0))
     if g != a[6]:

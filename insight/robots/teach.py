@@ -49,7 +49,9 @@ def stop_requested() -> Iterator[list[bool]]:
             signal.signal(sig, h)
 
 
-def record_teach_demo(env: XArmEnv, recorder: DemoRecorder, *, max_frames: int | None = None) -> int:
+def record_teach_demo(
+    env: XArmEnv, recorder: DemoRecorder, *, max_frames: int | None = None
+) -> int:
     """Sample `env` at its control rate in teach mode until Ctrl-C (or `max_frames`); return frames."""
     env.manual_mode()
     try:

@@ -43,14 +43,30 @@ _ON_THE_BOX_M = 1e-6  # float32 actions put a target on a box face this far off 
 
 #: SDK API return codes (xarm/x3/code.py APIState; meanings from the SDK's xarm_api_code.md)
 API_CODES: dict[int, str] = {
-    -1: "not connected", -2: "not ready (motion not enabled or state not set)",
-    -3: "API exception (bad parameter?)", -4: "command does not exist", -6: "cartesian (TCP) limit",
-    -7: "joint limit", -8: "out of range", -9: "emergency stop", -10: "servo does not exist",
-    1: "uncleared controller error", 2: "uncleared controller warning", 3: "reply timeout",
-    4: "TCP reply length error", 5: "TCP reply sequence error", 6: "TCP protocol flag error",
-    7: "reply does not match the command", 8: "send error", 9: "state not ready to move",
-    10: "result invalid or execution failed", 11: "other error", 12: "parameter error",
-    51: "mode is not correct", 100: "wait-for-finish timeout", 102: "end effector has a fault",
+    -1: "not connected",
+    -2: "not ready (motion not enabled or state not set)",
+    -3: "API exception (bad parameter?)",
+    -4: "command does not exist",
+    -6: "cartesian (TCP) limit",
+    -7: "joint limit",
+    -8: "out of range",
+    -9: "emergency stop",
+    -10: "servo does not exist",
+    1: "uncleared controller error",
+    2: "uncleared controller warning",
+    3: "reply timeout",
+    4: "TCP reply length error",
+    5: "TCP reply sequence error",
+    6: "TCP protocol flag error",
+    7: "reply does not match the command",
+    8: "send error",
+    9: "state not ready to move",
+    10: "result invalid or execution failed",
+    11: "other error",
+    12: "parameter error",
+    51: "mode is not correct",
+    100: "wait-for-finish timeout",
+    102: "end effector has a fault",
     103: "end effector not enabled",
 }
 
@@ -61,7 +77,9 @@ class XArmError(RuntimeError):
     def __init__(self, call: str, code: int, detail: str = "") -> None:
         self.call, self.code = call, code
         meaning = API_CODES.get(code, "unknown code")
-        super().__init__(f"xArm {call} returned code {code} ({meaning}){'; ' + detail if detail else ''}")
+        super().__init__(
+            f"xArm {call} returned code {code} ({meaning}){'; ' + detail if detail else ''}"
+        )
 
 
 class SafetyError(RuntimeError):
@@ -80,6 +98,7 @@ def controller_error_text(error_code: int) -> str:
 
 # ---- unit conversion: the only place mm/deg/pulses meet SI -------------------------------------
 
+
 def from_sdk_pose(pose_mm_deg: Any) -> tuple[np.ndarray, np.ndarray]:
     """[x, y, z mm, roll, pitch, yaw deg] -> (position m, rpy rad)."""
     p = np.asarray(pose_mm_deg, dtype=np.float64)[:6]
@@ -88,7 +107,10 @@ def from_sdk_pose(pose_mm_deg: Any) -> tuple[np.ndarray, np.ndarray]:
 
 def to_sdk_pose(position_m: np.ndarray, rpy_rad: np.ndarray) -> list[float]:
     """(position m, rpy rad) -> [x, y, z mm, roll, pitch, yaw deg]."""
-    return [*(np.asarray(position_m, dtype=np.float64) * 1000.0).tolist(), *np.rad2deg(rpy_rad).tolist()]
+    return [
+        *(np.asarray(position_m, dtype=np.float64) * 1000.0).tolist(),
+        *np.rad2deg(rpy_rad).tolist(),
+    ]
 
 
 def from_gripper_pulse(pulse: float) -> float:
@@ -113,7 +135,9 @@ class Workspace(BaseModel):
     @model_validator(mode="after")
     def _ordered(self) -> Workspace:
         if any(lo >= hi for lo, hi in zip(self.min, self.max)):
-            raise ValueError(f"workspace_mm.min {self.min} must be below max {self.max} on every axis")
+            raise ValueError(
+                f"workspace_mm.min {self.min} must be below max {self.max} on every axis"
+            )
         return self
 
 
@@ -137,10 +161,14 @@ class XArmConfig(BaseModel):
     def _check(self) -> XArmConfig:
         missing = [c for c in CAMERAS if c not in self.cameras]
         if missing:
-            raise ValueError(f"cameras must define {', '.join(CAMERAS)} (missing: {', '.join(missing)})")
+            raise ValueError(
+                f"cameras must define {', '.join(CAMERAS)} (missing: {', '.join(missing)})"
+            )
         lo, hi, home = self.workspace_mm.min, self.workspace_mm.max, self.home_mm_deg[:3]
         if not all(a <= h <= b for a, h, b in zip(lo, home, hi)):
-            raise ValueError(f"home_mm_deg position {list(home)} is outside workspace_mm {list(lo)}..{list(hi)}")
+            raise ValueError(
+                f"home_mm_deg position {list(home)} is outside workspace_mm {list(lo)}..{list(hi)}"
+            )
         return self
 
     @classmethod
@@ -149,9 +177,12 @@ class XArmConfig(BaseModel):
         try:
             return cls.model_validate(dict(raw))
         except ValidationError as e:
-            problems = "; ".join(f"{'.'.join(map(str, err['loc'])) or 'config'}: {err['msg']}"
-                                 for err in e.errors())
-            raise ValueError(f"xarm robot config: {problems} (see configs/robot/xarm.yaml)") from None
+            problems = "; ".join(
+                f"{'.'.join(map(str, err['loc'])) or 'config'}: {err['msg']}" for err in e.errors()
+            )
+            raise ValueError(
+                f"xarm robot config: {problems} (see configs/robot/xarm.yaml)"
+            ) from None
 
     def limits(self) -> SafetyLimits:
         return SafetyLimits(
@@ -163,6 +194,7 @@ class XArmConfig(BaseModel):
 
 
 # ---- the environment ---------------------------------------------------------------------------
+
 
 def _default_api(ip: str, **kwargs: Any) -> Any:
     from xarm.wrapper import XArmAPI
@@ -178,12 +210,16 @@ class XArmEnv:
     only read (for `insight robot check`): no mode/state changes, no commands.
     """
 
-    def __init__(self, config: XArmConfig | Mapping[str, Any], *,
-                 api_factory: Callable[..., Any] = _default_api,
-                 camera_factory: CaptureFactory = cv2.VideoCapture,
-                 clock: Callable[[], float] = time.monotonic,
-                 sleep: Callable[[float], None] = time.sleep,
-                 enable_motion: bool = True) -> None:
+    def __init__(
+        self,
+        config: XArmConfig | Mapping[str, Any],
+        *,
+        api_factory: Callable[..., Any] = _default_api,
+        camera_factory: CaptureFactory = cv2.VideoCapture,
+        clock: Callable[[], float] = time.monotonic,
+        sleep: Callable[[float], None] = time.sleep,
+        enable_motion: bool = True,
+    ) -> None:
         self.config = config if isinstance(config, XArmConfig) else XArmConfig.parse(config)
         self.limits = self.config.limits()
         self.control_hz = self.config.control_hz
@@ -195,7 +231,9 @@ class XArmEnv:
         self._saved_handlers: dict[int, Any] = {}
         self.frame_times: dict[str, float] = {}
         # cameras first: a missing camera must fail before the arm is touched
-        self.cameras: dict[str, Camera] = open_cameras(self.config.cameras, factory=camera_factory, clock=clock)
+        self.cameras: dict[str, Camera] = open_cameras(
+            self.config.cameras, factory=camera_factory, clock=clock
+        )
         with self._failsafe():
             self._connect(api_factory)
 
@@ -297,20 +335,37 @@ class XArmEnv:
         pose = np.concatenate([position_m, rpy_rad])
         if not np.all(np.isfinite(pose)):
             raise SafetyError(f"refusing a non-finite move target {pose.tolist()}")
-        if self._box_distance(position_m) > _ON_THE_BOX_M and self._box_distance(position_m) >= self._box_distance(from_m):
-            raise SafetyError(f"refusing move target {np.round(position_m * 1000, 1).tolist()} mm outside "
-                              f"workspace_mm {list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}")
+        if self._box_distance(position_m) > _ON_THE_BOX_M and self._box_distance(
+            position_m
+        ) >= self._box_distance(from_m):
+            raise SafetyError(
+                f"refusing move target {np.round(position_m * 1000, 1).tolist()} mm outside "
+                f"workspace_mm {list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}"
+            )
         x, y, z, roll, pitch, yaw = to_sdk_pose(position_m, rpy_rad)
-        self._call("set_position", x=x, y=y, z=z, roll=roll, pitch=pitch, yaw=yaw,
-                   speed=self.config.max_tcp_speed_mm_s, mvacc=self.config.tcp_acc_mm_s2,
-                   is_radian=False, wait=False)
+        self._call(
+            "set_position",
+            x=x,
+            y=y,
+            z=z,
+            roll=roll,
+            pitch=pitch,
+            yaw=yaw,
+            speed=self.config.max_tcp_speed_mm_s,
+            mvacc=self.config.tcp_acc_mm_s2,
+            is_radian=False,
+            wait=False,
+        )
 
     def _box_distance(self, p: np.ndarray) -> float:
         return float(np.linalg.norm(p - np.clip(p, self.limits.box_min, self.limits.box_max)))
 
     def _command_gripper(self, closure: float, *, wait: bool = False) -> None:
         pulse = to_gripper_pulse(closure)
-        if self._last_gripper_pulse is None or abs(pulse - self._last_gripper_pulse) >= _GRIPPER_DEADBAND_PULSE:
+        if (
+            self._last_gripper_pulse is None
+            or abs(pulse - self._last_gripper_pulse) >= _GRIPPER_DEADBAND_PULSE
+        ):
             self._call("set_gripper_position", pulse, wait=wait)
             self._last_gripper_pulse = pulse
 
@@ -324,7 +379,9 @@ class XArmEnv:
 
     def controller_status(self) -> dict[str, int]:
         """Controller state, mode, error and warn codes as the SDK reports them."""
-        return {k: int(getattr(self._arm, k, -1)) for k in ("state", "mode", "error_code", "warn_code")}
+        return {
+            k: int(getattr(self._arm, k, -1)) for k in ("state", "mode", "error_code", "warn_code")
+        }
 
     def read_gripper(self) -> float:
         return from_gripper_pulse(self._call("get_gripper_position"))
@@ -332,7 +389,11 @@ class XArmEnv:
     @property
     def gripper_command(self) -> float | None:
         """The closure last sent (commands inside the deadband are not sent, so not counted)."""
-        return None if self._last_gripper_pulse is None else from_gripper_pulse(self._last_gripper_pulse)
+        return (
+            None
+            if self._last_gripper_pulse is None
+            else from_gripper_pulse(self._last_gripper_pulse)
+        )
 
     # -- RobotEnv --
 
@@ -359,8 +420,11 @@ class XArmEnv:
             self._command_gripper(float(safe[6]))
             self.wait_tick()
             obs = self.observe()
-        return StepResult(obs, clipped=bool(reasons),
-                          info={"clip_reasons": reasons, "frame_time_s": dict(self.frame_times)})
+        return StepResult(
+            obs,
+            clipped=bool(reasons),
+            info={"clip_reasons": reasons, "frame_time_s": dict(self.frame_times)},
+        )
 
     def home(self) -> Observation:
         """Open the gripper, rise straight up to the home height, then a straight line to
@@ -375,12 +439,16 @@ class XArmEnv:
             if now[2] < pos[2]:
                 reached = self._servo_to(np.array([now[0], now[1], pos[2]]), now_rpy)
                 if reached[2] < pos[2] - _HOME_TOL_M:
-                    raise HomeBlocked(f"xArm home: the rise stopped at z={reached[2]:.3f} m (home {pos[2]:.3f} m); "
-                                      "stopped instead of moving sideways this low")
+                    raise HomeBlocked(
+                        f"xArm home: the rise stopped at z={reached[2]:.3f} m (home {pos[2]:.3f} m); "
+                        "stopped instead of moving sideways this low"
+                    )
             reached = self._servo_to(pos, rpy)
             if np.linalg.norm(reached - pos) > _HOME_TOL_M:
-                raise HomeBlocked(f"xArm home: stopped at {np.round(reached * 1000, 1).tolist()} mm, "
-                                  f"short of home {list(self.config.home_mm_deg[:3])} mm")
+                raise HomeBlocked(
+                    f"xArm home: stopped at {np.round(reached * 1000, 1).tolist()} mm, "
+                    f"short of home {list(self.config.home_mm_deg[:3])} mm"
+                )
             self._next_tick = None
         return self.observe()
 
@@ -434,9 +502,11 @@ class XArmEnv:
         lo = np.asarray(self.limits.box_min) - BOX_TOLERANCE_M
         hi = np.asarray(self.limits.box_max) + BOX_TOLERANCE_M
         if not np.all((pos >= lo) & (pos <= hi)):  # False for NaN too
-            raise SafetyError(f"TCP at {np.round(pos * 1000, 1).tolist()} mm is outside workspace_mm "
-                              f"{list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}; "
-                              "hand-guide it inside or call home()")
+            raise SafetyError(
+                f"TCP at {np.round(pos * 1000, 1).tolist()} mm is outside workspace_mm "
+                f"{list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}; "
+                "hand-guide it inside or call home()"
+            )
 
 
 def _stop(arm: Any) -> None:

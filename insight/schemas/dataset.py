@@ -14,8 +14,10 @@ REF_RE = re.compile(r"(?P<name>[^@\s]+)(?:@v?(?P<version>\d+))?")
 def check_name(name: str) -> str:
     """`name` if it is a valid dataset/checkpoint name, else a ValueError saying what is allowed."""
     if not isinstance(name, str) or not NAME_RE.fullmatch(name):
-        raise ValueError(f"malformed dataset name {name!r}: expected lowercase letters, digits, '_' or '-' "
-                         "(1-64 chars, starting with a letter or digit)")
+        raise ValueError(
+            f"malformed dataset name {name!r}: expected lowercase letters, digits, '_' or '-' "
+            "(1-64 chars, starting with a letter or digit)"
+        )
     return name
 
 

@@ -79,7 +79,9 @@ class GapProposal(BaseModel):
     def _single_axis(self) -> GapProposal:
         rotation = self.axis.startswith("dr")
         if self.signed_magnitude_m != 0.0 and self.signed_magnitude_deg != 0.0:
-            raise ValueError("only one of signed_magnitude_m / signed_magnitude_deg may be non-zero")
+            raise ValueError(
+                "only one of signed_magnitude_m / signed_magnitude_deg may be non-zero"
+            )
         if rotation and self.signed_magnitude_m != 0.0:
             raise ValueError(f"axis {self.axis} is a rotation: use signed_magnitude_deg")
         if not rotation and self.signed_magnitude_deg != 0.0:
@@ -95,7 +97,9 @@ class GapProposal(BaseModel):
         """Signed magnitude in SI units (m or rad)."""
         import math
 
-        return math.radians(self.signed_magnitude_deg) if self.is_rotation else self.signed_magnitude_m
+        return (
+            math.radians(self.signed_magnitude_deg) if self.is_rotation else self.signed_magnitude_m
+        )
 
 
 class OracleVerdict(BaseModel):
@@ -115,10 +119,16 @@ class GapAttempt(BaseModel):
     oracle_reasoning: str = ""
 
     @classmethod
-    def of(cls, proposal: GapProposal, looked_done: bool | None, oracle_reasoning: str) -> GapAttempt:
-        return cls(axis=proposal.axis, signed_magnitude_m=proposal.signed_magnitude_m,
-                   signed_magnitude_deg=proposal.signed_magnitude_deg, looked_done=looked_done,
-                   oracle_reasoning=oracle_reasoning)
+    def of(
+        cls, proposal: GapProposal, looked_done: bool | None, oracle_reasoning: str
+    ) -> GapAttempt:
+        return cls(
+            axis=proposal.axis,
+            signed_magnitude_m=proposal.signed_magnitude_m,
+            signed_magnitude_deg=proposal.signed_magnitude_deg,
+            looked_done=looked_done,
+            oracle_reasoning=oracle_reasoning,
+        )
 
 
 class PrimitiveDone(BaseModel):

@@ -6,7 +6,12 @@ the shell.
 """
 
 from insight.segmentation.api import Planning, segment_dataset, segment_episode
-from insight.segmentation.captions import Captions, compute_captions, format_caption, gripper_transitions
+from insight.segmentation.captions import (
+    Captions,
+    compute_captions,
+    format_caption,
+    gripper_transitions,
+)
 from insight.segmentation.config import SegmentConfig, load_config
 from insight.segmentation.lint import LabelLintError, lint_labels
 from insight.segmentation.models import EpisodeSegmentation, Segment, SegmentationError

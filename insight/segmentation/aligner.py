@@ -66,7 +66,9 @@ class _Chunk:
     primitives: list[Primitive]  # first is the gripper primitive when the chunk starts at one
 
 
-def _split_plan(plan: list[Primitive]) -> tuple[list[Primitive], list[tuple[Primitive, list[Primitive]]]]:
+def _split_plan(
+    plan: list[Primitive],
+) -> tuple[list[Primitive], list[tuple[Primitive, list[Primitive]]]]:
     """(motion primitives before the first gripper primitive, [(gripper primitive, motions)])."""
     head: list[Primitive] = []
     blocks: list[tuple[Primitive, list[Primitive]]] = []
@@ -87,7 +89,9 @@ def _gripper_label(plan: list[Primitive], event: GripperEvent) -> Primitive:
     return Primitive(label=_DEFAULT_GRIPPER_LABEL[event], gripper_event=event)
 
 
-def _chunks(plan: list[Primitive], events: list[GripperTransition], num_frames: int) -> list[_Chunk]:
+def _chunks(
+    plan: list[Primitive], events: list[GripperTransition], num_frames: int
+) -> list[_Chunk]:
     """Cut the demo at gripper transitions and give each piece its primitives (see rules)."""
     head, blocks = _split_plan(plan)
     observed = [e.event for e in events]
@@ -151,8 +155,9 @@ def _dp_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> list[Seg
     e = length
     for k in range(n, 0, -1):
         s = int(back[k][e])
-        segments.append(Segment(label=chunk.primitives[k - 1].label,
-                                start=chunk.start + s, end=chunk.start + e))
+        segments.append(
+            Segment(label=chunk.primitives[k - 1].label, start=chunk.start + s, end=chunk.start + e)
+        )
         e = s
     return segments[::-1]
 
@@ -160,10 +165,14 @@ def _dp_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> list[Seg
 def _has_motion(p: Primitive, seg: Segment, captions: Captions, cfg: AlignerConfig) -> bool:
     if p.gripper_event is not GripperEvent.NONE or p.dominant_axis is None:
         return True
-    return bool((frame_costs(p, captions, cfg)[seg.start : seg.end] < cfg.mismatch_cost * 0.75).any())
+    return bool(
+        (frame_costs(p, captions, cfg)[seg.start : seg.end] < cfg.mismatch_cost * 0.75).any()
+    )
 
 
-def _align_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> tuple[list[Segment], list[str]]:
+def _align_chunk(
+    chunk: _Chunk, captions: Captions, cfg: AlignerConfig
+) -> tuple[list[Segment], list[str]]:
     """DP over one chunk, merging away (or refusing) motion primitives with no motion."""
     if not chunk.primitives:
         raise SegmentationError(f"frames {chunk.start}-{chunk.end} have no plan primitive")
@@ -171,8 +180,11 @@ def _align_chunk(chunk: _Chunk, captions: Captions, cfg: AlignerConfig) -> tuple
     prims = list(chunk.primitives)
     while True:
         segments = _dp_chunk(_Chunk(chunk.start, chunk.end, prims), captions, cfg)
-        empty = [k for k, (p, seg) in enumerate(zip(prims, segments))
-                 if not _has_motion(p, seg, captions, cfg)]
+        empty = [
+            k
+            for k, (p, seg) in enumerate(zip(prims, segments))
+            if not _has_motion(p, seg, captions, cfg)
+        ]
         if not empty or len(prims) == 1:  # a lone primitive owns its chunk whatever the motion
             return segments, merged
         p, seg = prims[empty[0]], segments[empty[0]]

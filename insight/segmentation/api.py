@@ -26,20 +26,34 @@ STAGE = "segment"
 
 
 def segment_episode(
-    ep: SourceEpisode, plan: list[Primitive], method: Method, cfg: SegmentConfig,
-    *, vlm=None, frames=None,
+    ep: SourceEpisode,
+    plan: list[Primitive],
+    method: Method,
+    cfg: SegmentConfig,
+    *,
+    vlm=None,
+    frames=None,
 ) -> EpisodeSegmentation:
     """Contiguous primitive segments of one demo. `vlm`/`frames` are used by method "vlm"."""
     captions = compute_captions(ep.state, cfg.captions)
     events = gripper_transitions(ep.action[:, 6], cfg.captions)
     if method == "aligner":
-        res = align(plan, captions, events, cfg.aligner, episode_index=ep.index,
-                    instruction=ep.instruction)
+        res = align(
+            plan, captions, events, cfg.aligner, episode_index=ep.index, instruction=ep.instruction
+        )
     elif method == "vlm":
         if vlm is None:
             raise ValueError("method 'vlm' needs a VLM")
-        res = align_with_vlm(vlm, plan, captions, events, frames, cfg,
-                             episode_index=ep.index, instruction=ep.instruction)
+        res = align_with_vlm(
+            vlm,
+            plan,
+            captions,
+            events,
+            frames,
+            cfg,
+            episode_index=ep.index,
+            instruction=ep.instruction,
+        )
     else:
         raise ValueError(f"unknown segmentation method {method!r} (known: aligner, vlm)")
     check_contiguous(res.segments, len(ep))
@@ -62,10 +76,12 @@ class Planning:
         if self.cfg.use_task_specs and not self.specs:
             self.specs = task_specs()
         base = self.store_root / "segmentation" if self.store_root else None
-        self.vocabulary = Vocabulary(self.cfg.example_primitives, self.specs,
-                                     base / "vocabulary.json" if base else None)
-        self.cache = PlanCache(base / "plans" if base else None,
-                               salt=f"{self.cfg.prompt_version}|{self.salt}")
+        self.vocabulary = Vocabulary(
+            self.cfg.example_primitives, self.specs, base / "vocabulary.json" if base else None
+        )
+        self.cache = PlanCache(
+            base / "plans" if base else None, salt=f"{self.cfg.prompt_version}|{self.salt}"
+        )
         self.plans: dict[str, list[str]] = {}
 
     def primitives(self, instruction: str) -> list[Primitive]:
@@ -80,14 +96,22 @@ def lint_or_fail(labels: list[str], cfg: SegmentConfig) -> list[dict]:
     if findings:
         text = format_findings(findings)
         if cfg.lint.fail:
-            raise LabelLintError(f"label lint failed: {text.splitlines()[0]} (+{len(findings) - 1} more)")
+            raise LabelLintError(
+                f"label lint failed: {text.splitlines()[0]} (+{len(findings) - 1} more)"
+            )
         log.warning("label lint:\n%s", text)
     return [f.model_dump() for f in findings]
 
 
 def segment_dataset(
-    store, source: str | DatasetRef, out: str, *, method: Method = "aligner", vlm=None,
-    config: SegmentConfig | None = None, keep_whole: bool = False,
+    store,
+    source: str | DatasetRef,
+    out: str,
+    *,
+    method: Method = "aligner",
+    vlm=None,
+    config: SegmentConfig | None = None,
+    keep_whole: bool = False,
 ) -> DatasetRef:
     """Segment every episode of `source` and publish the result as a new version of `out`."""
     check_name(out)
@@ -106,8 +130,15 @@ def segment_dataset(
 
 
 def publish_segmented(
-    store, ref: DatasetRef, out: str, ds, results: list[EpisodeSegmentation], cfg: SegmentConfig,
-    planning: Planning, *, keep_whole: bool,
+    store,
+    ref: DatasetRef,
+    out: str,
+    ds,
+    results: list[EpisodeSegmentation],
+    cfg: SegmentConfig,
+    planning: Planning,
+    *,
+    keep_whole: bool,
 ) -> DatasetRef:
     """Lint the labels, write the dataset and publish it (lineage parent = the source)."""
     labels = sorted({s.label for r in results for s in r.segments} - {HOME_STEP})  # as written
@@ -115,8 +146,9 @@ def publish_segmented(
     method = results[0].method if results else "aligner"
     with store.publish(out, stage=STAGE, parents=[ref], config=cfg) as pub:
         pub.path.rmdir()  # LeRobot creates its root itself
-        records = write_segmented(ds, results, pub.path, keep_whole=keep_whole,
-                                  repo_id=f"insight/{out}")
+        records = write_segmented(
+            ds, results, pub.path, keep_whole=keep_whole, repo_id=f"insight/{out}"
+        )
         pub.extra = {
             "method": method,
             "prompt_version": cfg.prompt_version,
@@ -127,7 +159,10 @@ def publish_segmented(
             "segments": len([r for r in records if r.kind == "segment"]),
             "whole_episodes": len([r for r in records if r.kind == "whole"]),
             "merged": {str(r.episode_index): r.merged for r in results if r.merged},
-            "vlm_calls": {"plan": planning.cache.calls, "per_demo": sum(r.vlm_calls for r in results)},
+            "vlm_calls": {
+                "plan": planning.cache.calls,
+                "per_demo": sum(r.vlm_calls for r in results),
+            },
             "provenance": "meta/insight_segments.json",
         }
     return pub.ref

@@ -117,8 +117,9 @@ def format_caption(c: Captions, t: int, events: list[GripperTransition] = ()) ->
     )
 
 
-def format_captions(c: Captions, events: list[GripperTransition] = (),
-                    frames: list[int] | None = None) -> str:
+def format_captions(
+    c: Captions, events: list[GripperTransition] = (), frames: list[int] | None = None
+) -> str:
     """Caption lines for `frames` (all frames by default), one per line."""
     ts = range(len(c)) if frames is None else frames
     return "\n".join(format_caption(c, t, events) for t in ts)

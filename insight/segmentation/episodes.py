@@ -34,12 +34,19 @@ def read_episodes(ds, indices: list[int] | None = None) -> list[SourceEpisode]:
     another thread is mid-import raises in segmentation's task threads.
     """
     cols = ds.hf_dataset.with_format("arrow").select_columns(
-        ["observation.state", "action", "timestamp", "episode_index", "task_index"])
+        ["observation.state", "action", "timestamp", "episode_index", "task_index"]
+    )
     if indices is None:
         table = cols[:]
     else:
-        rows = [r for i in indices for r in range(int(ds.meta.episodes[i]["dataset_from_index"]),
-                                                  int(ds.meta.episodes[i]["dataset_to_index"]))]
+        rows = [
+            r
+            for i in indices
+            for r in range(
+                int(ds.meta.episodes[i]["dataset_from_index"]),
+                int(ds.meta.episodes[i]["dataset_to_index"]),
+            )
+        ]
         table = cols[rows]
     return episodes_from_table(ds, table)
 

@@ -42,15 +42,23 @@ def lint_labels(labels: list[str], cfg: LintConfig) -> list[LintFinding]:
         wa, wb = _words(a), _words(b)
         sim, jac = similarity(a, b), jaccard(a, b)
         if wa == wb or sim > cfg.max_similarity or jac > cfg.max_jaccard:
-            findings.append(LintFinding(
-                kind="near_duplicate", labels=(a, b),
-                detail=f"similarity {sim:.2f} (max {cfg.max_similarity}), "
-                       f"token jaccard {jac:.2f} (max {cfg.max_jaccard})"))
+            findings.append(
+                LintFinding(
+                    kind="near_duplicate",
+                    labels=(a, b),
+                    detail=f"similarity {sim:.2f} (max {cfg.max_similarity}), "
+                    f"token jaccard {jac:.2f} (max {cfg.max_jaccard})",
+                )
+            )
         n = cfg.tail_words
         if n and len(wa) > n and len(wb) > n and wa != wb and wa[:-n] == wb[:-n]:
-            findings.append(LintFinding(
-                kind="differs_only_at_end", labels=(a, b),
-                detail=f"identical except the last {n} word(s): {wa[-n:]} vs {wb[-n:]}"))
+            findings.append(
+                LintFinding(
+                    kind="differs_only_at_end",
+                    labels=(a, b),
+                    detail=f"identical except the last {n} word(s): {wa[-n:]} vs {wb[-n:]}",
+                )
+            )
     return findings
 
 

@@ -30,8 +30,14 @@ def task_specs() -> list[TaskSpec]:
     for path in preset_files("tasks").values():
         data = load_yaml(path)
         try:
-            plan = [PrimitiveSpec(**{k: v for k, v in s.items() if k in fields}) for s in data["plan"]]
-            specs.append(TaskSpec(name=data.get("name", path.stem), instruction=data["instruction"], plan=plan))
+            plan = [
+                PrimitiveSpec(**{k: v for k, v in s.items() if k in fields}) for s in data["plan"]
+            ]
+            specs.append(
+                TaskSpec(
+                    name=data.get("name", path.stem), instruction=data["instruction"], plan=plan
+                )
+            )
         except (KeyError, TypeError, ValueError) as e:
             log.warning("skipping task spec %s: %s", path.name, e)
     return specs
@@ -69,7 +75,9 @@ class Vocabulary:
             with FileLock(str(self.path) + ".lock"):
                 rows = json.loads(self.path.read_text()) if self.path.is_file() else []
                 have = {r["label"] for r in rows}
-                rows += [self.entries[lab].model_dump(mode="json") for lab in new if lab not in have]
+                rows += [
+                    self.entries[lab].model_dump(mode="json") for lab in new if lab not in have
+                ]
                 self.path.write_text(json.dumps(rows, indent=1))
         return new
 
@@ -112,7 +120,10 @@ def plan_primitives(
     Labels the vocabulary does not know (e.g. the plan's skill gaps) are added to it.
     """
     vocabulary.add(plan.primitive_sequence)
-    known = {HOME_STEP: Primitive(label=HOME_STEP), **vocabulary.entries}  # homing: no fixed signature
+    known = {
+        HOME_STEP: Primitive(label=HOME_STEP),
+        **vocabulary.entries,
+    }  # homing: no fixed signature
     for spec in specs:
         if spec.instruction == instruction:
             known.update({p.label: from_spec(p) for p in spec.plan})

@@ -14,7 +14,12 @@ _RULES: tuple[tuple[str, MotionTag | None, int, GripperEvent], ...] = (
     (r"\b(twist|unscrew|screw|turn|spin|yaw)", MotionTag.RZ, 0, GripperEvent.NONE),
     (r"\b(pour|tilt|pitch|flip|roll|upright|tip)\b", MotionTag.RXY, 0, GripperEvent.NONE),
     (r"\b(lift|raise|up|upward|upwards|ascend)\b", MotionTag.Z, 1, GripperEvent.NONE),
-    (r"\b(lower|descend|down|downward|insert|press|scoop|dip)\b", MotionTag.Z, -1, GripperEvent.NONE),
+    (
+        r"\b(lower|descend|down|downward|insert|press|scoop|dip)\b",
+        MotionTag.Z,
+        -1,
+        GripperEvent.NONE,
+    ),
 )
 
 
@@ -23,7 +28,9 @@ def infer_signature(label: str) -> Primitive:
     text = label.lower()
     for pattern, axis, direction, event in _RULES:
         if re.search(pattern, text):
-            return Primitive(label=label, dominant_axis=axis, direction=direction, gripper_event=event)
+            return Primitive(
+                label=label, dominant_axis=axis, direction=direction, gripper_event=event
+            )
     return Primitive(label=label, dominant_axis=MotionTag.XY)
 
 

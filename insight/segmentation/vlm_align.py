@@ -18,14 +18,23 @@ from insight.segmentation.models import EpisodeSegmentation, Segment, Segmentati
 class FrameAligner(Protocol):
     """The part of `insight.vlm.base.VLM` the `vlm` method needs."""
 
-    def align_frames(self, plan_labels: Sequence[str], captions: Sequence[str], images: Sequence = ()): ...
+    def align_frames(
+        self, plan_labels: Sequence[str], captions: Sequence[str], images: Sequence = ()
+    ): ...
 
-    def refine_boundary(self, before_label: str, after_label: str, captions: Sequence[str],
-                        images: Sequence = (), first_index: int = 0): ...
+    def refine_boundary(
+        self,
+        before_label: str,
+        after_label: str,
+        captions: Sequence[str],
+        images: Sequence = (),
+        first_index: int = 0,
+    ): ...
 
 
-def _caption_lines(c: Captions, frames: Sequence[int], events: list[GripperTransition],
-                   first: int = 0) -> list[str]:
+def _caption_lines(
+    c: Captions, frames: Sequence[int], events: list[GripperTransition], first: int = 0
+) -> list[str]:
     """Caption lines numbered by position (`first` + k), which is what the VLM answers in.
 
     A transition between two subsampled frames is reported on the later one."""
@@ -38,12 +47,15 @@ def _caption_lines(c: Captions, frames: Sequence[int], events: list[GripperTrans
     return lines
 
 
-def _motion_refine(before: Primitive, after: Primitive, c: Captions, lo: int, hi: int,
-                   cfg: SegmentConfig) -> int:
+def _motion_refine(
+    before: Primitive, after: Primitive, c: Captions, lo: int, hi: int, cfg: SegmentConfig
+) -> int:
     """Change-point in (lo, hi]: frames before it fit `before`, frames from it fit `after`."""
     a = frame_costs(before, c, cfg.aligner)[lo:hi]
     b = frame_costs(after, c, cfg.aligner, order=1)[lo:hi]
-    total = np.concatenate([[0.0], np.cumsum(a)]) + np.concatenate([np.cumsum(b[::-1])[::-1], [0.0]])
+    total = np.concatenate([[0.0], np.cumsum(a)]) + np.concatenate(
+        [np.cumsum(b[::-1])[::-1], [0.0]]
+    )
     return lo + 1 + int(np.argmin(total[1:]))
 
 
@@ -83,9 +95,18 @@ def _fit(bounds: list[int], anchors: dict[int, int], n: int) -> list[int]:
     return out
 
 
-def _refine_vlm(vlm: FrameAligner, before: Primitive, after: Primitive, c: Captions,
-                events: list[GripperTransition], frames: np.ndarray | None, guess: int,
-                floor: int, ceil: int, cfg: SegmentConfig) -> tuple[int, int]:
+def _refine_vlm(
+    vlm: FrameAligner,
+    before: Primitive,
+    after: Primitive,
+    c: Captions,
+    events: list[GripperTransition],
+    frames: np.ndarray | None,
+    guess: int,
+    floor: int,
+    ceil: int,
+    cfg: SegmentConfig,
+) -> tuple[int, int]:
     """(frame, calls): the VLM's boundary in a window of `refine_window` frames each side of the
     guess, inside (floor, ceil). An answer within two frames of an edge the window could have
     crossed says the change may lie beyond it (the coarse pass was more than a window off): the
@@ -98,8 +119,12 @@ def _refine_vlm(vlm: FrameAligner, before: Primitive, after: Primitive, c: Capti
             break
         window = list(range(lo, hi + 1))
         ans = vlm.refine_boundary(
-            before.label, after.label, _caption_lines(c, window, events, lo),
-            [frames[t] for t in window] if frames is not None else [], first_index=lo)
+            before.label,
+            after.label,
+            _caption_lines(c, window, events, lo),
+            [frames[t] for t in window] if frames is not None else [],
+            first_index=lo,
+        )
         calls += 1
         guess = min(max(int(ans.frame), lo + 1), hi)
         low, high = guess <= lo + 2 and lo > floor, guess >= hi - 1 and hi < ceil - 1
@@ -137,7 +162,8 @@ def align_with_vlm(
     calls = 1
     if len(reply.boundaries) != len(plan) - 1:
         raise SegmentationError(
-            f"VLM returned {len(reply.boundaries)} boundaries for {len(plan)} plan steps")
+            f"VLM returned {len(reply.boundaries)} boundaries for {len(plan)} plan steps"
+        )
     if reply.boundaries and not (0 < reply.boundaries[0] and reply.boundaries[-1] < len(sub)):
         raise SegmentationError(f"VLM boundaries {reply.boundaries} outside 1..{len(sub) - 1}")
     anchors = _gripper_anchors(plan, events)
@@ -154,8 +180,9 @@ def align_with_vlm(
         before, after = plan[j], plan[j + 1]
         if hi - lo >= 1 and w > 0:
             if cfg.vlm.refine == "vlm":
-                guess, k = _refine_vlm(vlm, before, after, captions, events, frames, guess,
-                                       floor, ceil, cfg)
+                guess, k = _refine_vlm(
+                    vlm, before, after, captions, events, frames, guess, floor, ceil, cfg
+                )
                 calls += k
                 lo, hi = max(floor, guess - w), min(ceil, guess + w) - 1
             else:
@@ -167,6 +194,10 @@ def align_with_vlm(
     edges = [0, *refined, n]
     segments = [Segment(label=lab, start=a, end=b) for lab, a, b in zip(labels, edges, edges[1:])]
     return EpisodeSegmentation(
-        episode_index=episode_index, instruction=instruction, num_frames=n, method="vlm",
-        segments=segments, vlm_calls=calls,
+        episode_index=episode_index,
+        instruction=instruction,
+        num_frames=n,
+        method="vlm",
+        segments=segments,
+        vlm_calls=calls,
     )

@@ -46,7 +46,9 @@ def output_features(ds) -> dict:
     return feats
 
 
-def _pieces(res: EpisodeSegmentation, ep: SourceEpisode, keep_whole: bool) -> list[tuple[str, int, int, str]]:
+def _pieces(
+    res: EpisodeSegmentation, ep: SourceEpisode, keep_whole: bool
+) -> list[tuple[str, int, int, str]]:
     """A demo's segments as output episodes; a `HOME_STEP` segment is none (the robot's homing
     routine runs it, the policy never learns it), though its frames stay in a whole episode."""
     pieces = [(s.label, s.start, s.end, "segment") for s in res.segments if s.label != HOME_STEP]
@@ -56,19 +58,29 @@ def _pieces(res: EpisodeSegmentation, ep: SourceEpisode, keep_whole: bool) -> li
 
 
 def write_segmented(
-    ds, results: list[EpisodeSegmentation], root: Path, *, keep_whole: bool = False,
+    ds,
+    results: list[EpisodeSegmentation],
+    root: Path,
+    *,
+    keep_whole: bool = False,
     repo_id: str = "insight/segmented",
 ) -> list[SegmentRecord]:
     """Write one episode per segment (and per whole demo with `keep_whole`) at `root`."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     feats = output_features(ds)
-    tables = {k for k, v in feats.items() if v["dtype"] not in ("video", "image") and k != "progress"}
+    tables = {
+        k for k, v in feats.items() if v["dtype"] not in ("video", "image") and k != "progress"
+    }
     unknown = tables - {"observation.state", "action"}
     if unknown:
         raise ValueError(f"source has features segmentation does not carry over: {sorted(unknown)}")
     out = LeRobotDataset.create(
-        repo_id=repo_id, fps=ds.fps, features=feats, root=root, robot_type=ds.meta.robot_type,
+        repo_id=repo_id,
+        fps=ds.fps,
+        features=feats,
+        root=root,
+        robot_type=ds.meta.robot_type,
         use_videos=True,
     )
     episodes = {e.index: e for e in read_episodes(ds)}
@@ -90,10 +102,17 @@ def write_segmented(
                 frame.update({cam: frames[cam][t] for cam in cams})
                 out.add_frame(frame)
             out.save_episode(parallel_encoding=False)
-            records.append(SegmentRecord(
-                episode_index=len(records), source_episode=ep.index, start_frame=start,
-                end_frame=end, label=label, kind=kind, method=res.method,
-            ))
+            records.append(
+                SegmentRecord(
+                    episode_index=len(records),
+                    source_episode=ep.index,
+                    start_frame=start,
+                    end_frame=end,
+                    label=label,
+                    kind=kind,
+                    method=res.method,
+                )
+            )
     out.finalize()
     path = Path(root) / PROVENANCE_FILE
     path.write_text(json.dumps([r.model_dump() for r in records], indent=1))

@@ -23,8 +23,12 @@ from insight.sim.objects import BUILDERS, ObjectPart
 from insight.sim.scene import FINGER_TRAVEL, HOME_POS, HOME_QUAT, TIMESTEP, build_mjcf
 from insight.sim.tasks.config import TaskConfig
 
-DEFAULT_LIMITS = SafetyLimits(box_min=(-0.3, -0.35, 0.004), box_max=(0.3, 0.3, 0.4),
-                              max_speed_m_s=0.3, max_rot_speed_rad_s=2.5)
+DEFAULT_LIMITS = SafetyLimits(
+    box_min=(-0.3, -0.35, 0.004),
+    box_max=(0.3, 0.3, 0.4),
+    max_speed_m_s=0.3,
+    max_rot_speed_rad_s=2.5,
+)
 MOCAP_LEASH_M = 0.02
 MOCAP_LEASH_RAD = 0.3
 FINGER_SPEED = 0.15  # m/s per finger
@@ -36,11 +40,20 @@ RISE_MIN_M = 0.005  # a rise that climbs less than this over the window is held 
 class SimEnv:
     """One task's scene. `privileged()` and the GroundingSource methods are for scoring only."""
 
-    def __init__(self, task: TaskConfig, *, width: int = 64, height: int = 64,
-                 cameras: tuple[str, ...] = CAMERAS, limits: SafetyLimits | None = DEFAULT_LIMITS,
-                 control_hz: float = 20.0) -> None:
+    def __init__(
+        self,
+        task: TaskConfig,
+        *,
+        width: int = 64,
+        height: int = 64,
+        cameras: tuple[str, ...] = CAMERAS,
+        limits: SafetyLimits | None = DEFAULT_LIMITS,
+        control_hz: float = 20.0,
+    ) -> None:
         if limits is None:
-            raise ValueError("safety limits are mandatory in SimEnv; widen the box instead of disabling it")
+            raise ValueError(
+                "safety limits are mandatory in SimEnv; widen the box instead of disabling it"
+            )
         unknown = set(cameras) - set(CAMERAS)
         if unknown:
             raise ValueError(f"unknown camera(s) {sorted(unknown)}; available: {list(CAMERAS)}")
@@ -85,22 +98,33 @@ class SimEnv:
         return self.observe()
 
     def step(self, action: np.ndarray) -> StepResult:
-        a, reasons = clip_action(np.asarray(action, dtype=np.float64), self._target_pos, self.limits,
-                                 self.control_hz, log_level=logging.INFO)
+        a, reasons = clip_action(
+            np.asarray(action, dtype=np.float64),
+            self._target_pos,
+            self.limits,
+            self.control_hz,
+            log_level=logging.INFO,
+        )
         a = a.astype(np.float64)
         self._target_pos = self._target_pos + a[:3]
         self._target_quat = geo.quat_mul(self._target_quat, geo.quat_from_rotvec(a[3:6]))
         self._finger_goal = (1.0 - float(a[6])) * FINGER_TRAVEL
         self._physics_step()
         self._apply_unlocks()
-        return StepResult(observation=self.observe(), clipped=bool(reasons), info={"clip_reasons": reasons})
+        return StepResult(
+            observation=self.observe(), clipped=bool(reasons), info={"clip_reasons": reasons}
+        )
 
     def observe(self) -> Observation:
         pos, quat = self.tcp_pose()
-        state = np.concatenate([pos, geo.euler_xyz(quat), [self.gripper_state()]]).astype(np.float32)
+        state = np.concatenate([pos, geo.euler_xyz(quat), [self.gripper_state()]]).astype(
+            np.float32
+        )
         return Observation(state=state, images=self.render(), time_s=float(self.data.time))
 
-    def home(self, max_steps: int = 120, act: Callable[[np.ndarray], object] | None = None) -> Observation:
+    def home(
+        self, max_steps: int = 120, act: Callable[[np.ndarray], object] | None = None
+    ) -> Observation:
         """Drive (not teleport) back to the home pose: release, rise straight up, then return.
 
         Releasing and rising first matters: a hand still closed on a drawer handle would drag the
@@ -121,14 +145,20 @@ class SimEnv:
                 break
             heights.append(z)
             if len(heights) > RISE_WINDOW and z - heights[-1 - RISE_WINDOW] < RISE_MIN_M:
-                raise HomeBlocked(f"home: the rise is held back at z={z:.3f} m (home {HOME_POS[2]:.2f} m): "
-                                  f"stopped instead of moving sideways this low")
+                raise HomeBlocked(
+                    f"home: the rise is held back at z={z:.3f} m (home {HOME_POS[2]:.2f} m): "
+                    f"stopped instead of moving sideways this low"
+                )
             act(np.array([0.0, 0.0, HOME_POS[2] - z, 0.0, 0.0, 0.0, 0.0]))
         for _ in range(max_steps):
             pos, quat = self.tcp_pose()
             dp = HOME_POS - pos
             dr = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(quat), HOME_QUAT))
-            if np.linalg.norm(dp) < 0.003 and np.linalg.norm(dr) < 0.02 and self.gripper_state() < 0.05:
+            if (
+                np.linalg.norm(dp) < 0.003
+                and np.linalg.norm(dr) < 0.02
+                and self.gripper_state() < 0.05
+            ):
                 break
             act(np.concatenate([dp, dr, [0.0]]))
         return self.observe()
@@ -173,7 +203,9 @@ class SimEnv:
 
         step = self.task.step(label)
         if step.gap is None:
-            raise ValueError(f"task {self.task.name!r}: primitive {label!r} has no gap motion defined")
+            raise ValueError(
+                f"task {self.task.name!r}: primitive {label!r} has no gap motion defined"
+            )
         return gap_motion(step.gap, self)
 
     # ---------------------------------------------------------------- privileged
@@ -184,12 +216,21 @@ class SimEnv:
         for name in self.parts:
             b = m.body(name).id
             objects[name] = {"pos": d.xpos[b].tolist(), "quat": d.xquat[b].tolist()}
-        joints = {m.joint(j).name: float(d.qpos[m.jnt_qposadr[j]]) for j in range(m.njnt)
-                  if int(m.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
-                  and not m.joint(j).name.startswith("finger")}
+        joints = {
+            m.joint(j).name: float(d.qpos[m.jnt_qposadr[j]])
+            for j in range(m.njnt)
+            if int(m.jnt_type[j])
+            in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+            and not m.joint(j).name.startswith("finger")
+        }
         pos, quat = self.tcp_pose()
-        return {"objects": objects, "joints": joints, "tcp": {"pos": pos.tolist(), "quat": quat.tolist()},
-                "gripper": self.gripper_state(), "time_s": float(d.time)}
+        return {
+            "objects": objects,
+            "joints": joints,
+            "tcp": {"pos": pos.tolist(), "quat": quat.tolist()},
+            "gripper": self.gripper_state(),
+            "time_s": float(d.time),
+        }
 
     def tcp_pose(self) -> tuple[np.ndarray, np.ndarray]:
         return self.data.xpos[self._hand].copy(), self.data.xquat[self._hand].copy()
@@ -245,8 +286,8 @@ class SimEnv:
     # ------------------------------------------------------------------ internals
     def _set_hand_pose(self, pos: np.ndarray, quat: np.ndarray) -> None:
         adr = self.model.joint("hand_free").qposadr[0]
-        self.data.qpos[adr:adr + 3] = pos
-        self.data.qpos[adr + 3:adr + 7] = quat
+        self.data.qpos[adr : adr + 3] = pos
+        self.data.qpos[adr + 3 : adr + 7] = quat
         self.data.mocap_pos[self._mocap] = pos
         self.data.mocap_quat[self._mocap] = quat
         self._target_pos, self._target_quat = np.array(pos, float), np.array(quat, float)
@@ -293,7 +334,9 @@ class SimEnv:
         rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(hand_quat), self._target_quat))
         ang = float(np.linalg.norm(rel))
         if ang > MOCAP_LEASH_RAD:
-            self._target_quat = geo.quat_mul(hand_quat, geo.quat_from_rotvec(rel * (MOCAP_LEASH_RAD / ang)))
+            self._target_quat = geo.quat_mul(
+                hand_quat, geo.quat_from_rotvec(rel * (MOCAP_LEASH_RAD / ang))
+            )
 
     def _apply_unlocks(self) -> None:
         """Screw threads: a cap's weld lets go once its hinge has turned far enough."""
@@ -309,8 +352,10 @@ class SimEnv:
             try:
                 self._renderer = mujoco.Renderer(self.model, self.height, self.width)
             except mujoco.FatalError as e:
-                raise RuntimeError(f"no headless OpenGL context ({e}); set MUJOCO_GL=egl (or osmesa) before "
-                                   "mujoco is first imported, e.g. import insight.sim first") from None
+                raise RuntimeError(
+                    f"no headless OpenGL context ({e}); set MUJOCO_GL=egl (or osmesa) before "
+                    "mujoco is first imported, e.g. import insight.sim first"
+                ) from None
         out = {}
         for cam in self.cameras:
             self._renderer.update_scene(self.data, camera=cam)
@@ -322,4 +367,3 @@ class SimEnv:
 
     def __exit__(self, *_) -> None:
         self.close()
-

@@ -37,8 +37,15 @@ def _f(v) -> str:
     return " ".join(f"{float(x):.5g}" for x in np.atleast_1d(v))
 
 
-def block(name: str, half: float = 0.02, length: float = 0.052, mass: float = 0.05, rgba=(0.85, 0.2, 0.2, 1),
-          peg_radius: float = 0.008, peg_half: float = 0.006) -> ObjectPart:
+def block(
+    name: str,
+    half: float = 0.02,
+    length: float = 0.052,
+    mass: float = 0.05,
+    rgba=(0.85, 0.2, 0.2, 1),
+    peg_radius: float = 0.008,
+    peg_half: float = 0.006,
+) -> ObjectPart:
     """A square brick `length` long along local z with a cylindrical peg on its +z end (a Lego-like block).
 
     Why a brick, not a cube: lying on its side, the outline's long axis shows the peg axis. On a cube
@@ -69,8 +76,15 @@ def target(name: str, radius: float = 0.03, rgba=(0.2, 0.8, 0.3, 0.6)) -> Object
     return ObjectPart(xml=xml, free=False, rest_z=0.0005)
 
 
-def drawer(name: str, width: float = 0.2, depth: float = 0.16, height: float = 0.1,
-           travel: float = 0.14, standoff: float = 0.06, handle_z: float = 0.05) -> ObjectPart:
+def drawer(
+    name: str,
+    width: float = 0.2,
+    depth: float = 0.16,
+    height: float = 0.1,
+    travel: float = 0.14,
+    standoff: float = 0.06,
+    handle_z: float = 0.05,
+) -> ObjectPart:
     """A cabinet whose drawer slides out along -y (its joint `<name>_slide`, 0 = closed).
 
     The handle is a bar along x standing `standoff` off the drawer front, so a top-down gripper
@@ -104,11 +118,14 @@ def drawer(name: str, width: float = 0.2, depth: float = 0.16, height: float = 0
     <site name="{name}_handle" pos="0 {hy} {handle_z - h}" size="0.004" rgba="0 0 0 0"/>
   </body>
 </body>"""
-    return ObjectPart(xml=xml, excludes=[(name, f"{name}_drawer")], free=False,
-                      sites={"handle": f"{name}_handle"})
+    return ObjectPart(
+        xml=xml, excludes=[(name, f"{name}_drawer")], free=False, sites={"handle": f"{name}_handle"}
+    )
 
 
-def _ring(prefix: str, radius: float, z0: float, z1: float, wall: float, n: int, rgba, mass: float) -> str:
+def _ring(
+    prefix: str, radius: float, z0: float, z1: float, wall: float, n: int, rgba, mass: float
+) -> str:
     """A polygonal tube of `n` box staves (a cylinder wall that things can sit inside)."""
     half_w = radius * np.tan(np.pi / n) + wall / 2
     geoms = []
@@ -117,26 +134,42 @@ def _ring(prefix: str, radius: float, z0: float, z1: float, wall: float, n: int,
         geoms.append(
             f'<geom name="{prefix}_w{i}" type="box" size="{wall / 2} {half_w:.5f} {(z1 - z0) / 2}" '
             f'pos="{(radius + wall / 2) * np.cos(a):.5f} {(radius + wall / 2) * np.sin(a):.5f} {(z0 + z1) / 2}" '
-            f'euler="0 0 {a:.5f}" mass="{mass / n:.5g}" rgba="{_f(rgba)}"/>')
+            f'euler="0 0 {a:.5f}" mass="{mass / n:.5g}" rgba="{_f(rgba)}"/>'
+        )
     return "\n  ".join(geoms)
 
 
-def _beans(prefix: str, n: int, radius: float, centre_z: float, spread: float, rgba) -> tuple[str, dict]:
+def _beans(
+    prefix: str, n: int, radius: float, centre_z: float, spread: float, rgba
+) -> tuple[str, dict]:
     """`n` small free spheres in a loose column (they settle at reset)."""
     xml, followers = [], {}
     for i in range(n):
         a, layer = 2.4 * i, i // 4
-        pos = (spread * np.cos(a) * (i % 4 > 0), spread * np.sin(a) * (i % 4 > 0), centre_z + layer * 2.2 * radius)
+        pos = (
+            spread * np.cos(a) * (i % 4 > 0),
+            spread * np.sin(a) * (i % 4 > 0),
+            centre_z + layer * 2.2 * radius,
+        )
         name = f"{prefix}{i}"
         followers[name] = pos
-        xml.append(f'<body name="{name}" pos="{_f(pos)}"><freejoint name="{name}_free"/>'
-                   f'<geom name="{name}_geom" type="sphere" size="{radius}" mass="0.002" friction="0.3 0.005 0.0001" '
-                   f'rgba="{_f(rgba)}"/></body>')
+        xml.append(
+            f'<body name="{name}" pos="{_f(pos)}"><freejoint name="{name}_free"/>'
+            f'<geom name="{name}_geom" type="sphere" size="{radius}" mass="0.002" friction="0.3 0.005 0.0001" '
+            f'rgba="{_f(rgba)}"/></body>'
+        )
     return "\n".join(xml), followers
 
 
-def bottle(name: str, radius: float = 0.03, height: float = 0.1, cap: bool = True, beans: int = 0,
-           unlock_angle: float = 1.5, mass: float = 0.25) -> ObjectPart:
+def bottle(
+    name: str,
+    radius: float = 0.03,
+    height: float = 0.1,
+    cap: bool = True,
+    beans: int = 0,
+    unlock_angle: float = 1.5,
+    mass: float = 0.25,
+) -> ObjectPart:
     """An open-mouthed bottle (a jar) with an optional screw cap and beans inside.
 
     The cap is its own free body welded to a `<name>_thread` hinge on the bottle: twisting it
@@ -144,14 +177,16 @@ def bottle(name: str, radius: float = 0.03, height: float = 0.1, cap: bool = Tru
     above) the weld switches off, so the cap lifts away.
     """
     wall = 0.004
-    xml = [f"""
+    xml = [
+        f"""
 <body name="{name}" pos="0 0 0">
   <freejoint name="{name}_free"/>
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
   <site name="{name}_side" pos="0 0 {height * 0.55}" size="0.004" rgba="0 0 0 0"/>
   <geom name="{name}_base" type="cylinder" size="{radius + wall} {wall}" pos="0 0 {wall}" mass="{mass * 0.6}"
         rgba="0.95 0.75 0.1 1" friction="1.5 0.05 0.001"/>
-  {_ring(name, radius, 2 * wall, height, wall, 12, (0.95, 0.8, 0.2, 1), mass * 0.4)}"""]
+  {_ring(name, radius, 2 * wall, height, wall, 12, (0.95, 0.8, 0.2, 1), mass * 0.4)}"""
+    ]
     excludes, followers, unlocks, eq, pairs = [], {}, [], "", ""
     sites = {"side": f"{name}_side"}
     cap_z = height + 0.0135
@@ -176,14 +211,24 @@ def bottle(name: str, radius: float = 0.03, height: float = 0.1, cap: bool = Tru
         # not drag the bottle round with it
         excludes += [(f"{name}_thread", f"{name}_cap"), (name, f"{name}_cap")]
         rim = [f"{name}_w{i}" for i in range(12)] + [f"{name}_base"]
-        pairs = "\n".join(f'<pair geom1="{name}_cap_geom" geom2="{g}" friction="0.05 0.05 0.001 0.0001 0.0001"/>'
-                           for g in rim)
+        pairs = "\n".join(
+            f'<pair geom1="{name}_cap_geom" geom2="{g}" friction="0.05 0.05 0.001 0.0001 0.0001"/>'
+            for g in rim
+        )
     if beans:
         bx, bf = _beans(f"{name}_bean", beans, 0.0065, 0.02, radius * 0.5, (0.45, 0.25, 0.1, 1))
         xml.append(bx)
         followers.update(bf)
-    return ObjectPart(xml="\n".join(xml), excludes=excludes, rest_z=0.0, sites=sites, followers=followers,
-                      unlocks=unlocks, equalities=eq, pairs=pairs)
+    return ObjectPart(
+        xml="\n".join(xml),
+        excludes=excludes,
+        rest_z=0.0,
+        sites=sites,
+        followers=followers,
+        unlocks=unlocks,
+        equalities=eq,
+        pairs=pairs,
+    )
 
 
 def bowl(name: str, radius: float = 0.065, height: float = 0.04) -> ObjectPart:
@@ -203,16 +248,20 @@ def bin(name: str, half: float = 0.06, height: float = 0.05, rocks: int = 8) -> 
     walls = "\n  ".join(
         f'<geom name="{name}_w{i}" type="box" size="{sx} {sy} {height / 2}" pos="{px} {py} {height / 2}" '
         f'rgba="0.35 0.4 0.45 1"/>'
-        for i, (sx, sy, px, py) in enumerate([(half, t, 0, half), (half, t, 0, -half), (t, half, half, 0),
-                                               (t, half, -half, 0)]))
+        for i, (sx, sy, px, py) in enumerate(
+            [(half, t, 0, half), (half, t, 0, -half), (t, half, half, 0), (t, half, -half, 0)]
+        )
+    )
     rock_xml, followers = [], {}
     for i in range(rocks):
         pos = (-0.02 + 0.02 * (i % 3), -0.02 + 0.02 * ((i // 3) % 3), 0.015 + 0.02 * (i // 9))
         rn = f"{name}_rock{i}"
         followers[rn] = pos
-        rock_xml.append(f'<body name="{rn}" pos="{_f(pos)}"><freejoint name="{rn}_free"/>'
-                        f'<geom name="{rn}_geom" type="box" size="0.008 0.008 0.008" mass="0.01" '
-                        f'rgba="0.6 0.35 0.25 1" friction="1 0.02 0.001"/></body>')
+        rock_xml.append(
+            f'<body name="{rn}" pos="{_f(pos)}"><freejoint name="{rn}_free"/>'
+            f'<geom name="{rn}_geom" type="box" size="0.008 0.008 0.008" mass="0.01" '
+            f'rgba="0.6 0.35 0.25 1" friction="1 0.02 0.001"/></body>'
+        )
     xml = f"""
 <body name="{name}" pos="0 0 0">
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
@@ -223,16 +272,20 @@ def bin(name: str, half: float = 0.06, height: float = 0.05, rocks: int = 8) -> 
     return ObjectPart(xml=xml, free=False, followers=followers)
 
 
-def panel(name: str, half_x: float = 0.08, half_y: float = 0.06, height: float = 0.02, debris: int = 5) -> ObjectPart:
+def panel(
+    name: str, half_x: float = 0.08, half_y: float = 0.06, height: float = 0.02, debris: int = 5
+) -> ObjectPart:
     """A raised flat solar panel with loose debris (small boxes) in a row along y on it."""
     deb_xml, followers = [], {}
     for i in range(debris):
         pos = (0.003 * (-1) ** i, -0.04 + 0.02 * i, height + 0.008)
         dn = f"{name}_debris{i}"
         followers[dn] = pos
-        deb_xml.append(f'<body name="{dn}" pos="{_f(pos)}"><freejoint name="{dn}_free"/>'
-                       f'<geom name="{dn}_geom" type="box" size="0.007 0.007 0.007" mass="0.005" '
-                       f'rgba="0.5 0.4 0.3 1" friction="0.6 0.01 0.001"/></body>')
+        deb_xml.append(
+            f'<body name="{dn}" pos="{_f(pos)}"><freejoint name="{dn}_free"/>'
+            f'<geom name="{dn}_geom" type="box" size="0.007 0.007 0.007" mass="0.005" '
+            f'rgba="0.5 0.4 0.3 1" friction="0.6 0.01 0.001"/></body>'
+        )
     xml = f"""
 <body name="{name}" pos="0 0 0">
   <site name="{name}" pos="0 0 {height}" size="0.004" rgba="0 0 0 0"/>

@@ -16,8 +16,17 @@ class RecordingSummary(BaseModel):
     files: list[str]
 
 
-def record_demos(task: str, episodes: int, out: Path, *, seed: int = 0, width: int = 64, height: int = 64,
-                 max_attempts: int | None = None, on_progress: Callable[[int, int], None] | None = None) -> RecordingSummary:
+def record_demos(
+    task: str,
+    episodes: int,
+    out: Path,
+    *,
+    seed: int = 0,
+    width: int = 64,
+    height: int = 64,
+    max_attempts: int | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> RecordingSummary:
     """Scripted rollouts (oracle solutions for acquisition tasks) from `seed` on; failures dropped,
     giving up after `max_attempts` rollouts (default 2x episodes).
 
@@ -37,7 +46,9 @@ def record_demos(task: str, episodes: int, out: Path, *, seed: int = 0, width: i
         while kept < episodes and kept + failed < limit:
             path = out / f"{env.task.name}_{s:05d}.mcap"
             meta = {"task_name": env.task.name, "seed": s, "robot": "sim", "scripted": who}
-            with DemoRecorder(path, task=env.task.instruction, metadata=meta, control_hz=env.control_hz) as rec:
+            with DemoRecorder(
+                path, task=env.task.instruction, metadata=meta, control_hz=env.control_hz
+            ) as rec:
                 rollout = run_scripted(env, s, on_step=rec.write)
                 if rollout.success:
                     rec.write_ground_truth(rollout.segments)
@@ -53,5 +64,7 @@ def record_demos(task: str, episodes: int, out: Path, *, seed: int = 0, width: i
     finally:
         env.close()
     if kept < episodes:
-        raise ValueError(f"only {kept} of {episodes} {task} demos succeeded within {limit} attempts")
+        raise ValueError(
+            f"only {kept} of {episodes} {task} demos succeeded within {limit} attempts"
+        )
     return RecordingSummary(task=env.task.name, out=str(out), kept=kept, failed=failed, files=files)

@@ -16,7 +16,9 @@ from insight.sim.objects import ObjectPart
 TIMESTEP = 0.002
 FINGER_TRAVEL = 0.04  # m per finger, fully open
 HOME_POS = np.array([0.0, -0.05, 0.22])
-HOME_QUAT = np.array([0.0, 1.0, 0.0, 0.0])  # gripper z (approach axis) points down, y along -world y
+HOME_QUAT = np.array(
+    [0.0, 1.0, 0.0, 0.0]
+)  # gripper z (approach axis) points down, y along -world y
 # Front, elevated, framing the workspace: at 64x64 a target patch spans ~4x3 pixels (it was ~3x1
 # from the previous low side view, and pick-and-place failures were transports heading the wrong way).
 SCENE_CAM_POS = np.array([0.0, -0.42, 0.52])

@@ -71,7 +71,7 @@ class _Driver:
     def single_axis(self, gap: GapMotion, grip: float) -> None:
         """Constant-speed motion along one axis for the signed magnitude (no feedback)."""
         i = ("dx", "dy", "dz", "drx", "dry", "drz").index(gap.axis)
-        cap = (self.env.limits.max_rot_speed_rad_s if i >= 3 else self.env.limits.max_speed_m_s)
+        cap = self.env.limits.max_rot_speed_rad_s if i >= 3 else self.env.limits.max_speed_m_s
         step = self.style.speed * cap / self.env.control_hz
         remaining = gap.magnitude
         while abs(remaining) > 1e-9:
@@ -97,18 +97,24 @@ def _cap(v: np.ndarray, limit: float) -> np.ndarray:
     return v * (limit / n) if n > limit else v
 
 
-def _run(env: SimEnv, seed: int, oracle: bool, on_step: OnStep | None, style: Style | None) -> Rollout:
+def _run(
+    env: SimEnv, seed: int, oracle: bool, on_step: OnStep | None, style: Style | None
+) -> Rollout:
     rng = np.random.default_rng([seed, 7])
     env.reset(seed)
     drv = _Driver(env, on_step, rng, style or Style.human(rng))
     for step in env.task.plan:
         start = drv.rollout.num_frames
-        if step.label == HOME_STEP:  # the robot's homing routine, as in trials, its commands recorded
+        if (
+            step.label == HOME_STEP
+        ):  # the robot's homing routine, as in trials, its commands recorded
             env.home(act=drv.act)
         elif step.gap is not None and (oracle or step.script is None):
             drv.single_axis(env.gap_motion(step.label), drv._grip())
         elif step.script is None:
-            raise ValueError(f"task {env.task.name!r}: step {step.label!r} has no script for a demo")
+            raise ValueError(
+                f"task {env.task.name!r}: step {step.label!r} has no script for a demo"
+            )
         else:
             name, params = split_call(step.script, SCRIPTS, "script")
             for wp in SCRIPTS[name](env, rng, drv.style, **params):
@@ -119,16 +125,22 @@ def _run(env: SimEnv, seed: int, oracle: bool, on_step: OnStep | None, style: St
     return drv.rollout
 
 
-def run_demo(env: SimEnv, seed: int, on_step: OnStep | None = None, style: Style | None = None) -> Rollout:
+def run_demo(
+    env: SimEnv, seed: int, on_step: OnStep | None = None, style: Style | None = None
+) -> Rollout:
     """A human-like scripted demo of a base skill (every step from its script)."""
     return _run(env, seed, oracle=False, on_step=on_step, style=style)
 
 
-def run_oracle(env: SimEnv, seed: int, on_step: OnStep | None = None, style: Style | None = None) -> Rollout:
+def run_oracle(
+    env: SimEnv, seed: int, on_step: OnStep | None = None, style: Style | None = None
+) -> Rollout:
     """Known steps scripted, gap steps as one single-axis motion of the true magnitude."""
     return _run(env, seed, oracle=True, on_step=on_step, style=style)
 
 
-def run_scripted(env: SimEnv, seed: int, on_step: OnStep | None = None, style: Style | None = None) -> Rollout:
+def run_scripted(
+    env: SimEnv, seed: int, on_step: OnStep | None = None, style: Style | None = None
+) -> Rollout:
     """Demo for base tasks, oracle for acquisition tasks."""
     return _run(env, seed, oracle=env.task.kind == "acquisition", on_step=on_step, style=style)

@@ -14,8 +14,16 @@ def _tile(images: dict[str, np.ndarray], label: str) -> np.ndarray:
     order = [c for c in CAMERAS if c in images]  # scene | wrist
     frame = np.concatenate([images[k] for k in order], axis=1)
     frame = np.ascontiguousarray(frame)
-    cv2.putText(frame, label, (3, frame.shape[0] - 5), cv2.FONT_HERSHEY_SIMPLEX, 0.35, (255, 255, 255), 1,
-                cv2.LINE_AA)
+    cv2.putText(
+        frame,
+        label,
+        (3, frame.shape[0] - 5),
+        cv2.FONT_HERSHEY_SIMPLEX,
+        0.35,
+        (255, 255, 255),
+        1,
+        cv2.LINE_AA,
+    )
     return frame
 
 

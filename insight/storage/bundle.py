@@ -17,7 +17,12 @@ from insight.storage.store import KINDS, Store, StoreError
 
 def bundle_versions(root: Path) -> list[Path]:
     """The version directories of a bundle (or of a store root), datasets before checkpoints."""
-    dirs = [d for kind in KINDS for d in sorted((root / f"{kind}s").glob("*/v*")) if (d / "lineage.json").is_file()]
+    dirs = [
+        d
+        for kind in KINDS
+        for d in sorted((root / f"{kind}s").glob("*/v*"))
+        if (d / "lineage.json").is_file()
+    ]
     if not dirs:
         raise StoreError(f"{root}: no versions (expected <kind>s/<name>/v<N>/lineage.json)")
     return dirs
@@ -30,7 +35,9 @@ def export_bundle(store: Store, refs: list[str], out: Path) -> list[DatasetRef]:
     recs = [store.lineage(r) for r in refs]
     try:
         for rec in recs:
-            shutil.copytree(store.path(rec.ref), out / f"{rec.kind}s" / rec.ref.name / f"v{rec.ref.version}")
+            shutil.copytree(
+                store.path(rec.ref), out / f"{rec.kind}s" / rec.ref.name / f"v{rec.ref.version}"
+            )
         (out / "README.md").write_text(_readme(store, recs))
     except BaseException:
         shutil.rmtree(out, ignore_errors=True)
@@ -44,8 +51,14 @@ def import_bundle(store: Store, root: Path) -> list[DatasetRef]:
 
 
 def _readme(store: Store, recs: list[LineageRecord]) -> str:
-    lines = ["# InSight store bundle", "", "Import with `insight store import <this folder>`.", "",
-             "| version | kind | holds | stage | code | parents |", "|---|---|---|---|---|---|"]
+    lines = [
+        "# InSight store bundle",
+        "",
+        "Import with `insight store import <this folder>`.",
+        "",
+        "| version | kind | holds | stage | code | parents |",
+        "|---|---|---|---|---|---|",
+    ]
     held, seen = {str(r.ref) for r in recs}, set()
 
     def row(rec: LineageRecord) -> None:
@@ -53,8 +66,10 @@ def _readme(store: Store, recs: list[LineageRecord]) -> str:
             return
         seen.add(str(rec.ref))
         where = "" if str(rec.ref) in held else " (ancestor, not in the bundle)"
-        lines.append(f"| {rec.ref}{where} | {rec.kind} | {rec.summary()} | {rec.stage} | {rec.code_version} "
-                     f"| {', '.join(map(str, rec.parents)) or 'none'} |")
+        lines.append(
+            f"| {rec.ref}{where} | {rec.kind} | {rec.summary()} | {rec.stage} | {rec.code_version} "
+            f"| {', '.join(map(str, rec.parents)) or 'none'} |"
+        )
         for p in rec.parents:
             if store.holds(p):
                 row(store.lineage(p))

@@ -10,11 +10,23 @@ from insight.schemas import LineageRecord
 
 
 def lineage_markdown(rec: LineageRecord) -> str:
-    rows = [("stage", rec.stage), ("parents", ", ".join(f"`{p}`" for p in rec.parents) or "none"),
-            ("holds", rec.summary()), ("code version", rec.code_version), ("config hash", rec.config_hash),
-            ("content hash", rec.content_hash), ("flow run", rec.flow_run_id or "none"),
-            ("created", rec.created.isoformat(timespec="seconds"))]
-    lines = [f"InSight dataset `{rec.ref}`.", "", "| lineage | |", "|---|---|", *(f"| {k} | {v} |" for k, v in rows)]
+    rows = [
+        ("stage", rec.stage),
+        ("parents", ", ".join(f"`{p}`" for p in rec.parents) or "none"),
+        ("holds", rec.summary()),
+        ("code version", rec.code_version),
+        ("config hash", rec.config_hash),
+        ("content hash", rec.content_hash),
+        ("flow run", rec.flow_run_id or "none"),
+        ("created", rec.created.isoformat(timespec="seconds")),
+    ]
+    lines = [
+        f"InSight dataset `{rec.ref}`.",
+        "",
+        "| lineage | |",
+        "|---|---|",
+        *(f"| {k} | {v} |" for k, v in rows),
+    ]
     if rec.sources:
         lines += ["", "Sources:", "", *(f"- `{s.path}` sha256 `{s.sha256}`" for s in rec.sources)]
     return "\n".join(lines)
@@ -29,6 +41,10 @@ def write_dataset_card(root: Path, rec: LineageRecord) -> None:
     from lerobot.datasets.io_utils import load_info
     from lerobot.datasets.utils import create_lerobot_dataset_card
 
-    card = create_lerobot_dataset_card(tags=["insight"], dataset_info=load_info(root),
-                                       repo_id=f"insight/{rec.ref.name}", dataset_description=lineage_markdown(rec))
+    card = create_lerobot_dataset_card(
+        tags=["insight"],
+        dataset_info=load_info(root),
+        repo_id=f"insight/{rec.ref.name}",
+        dataset_description=lineage_markdown(rec),
+    )
     (root / "README.md").write_text(str(card))

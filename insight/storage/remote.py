@@ -51,15 +51,19 @@ def is_remote(root: str | Path | None) -> bool:
 
 def cache_root(url: str) -> Path:
     base = Path(os.environ.get("INSIGHT_CACHE") or "~/.cache/insight").expanduser()
-    return (base / "s3" / url[len(SCHEME):].strip("/")).resolve()
+    return (base / "s3" / url[len(SCHEME) :].strip("/")).resolve()
 
 
 class RemoteStore(Store):
     def __init__(self, root: str | Path | None = None) -> None:
         root = str(root or os.environ.get("INSIGHT_HOME"))
-        url = root if root.startswith(SCHEME) else json.loads((Path(root).expanduser() / MARKER).read_text())["url"]
+        url = (
+            root
+            if root.startswith(SCHEME)
+            else json.loads((Path(root).expanduser() / MARKER).read_text())["url"]
+        )
         self.url = url.rstrip("/")
-        self.bucket, _, prefix = self.url[len(SCHEME):].partition("/")
+        self.bucket, _, prefix = self.url[len(SCHEME) :].partition("/")
         self.prefix = f"{prefix.strip('/')}/" if prefix.strip("/") else ""
         self.root = cache_root(self.url)
         self.root.mkdir(parents=True, exist_ok=True)
@@ -79,10 +83,14 @@ class RemoteStore(Store):
 
         out: list[str] = []
         try:
-            for page in self._s3.get_paginator("list_objects_v2").paginate(Bucket=self.bucket, Prefix=prefix):
+            for page in self._s3.get_paginator("list_objects_v2").paginate(
+                Bucket=self.bucket, Prefix=prefix
+            ):
                 out += [o["Key"] for o in page.get("Contents", [])]
         except ClientError as e:
-            raise StoreError(f"cannot list {SCHEME}{self.bucket}/{prefix}: {e.response['Error']['Message']}") from e
+            raise StoreError(
+                f"cannot list {SCHEME}{self.bucket}/{prefix}: {e.response['Error']['Message']}"
+            ) from e
         return out
 
     # ----------------------------------------------------------------- reads
@@ -90,7 +98,9 @@ class RemoteStore(Store):
         """A version's manifest; immutable once created, so cached locally after the first read."""
         local = self.root / "catalog" / name / f"v{version}.json"
         if not local.is_file():
-            body = self._s3.get_object(Bucket=self.bucket, Key=self._key("catalog", name, f"v{version}.json"))
+            body = self._s3.get_object(
+                Bucket=self.bucket, Key=self._key("catalog", name, f"v{version}.json")
+            )
             local.parent.mkdir(parents=True, exist_ok=True)
             tmp = local.with_suffix(f".{uuid.uuid4().hex[:8]}.tmp")
             tmp.write_bytes(body["Body"].read())
@@ -99,12 +109,16 @@ class RemoteStore(Store):
 
     def versions(self, name: str) -> list[int]:
         stems = (k.rsplit("/", 1)[-1] for k in self._keys(self._key("catalog", name) + "/"))
-        return sorted(int(s[1:-5]) for s in stems if s.startswith("v") and s.endswith(".json") and s[1:-5].isdigit())
+        return sorted(
+            int(s[1:-5])
+            for s in stems
+            if s.startswith("v") and s.endswith(".json") and s[1:-5].isdigit()
+        )
 
     def list(self, kind: str | None = None) -> list[LineageRecord]:
         recs = []
         for key in self._keys(self._key("catalog") + "/"):
-            name, stem = key[len(self._key("catalog")) + 1:].rsplit("/", 1)
+            name, stem = key[len(self._key("catalog")) + 1 :].rsplit("/", 1)
             rec = LineageRecord.model_validate(self._manifest(name, int(stem[1:-5]))["record"])
             if kind is None or rec.kind == kind:
                 recs.append(rec)
@@ -131,8 +145,10 @@ class RemoteStore(Store):
                 try:
                     self._s3.download_file(self.bucket, f"{manifest['objects']}/{rel}", str(dst))
                 except ClientError as e:
-                    raise StoreError(f"cannot download {rel} of {rec.ref} from {self.url}: "
-                                     f"{e.response['Error'].get('Message') or e}") from e
+                    raise StoreError(
+                        f"cannot download {rel} of {rec.ref} from {self.url}: "
+                        f"{e.response['Error'].get('Message') or e}"
+                    ) from e
             (tmp / "lineage.json").write_text(rec.model_dump_json(indent=2))
             final.parent.mkdir(parents=True, exist_ok=True)
             try:
@@ -153,25 +169,35 @@ class RemoteStore(Store):
         from botocore.exceptions import ClientError
 
         try:
-            self._s3.put_object(Bucket=self.bucket, Key=self._key("catalog", name, f"v{version}.json"),
-                                Body=json.dumps(manifest).encode(), IfNoneMatch="*",
-                                ContentType="application/json")
+            self._s3.put_object(
+                Bucket=self.bucket,
+                Key=self._key("catalog", name, f"v{version}.json"),
+                Body=json.dumps(manifest).encode(),
+                IfNoneMatch="*",
+                ContentType="application/json",
+            )
         except ClientError as e:
             # 412: the key exists; 409: a concurrent conditional put on the key is in flight
             if e.response.get("ResponseMetadata", {}).get("HTTPStatusCode") in (409, 412):
                 return False
-            raise StoreError(f"cannot write the catalog of {name!r}: {e.response['Error']['Message']}") from e
+            raise StoreError(
+                f"cannot write the catalog of {name!r}: {e.response['Error']['Message']}"
+            ) from e
         return True
 
     def adopt(self, src: Path) -> DatasetRef:
-        raise StoreError(f"importing {src} into an object store is not supported: import it into a local "
-                         f"store (--store DIR), which publishes as usual")
+        raise StoreError(
+            f"importing {src} into an object store is not supported: import it into a local "
+            f"store (--store DIR), which publishes as usual"
+        )
 
     def _commit(self, pub: Publication, stage, parents, config, flow_run_id) -> None:
         self._count(pub)
         content_hash = tree_sha256(pub.path)
         objects = self._key("objects", uuid.uuid4().hex)
-        files = sorted(p.relative_to(pub.path).as_posix() for p in pub.path.rglob("*") if p.is_file())
+        files = sorted(
+            p.relative_to(pub.path).as_posix() for p in pub.path.rglob("*") if p.is_file()
+        )
         for rel in files:
             self._s3.upload_file(str(pub.path / rel), self.bucket, f"{objects}/{rel}")
         for _ in range(MAX_PUBLISH_ATTEMPTS):
@@ -182,14 +208,20 @@ class RemoteStore(Store):
                     raise StoreError(f"name {pub.name!r} already holds {other}s, not {pub.kind}s")
             ref = DatasetRef(name=pub.name, version=(existing[-1] if existing else 0) + 1)
             record = self._record(pub, ref, stage, parents, config, flow_run_id, content_hash)
-            if self.claim(pub.name, ref.version, {"record": record.model_dump(mode="json"), "objects": objects,
-                                                  "files": files}):
+            if self.claim(
+                pub.name,
+                ref.version,
+                {"record": record.model_dump(mode="json"), "objects": objects, "files": files},
+            ):
                 pub.ref = ref
                 return
             log.info("%s was taken by another publisher; retrying as the next version", ref)
-        raise StoreError(f"gave up publishing {pub.name!r} after {MAX_PUBLISH_ATTEMPTS} conflicting attempts")
+        raise StoreError(
+            f"gave up publishing {pub.name!r} after {MAX_PUBLISH_ATTEMPTS} conflicting attempts"
+        )
 
     def gc(self, min_age_s: float = 0.0) -> list[Path]:
-        raise StoreError(f"gc is not implemented for remote stores ({self.url}); unreferenced uploads "
-                         f"under {self.prefix}objects/ are harmless")
-
+        raise StoreError(
+            f"gc is not implemented for remote stores ({self.url}); unreferenced uploads "
+            f"under {self.prefix}objects/ are harmless"
+        )

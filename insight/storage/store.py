@@ -22,7 +22,7 @@ import time
 import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -79,8 +79,11 @@ class Store:
         self.root = Path(root).expanduser().resolve()
         existing = next(p for p in (self.root, *self.root.parents) if p.exists())
         if not existing.is_dir():
-            raise StoreError(f"store root {self.root} is not a directory" if existing == self.root
-                             else f"store root {self.root} is not writable: {existing} is a file")
+            raise StoreError(
+                f"store root {self.root} is not a directory"
+                if existing == self.root
+                else f"store root {self.root} is not writable: {existing} is a file"
+            )
 
     # ----------------------------------------------------------------- setup
     def ensure_writable(self) -> None:
@@ -88,7 +91,9 @@ class Store:
         try:
             for sub in ("staging", "locks"):
                 (self.root / sub).mkdir(parents=True, exist_ok=True)
-            probe = self.root / "staging" / f".probe-{os.getpid()}-{uuid.uuid4().hex[:12]}"  # one per thread
+            probe = (
+                self.root / "staging" / f".probe-{os.getpid()}-{uuid.uuid4().hex[:12]}"
+            )  # one per thread
             probe.touch()
             probe.unlink()
         except OSError as e:
@@ -170,8 +175,13 @@ class Store:
         """Nested tree: {record, parents: [tree...]} down to source files; a parent this store does
         not hold (an imported version's, see `adopt`) is {record: None, ref}."""
         rec = self.lineage(ref)
-        return {"record": rec, "parents": [self.ancestry(p) if self.holds(p) else {"record": None, "ref": p, "parents": []}
-                                           for p in rec.parents]}
+        return {
+            "record": rec,
+            "parents": [
+                self.ancestry(p) if self.holds(p) else {"record": None, "ref": p, "parents": []}
+                for p in rec.parents
+            ],
+        }
 
     def holds(self, ref: DatasetRef) -> bool:
         return ref.version in self.versions(ref.name)
@@ -226,8 +236,9 @@ class Store:
             pub.num_frames = pub.num_frames or int(info.get("total_frames", 0))
 
     @staticmethod
-    def _record(pub: Publication, ref: DatasetRef, stage, parents, config, flow_run_id,
-                content_hash: str) -> LineageRecord:
+    def _record(
+        pub: Publication, ref: DatasetRef, stage, parents, config, flow_run_id, content_hash: str
+    ) -> LineageRecord:
         return LineageRecord(
             ref=ref,
             kind=pub.kind,
@@ -238,7 +249,7 @@ class Store:
             code_version=code_version(),
             config_hash=config_hash(config) if config is not None else "none",
             content_hash=content_hash,
-            created=datetime.now(timezone.utc),
+            created=datetime.now(UTC),
             num_episodes=pub.num_episodes,
             num_frames=pub.num_frames,
             extra=pub.extra,
@@ -251,7 +262,9 @@ class Store:
         try:
             lock.acquire(timeout=LOCK_TIMEOUT_S)
         except Timeout as e:
-            raise StoreError(f"timed out after {LOCK_TIMEOUT_S:.0f}s waiting for the lock on {pub.name!r}") from e
+            raise StoreError(
+                f"timed out after {LOCK_TIMEOUT_S:.0f}s waiting for the lock on {pub.name!r}"
+            ) from e
         try:
             existing = self.versions(pub.name)
             if existing:
@@ -284,7 +297,9 @@ class Store:
             if rec.ref.version in self.versions(rec.ref.name):
                 here = self.lineage(rec.ref)
                 if here.content_hash != rec.content_hash or here.kind != rec.kind:
-                    raise StoreError(f"{rec.ref} is already in store {self.root} with other content")
+                    raise StoreError(
+                        f"{rec.ref} is already in store {self.root} with other content"
+                    )
                 return rec.ref
             staging = self.root / "staging" / f"{os.getpid()}-{uuid.uuid4().hex[:12]}"
             try:
@@ -302,10 +317,21 @@ class Store:
         final.parent.mkdir(parents=True, exist_ok=True)
         os.replace(staging, final)
         with self._db() as db:
-            db.execute("INSERT INTO versions VALUES (?,?,?,?,?,?,?,?,?,?)",
-                       (rec.ref.name, rec.ref.version, rec.kind, str(final.relative_to(self.root)),
-                        rec.created.isoformat(), rec.stage, rec.content_hash, rec.num_episodes,
-                        rec.num_frames, rec.model_dump_json()))
+            db.execute(
+                "INSERT INTO versions VALUES (?,?,?,?,?,?,?,?,?,?)",
+                (
+                    rec.ref.name,
+                    rec.ref.version,
+                    rec.kind,
+                    str(final.relative_to(self.root)),
+                    rec.created.isoformat(),
+                    rec.stage,
+                    rec.content_hash,
+                    rec.num_episodes,
+                    rec.num_frames,
+                    rec.model_dump_json(),
+                ),
+            )
 
     def gc(self, min_age_s: float = 0.0) -> list[Path]:
         """Remove staging dirs whose writer is gone, and version dirs the catalog never recorded."""

@@ -26,7 +26,9 @@ class RunnerConfig(BaseModel):
     type: Literal["default", "dask"] = "default"
     max_workers: int | None = Field(default=None, ge=1, description="threads of the default runner")
     n_workers: int = Field(default=2, ge=1, description="LocalCluster worker processes")
-    address: str | None = Field(default=None, description="an existing dask scheduler; no LocalCluster")
+    address: str | None = Field(
+        default=None, description="an existing dask scheduler; no LocalCluster"
+    )
 
 
 def load_runner(runner: str | RunnerConfig) -> RunnerConfig:
@@ -47,8 +49,12 @@ def make_task_runner(config: str | RunnerConfig) -> TaskRunner:
     if cfg.address:
         return DaskTaskRunner(address=cfg.address)
     # processes + one thread each: every worker owns its sim, VLM and loaded policy (runtime.py)
-    return DaskTaskRunner(cluster_class="distributed.LocalCluster", cluster_kwargs=dict(
-        n_workers=cfg.n_workers, threads_per_worker=1, processes=True, dashboard_address=None))
+    return DaskTaskRunner(
+        cluster_class="distributed.LocalCluster",
+        cluster_kwargs=dict(
+            n_workers=cfg.n_workers, threads_per_worker=1, processes=True, dashboard_address=None
+        ),
+    )
 
 
 @contextmanager

@@ -43,7 +43,9 @@ class Request:
 
     role: str
     fields: dict[str, Any]
-    images: dict[str, EncodedImage] = field(default_factory=dict)  # ordered as the prompt names them
+    images: dict[str, EncodedImage] = field(
+        default_factory=dict
+    )  # ordered as the prompt names them
 
     @property
     def response_model(self) -> type[BaseModel]:
@@ -52,9 +54,13 @@ class Request:
     def fingerprint(self) -> str:
         """Backend-independent identity of the request (cassette lookup)."""
         blob = json.dumps(
-            {"role": self.role, "fields": self.fields,
-             "images": {k: v.sha256 for k, v in self.images.items()}},
-            sort_keys=True, default=str,
+            {
+                "role": self.role,
+                "fields": self.fields,
+                "images": {k: v.sha256 for k, v in self.images.items()},
+            },
+            sort_keys=True,
+            default=str,
         )
         return hashlib.sha256(blob.encode()).hexdigest()
 
@@ -98,36 +104,62 @@ class VLM(ABC):
     # ------------------------------------------------------------------ roles
     def segment_plan(self, instruction: str, example_primitives: Sequence[str]) -> Plan:
         """Ordered primitives of a demonstrated task; labels outside the examples are gaps."""
-        return self._run(Request("segment_plan", {
-            "instruction": instruction, "vocabulary": list(example_primitives)}))
+        return self._run(
+            Request(
+                "segment_plan", {"instruction": instruction, "vocabulary": list(example_primitives)}
+            )
+        )
 
     def align_frames(
-        self, plan_labels: Sequence[str], captions: Sequence[str],
+        self,
+        plan_labels: Sequence[str],
+        captions: Sequence[str],
         images: Sequence[ImageInput] = (),
     ) -> FrameAlignment:
         """First frame of each plan step after the first, over per-frame motion captions."""
         if len(plan_labels) < 1 or len(captions) < len(plan_labels):
-            raise VLMError("align_frames", f"need at least one frame per step "
-                           f"({len(captions)} frames, {len(plan_labels)} steps)")
-        return self._run(Request(
-            "align_frames", {"plan_labels": list(plan_labels), "captions": list(captions)},
-            self._frames(images, len(captions), "align_frames")))
+            raise VLMError(
+                "align_frames",
+                f"need at least one frame per step "
+                f"({len(captions)} frames, {len(plan_labels)} steps)",
+            )
+        return self._run(
+            Request(
+                "align_frames",
+                {"plan_labels": list(plan_labels), "captions": list(captions)},
+                self._frames(images, len(captions), "align_frames"),
+            )
+        )
 
     def refine_boundary(
-        self, before_label: str, after_label: str, captions: Sequence[str],
-        images: Sequence[ImageInput] = (), first_index: int = 0,
+        self,
+        before_label: str,
+        after_label: str,
+        captions: Sequence[str],
+        images: Sequence[ImageInput] = (),
+        first_index: int = 0,
     ) -> BoundaryRefinement:
         """Refine one boundary inside a window of frames numbered from `first_index`."""
         if len(captions) < 2:
             raise VLMError("refine_boundary", "the window needs at least two frames")
-        return self._run(Request(
-            "refine_boundary",
-            {"before_label": before_label, "after_label": after_label,
-             "captions": list(captions), "first_index": first_index},
-            self._frames(images, len(captions), "refine_boundary")))
+        return self._run(
+            Request(
+                "refine_boundary",
+                {
+                    "before_label": before_label,
+                    "after_label": after_label,
+                    "captions": list(captions),
+                    "first_index": first_index,
+                },
+                self._frames(images, len(captions), "refine_boundary"),
+            )
+        )
 
     def plan(
-        self, instruction: str, vocabulary: Sequence[str], images: Sequence[ImageInput] = (),
+        self,
+        instruction: str,
+        vocabulary: Sequence[str],
+        images: Sequence[ImageInput] = (),
         context: str = "",
     ) -> Plan:
         """Primitive sequence for a new task; steps outside `vocabulary` are skill gaps.
@@ -135,38 +167,57 @@ class VLM(ABC):
         `HOME_STEP` is always offered with the vocabulary (appended when absent): the robot runs
         it with its own homing routine, so a plan may home the arm between two parts of a task."""
         vocab = list(dict.fromkeys([*vocabulary, HOME_STEP]))
-        return self._run(Request(
-            "plan", {"instruction": instruction, "vocabulary": vocab, "context": context},
-            {f"scene_{i}": self._img(im) for i, im in enumerate(images)}))
+        return self._run(
+            Request(
+                "plan",
+                {"instruction": instruction, "vocabulary": vocab, "context": context},
+                {f"scene_{i}": self._img(im) for i, im in enumerate(images)},
+            )
+        )
 
     def propose_gap(
-        self, label: str, images: Mapping[str, ImageInput] | Sequence[ImageInput | None],
-        previous: GapProposal | None = None, failed: Sequence[GapAttempt] = (),
+        self,
+        label: str,
+        images: Mapping[str, ImageInput] | Sequence[ImageInput | None],
+        previous: GapProposal | None = None,
+        failed: Sequence[GapAttempt] = (),
     ) -> GapProposal:
         """Single-axis motion for one gap; `images` is (scene, wrist) or an observation's dict.
 
         `previous`: the proposal for the gap right before this one in the same rollout (no known
         primitive in between). `failed`: earlier rejected attempts at this gap (failure-aware)."""
         scene, wrist = _scene_wrist(images)
-        return self._run(Request(
-            "propose_gap",
-            {"label": label, "previous": previous.model_dump() if previous else None,
-             "failed": [a.model_dump() for a in failed]},
-            self._named(scene=scene, wrist=wrist)))
+        return self._run(
+            Request(
+                "propose_gap",
+                {
+                    "label": label,
+                    "previous": previous.model_dump() if previous else None,
+                    "failed": [a.model_dump() for a in failed],
+                },
+                self._named(scene=scene, wrist=wrist),
+            )
+        )
 
     def oracle(
         self, task: str, before_image: ImageInput | None, after_image: ImageInput | None
     ) -> OracleVerdict:
         """Was the task achieved, judged from scene images before and after the attempt."""
-        return self._run(Request("oracle", {"task": task},
-                                 self._named(before=before_image, after=after_image)))
+        return self._run(
+            Request("oracle", {"task": task}, self._named(before=before_image, after=after_image))
+        )
 
     def primitive_done(
         self, label: str, scene_image: ImageInput | None, wrist_image: ImageInput | None
     ) -> PrimitiveDone:
         """Has the running primitive finished (one vote; see CompletionVoter)."""
-        return self._run(Request("primitive_done", {"label": label},
-                                 self._named(scene=scene_image, wrist=wrist_image)))
+        return self._run(
+            Request(
+                "primitive_done",
+                {"label": label},
+                self._named(scene=scene_image, wrist=wrist_image),
+            )
+        )
 
     # -------------------------------------------------------------- plumbing
     def _img(self, image: ImageInput) -> EncodedImage:
@@ -201,7 +252,9 @@ class VLM(ABC):
         p = self.config.pricing
         if ans.cached or ans.input_tokens is None or not (p.input_per_mtok or p.output_per_mtok):
             return None
-        return (ans.input_tokens * p.input_per_mtok + (ans.output_tokens or 0) * p.output_per_mtok) / 1e6
+        return (
+            ans.input_tokens * p.input_per_mtok + (ans.output_tokens or 0) * p.output_per_mtok
+        ) / 1e6
 
     @abstractmethod
     def _answer(self, req: Request) -> Answer:

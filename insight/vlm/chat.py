@@ -73,9 +73,13 @@ class ChatVLM(VLM):
         super().__init__(config, store_root=store_root)
         unknown = set(config.prompts) - set(ROLES)
         if unknown:
-            raise VLMError("config", f"prompt pins for unknown roles {sorted(unknown)}; roles: {ROLES}")
+            raise VLMError(
+                "config", f"prompt pins for unknown roles {sorted(unknown)}; roles: {ROLES}"
+            )
         self.prompts: dict[str, Prompt] = {r: load_prompt(r, config.prompts.get(r)) for r in ROLES}
-        self.cache = ResponseCache.in_store(self.store_root) if self.store_root and config.cache else None
+        self.cache = (
+            ResponseCache.in_store(self.store_root) if self.store_root and config.cache else None
+        )
 
     @property
     def key_env(self) -> str:
@@ -95,19 +99,33 @@ class ChatVLM(VLM):
         prompt = self.prompts[req.role]
         text = prompt.render(**_render_fields(req))
         images = list(req.images.values())
-        key = cache_key({
-            "backend": self.backend, "model": self.model, "base_url": self.config.base_url,
-            "temperature": self.config.temperature, "max_output_tokens": self.config.max_output_tokens,
-            "json_mode": self.config.json_mode, "role": req.role, "prompt": prompt.id,
-            "text": text, "images": [im.sha256 for im in images],
-            "bounds": self.config.bounds.model_dump(),
-        })
+        key = cache_key(
+            {
+                "backend": self.backend,
+                "model": self.model,
+                "base_url": self.config.base_url,
+                "temperature": self.config.temperature,
+                "max_output_tokens": self.config.max_output_tokens,
+                "json_mode": self.config.json_mode,
+                "role": req.role,
+                "prompt": prompt.id,
+                "text": text,
+                "images": [im.sha256 for im in images],
+                "bounds": self.config.bounds.model_dump(),
+            }
+        )
         model = req.response_model
         if self.cache and (hit := self.cache.get(key)) is not None:
             try:  # a cached reply passes the same checks as a fresh one
-                return Answer(check_reply(model.model_validate(hit["reply"]), req.fields, self.config.bounds),
-                              prompt=prompt.id, cached=True)
-            except (ValidationError, ReplyRejected) as e:  # older schema or checks: ask again, overwrite
+                return Answer(
+                    check_reply(model.model_validate(hit["reply"]), req.fields, self.config.bounds),
+                    prompt=prompt.id,
+                    cached=True,
+                )
+            except (
+                ValidationError,
+                ReplyRejected,
+            ) as e:  # older schema or checks: ask again, overwrite
                 log.info("VLM %s: cache entry %s ignored (%s)", req.role, key[:12], e)
 
         turns = [Turn("user", text, images)]
@@ -119,16 +137,28 @@ class ChatVLM(VLM):
                 break
             except ReplyRejected as e:
                 if repair:
-                    raise VLMError(req.role, f"invalid reply after one repair attempt: {e}") from None
+                    raise VLMError(
+                        req.role, f"invalid reply after one repair attempt: {e}"
+                    ) from None
                 log.info("VLM %s: reply rejected (%s); asking for a repair", req.role, e)
                 turns += [Turn("assistant", comp.text), Turn("user", REPAIR.format(reason=e))]
         ans.result = result
         if self.cache:
-            self.cache.put(key, {"backend": self.backend, "model": self.model, "role": req.role,
-                                 "prompt": prompt.id, "reply": result.model_dump(mode="json")})
+            self.cache.put(
+                key,
+                {
+                    "backend": self.backend,
+                    "model": self.model,
+                    "role": req.role,
+                    "prompt": prompt.id,
+                    "reply": result.model_dump(mode="json"),
+                },
+            )
         return ans
 
-    def _send_with_retry(self, role: str, system: str, turns: list[Turn], ans: Answer) -> Completion:
+    def _send_with_retry(
+        self, role: str, system: str, turns: list[Turn], ans: Answer
+    ) -> Completion:
         """Retry transient failures with capped, jittered exponential backoff."""
         r = self.config.retry
         for attempt in range(r.max_retries + 1):
@@ -141,12 +171,20 @@ class ChatVLM(VLM):
                 reason = redact(str(e))
                 if attempt == r.max_retries:
                     raise VLMUnavailable(
-                        role, f"gave up after {attempt + 1} attempts: {reason}") from None
-                delay = max(r.backoff_s * 2**attempt * random.uniform(0.5, 1.0),
-                            e.retry_after_s or 0.0)
+                        role, f"gave up after {attempt + 1} attempts: {reason}"
+                    ) from None
+                delay = max(
+                    r.backoff_s * 2**attempt * random.uniform(0.5, 1.0), e.retry_after_s or 0.0
+                )
                 delay = min(r.max_backoff_s, delay)
-                log.warning("VLM %s: %s; retry %d/%d in %.2fs",
-                            role, reason, attempt + 1, r.max_retries, delay)
+                log.warning(
+                    "VLM %s: %s; retry %d/%d in %.2fs",
+                    role,
+                    reason,
+                    attempt + 1,
+                    r.max_retries,
+                    delay,
+                )
                 time.sleep(delay)
                 continue
             for name in ("input_tokens", "output_tokens"):
@@ -165,44 +203,71 @@ def _failed_attempts(attempts: list[dict]) -> str:
         return ""
     lines = []
     for a in attempts:
-        amount = (f"{a['signed_magnitude_deg']:+g} deg" if a["axis"].startswith("dr")
-                  else f"{a['signed_magnitude_m']:+g} m")
-        looked = {True: "looked done right after", False: "did not look done right after",
-                  None: "not checked right after"}[a["looked_done"]]
-        lines.append(f"- {a['axis']} {amount}: the step {looked}; the task failed: "
-                     f"{a['oracle_reasoning'] or 'no reason given'}")
+        amount = (
+            f"{a['signed_magnitude_deg']:+g} deg"
+            if a["axis"].startswith("dr")
+            else f"{a['signed_magnitude_m']:+g} m"
+        )
+        looked = {
+            True: "looked done right after",
+            False: "did not look done right after",
+            None: "not checked right after",
+        }[a["looked_done"]]
+        lines.append(
+            f"- {a['axis']} {amount}: the step {looked}; the task failed: "
+            f"{a['oracle_reasoning'] or 'no reason given'}"
+        )
     return "Earlier attempts at this step were rejected:\n" + "\n".join(lines)
 
 
 def _render_fields(req: Request) -> dict[str, str]:
     f = req.fields
     if req.role in ("plan", "segment_plan"):
-        out = {"instruction": f["instruction"],
-               "vocabulary": "\n".join(f"- {v}" for v in f["vocabulary"]) or "(none yet)"}
+        out = {
+            "instruction": f["instruction"],
+            "vocabulary": "\n".join(f"- {v}" for v in f["vocabulary"]) or "(none yet)",
+        }
         if req.role == "plan":
             out["home"] = HOME_STEP
             out["context"] = f"Scene: {f['context']}" if f["context"] else ""
-            out["images"] = ("The attached image is the current scene camera view."
-                             if req.images else "")
+            out["images"] = (
+                "The attached image is the current scene camera view." if req.images else ""
+            )
         return out
-    frames_note = ("The attached images are the frames in the same order, one per line."
-                   if req.images else "")
+    frames_note = (
+        "The attached images are the frames in the same order, one per line." if req.images else ""
+    )
     if req.role == "align_frames":
         n = len(f["plan_labels"])
-        return {"n_steps": str(n), "n_boundaries": str(n - 1),
-                "labels": "\n".join(f"{i}. {lab}" for i, lab in enumerate(f["plan_labels"], 1)),
-                "n_frames": str(len(f["captions"])), "captions": _numbered(f["captions"]),
-                "images": frames_note}
+        return {
+            "n_steps": str(n),
+            "n_boundaries": str(n - 1),
+            "labels": "\n".join(f"{i}. {lab}" for i, lab in enumerate(f["plan_labels"], 1)),
+            "n_frames": str(len(f["captions"])),
+            "captions": _numbered(f["captions"]),
+            "images": frames_note,
+        }
     if req.role == "refine_boundary":
         first = f["first_index"]
-        return {"before_label": f["before_label"], "after_label": f["after_label"],
-                "captions": _numbered(f["captions"], first), "images": frames_note,
-                "first_plus": str(first + 1), "last": str(first + len(f["captions"]) - 1)}
+        return {
+            "before_label": f["before_label"],
+            "after_label": f["after_label"],
+            "captions": _numbered(f["captions"], first),
+            "images": frames_note,
+            "first_plus": str(first + 1),
+            "last": str(first + len(f["captions"]) - 1),
+        }
     if req.role == "propose_gap":
         prev = f["previous"]
-        return {"label": f["label"], "previous": (
-            f"The step before this one was also new; its proposal was: {json.dumps(prev)}"
-            if prev else ""), "failed": _failed_attempts(f.get("failed", []))}
+        return {
+            "label": f["label"],
+            "previous": (
+                f"The step before this one was also new; its proposal was: {json.dumps(prev)}"
+                if prev
+                else ""
+            ),
+            "failed": _failed_attempts(f.get("failed", [])),
+        }
     if req.role == "oracle":
         return {"task": f["task"]}
     return {"label": f["label"]}

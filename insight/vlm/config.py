@@ -73,7 +73,9 @@ class SimErrorModel(_Section):
     oracle_false_negative_rate: float = Rate
     done_false_positive_rate: float = Rate
     done_false_negative_rate: float = Rate
-    boundary_width: float = Field(default=0.0, ge=0.0)  # in margin units (sim/tasks/margins.py); 0 = none
+    boundary_width: float = Field(
+        default=0.0, ge=0.0
+    )  # in margin units (sim/tasks/margins.py); 0 = none
     # segmentation (`align_frames`, `refine_boundary`), per boundary, at most one error each:
     # offsets are in the frame lines of the request (align_frames sees subsampled frames)
     align_offset_rate: float = Rate  # a boundary a few frame lines off the motion change
@@ -97,7 +99,11 @@ class SimErrorModel(_Section):
         if width <= 0.0:
             return base
         base = min(base, 0.5)
-        return base if not math.isfinite(margin) else base + (0.5 - base) * math.exp(-abs(margin) / width)
+        return (
+            base
+            if not math.isfinite(margin)
+            else base + (0.5 - base) * math.exp(-abs(margin) / width)
+        )
 
 
 class ReplayConfig(_Section):

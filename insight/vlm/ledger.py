@@ -6,7 +6,7 @@ Records go to memory and, when the VLM has a store, to `<store root>/vlm-ledger/
 
 from __future__ import annotations
 
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from pydantic import BaseModel, Field
@@ -26,7 +26,7 @@ class CallRecord(BaseModel):
     output_tokens: int | None = None
     cost_usd: float | None = None
     flow_run_id: str | None = None
-    time: datetime = Field(default_factory=lambda: datetime.now(timezone.utc))
+    time: datetime = Field(default_factory=lambda: datetime.now(UTC))
 
 
 def current_flow_run_id() -> str | None:
@@ -66,7 +66,9 @@ class Ledger:
             return [r for r in self.records if r.flow_run_id == flow_run_id]
         if not path.is_file():
             return []
-        return [CallRecord.model_validate_json(line) for line in path.read_text().splitlines() if line]
+        return [
+            CallRecord.model_validate_json(line) for line in path.read_text().splitlines() if line
+        ]
 
 
 def summarize(records: list[CallRecord]) -> list[dict[str, str]]:
@@ -114,4 +116,3 @@ def publish_ledger_artifact(ledger: Ledger, flow_run_id: str | None = None) -> s
         f"{sum(r.cached for r in records)} from cache",
     )
     return key
-

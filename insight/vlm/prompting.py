@@ -9,7 +9,7 @@ from __future__ import annotations
 import hashlib
 import re
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from string import Template
 
@@ -40,7 +40,7 @@ def available_versions(role: str) -> list[str]:
     return [f"v{n}" for n in sorted(int(m["version"]) for m in found)]
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_prompt(role: str, version: str | None = None) -> Prompt:
     """Load a role's prompt; without a pin, the highest version on disk."""
     versions = available_versions(role)

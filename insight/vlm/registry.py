@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import difflib
 import importlib
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from insight.vlm.config import VLMConfig
 from insight.vlm.errors import VLMError
@@ -41,8 +42,9 @@ def make_vlm(config: VLMConfig | dict[str, Any] | None, *, store=None, **backend
     if cfg.type not in _BACKENDS:
         close = difflib.get_close_matches(cfg.type, backend_names(), n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise VLMError("config", f"unknown vlm.type {cfg.type!r} (known: "
-                                 f"{', '.join(backend_names())}){hint}")
+        raise VLMError(
+            "config", f"unknown vlm.type {cfg.type!r} (known: {', '.join(backend_names())}){hint}"
+        )
     from insight.storage import Store
 
     root = store.root if isinstance(store, Store) else store  # (a Path's own .root is "/")

@@ -98,7 +98,9 @@ def canonical_plan(plan: Plan, vocabulary) -> Plan:
             return known[key]
         if key in gaps:
             return gaps[key]
-        raise ReplyRejected(f"plan step {step!r} is neither a known primitive nor listed in skill_gaps")
+        raise ReplyRejected(
+            f"plan step {step!r} is neither a known primitive nor listed in skill_gaps"
+        )
 
     steps = [resolve(s) for s in plan.primitive_sequence]
     missing = [g for g in gaps.values() if g not in steps]
@@ -107,8 +109,13 @@ def canonical_plan(plan: Plan, vocabulary) -> Plan:
     if plan.step_notes and len(plan.step_notes) != len(steps):
         raise ReplyRejected(f"step_notes has {len(plan.step_notes)} entries for {len(steps)} steps")
     gap_list = list(dict.fromkeys(s for s in steps if s in gaps.values()))
-    return plan.model_copy(update={"primitive_sequence": steps, "skill_gaps": gap_list,
-                                   "requires_new_primitive": bool(gap_list)})
+    return plan.model_copy(
+        update={
+            "primitive_sequence": steps,
+            "skill_gaps": gap_list,
+            "requires_new_primitive": bool(gap_list),
+        }
+    )
 
 
 def _check_gap(gap: GapProposal, bounds: BoundsConfig) -> None:

@@ -35,8 +35,14 @@ def base_store(tmp_path_factory) -> Store:
 def skill_file(tmp_path: Path, **fields) -> str:
     """A flip skill YAML with tiny budgets (+ overrides); returns its path."""
     data = yaml.safe_load((ROOT / "configs" / "skills" / "flip.yaml").read_text())
-    data.update(max_trials=1, target_successes=1, eval_episodes=1, retention_episodes=1, retrain_steps=2,
-                max_primitive_steps=5)
+    data.update(
+        max_trials=1,
+        target_successes=1,
+        eval_episodes=1,
+        retention_episodes=1,
+        retrain_steps=2,
+        max_primitive_steps=5,
+    )
     data.update(fields)
     path = tmp_path / f"skill-{abs(hash(repr(sorted(fields.items()))))}.yaml"
     path.write_text(yaml.safe_dump(data))

@@ -67,5 +67,7 @@ def test_completion_check_ends_early(env):
         return calls["n"] >= 3
 
     p = GapProposal(axis="dy", signed_magnitude_m=0.1)
-    episode, outcome, _ = execute_gap(env, "slide", p, obs, limits=env.limits, completion_check=check)
+    episode, outcome, _ = execute_gap(
+        env, "slide", p, obs, limits=env.limits, completion_check=check
+    )
     assert outcome.ended_by == "completion_check" and len(episode) == 3

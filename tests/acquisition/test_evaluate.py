@@ -21,24 +21,41 @@ def test_evaluation_ends_the_approach_by_the_completion_check(tmp_path):
         cfg = load_skill("drawer_close")
         ended = {}
 
-        def known(env, label, obs, check):  # drive straight to the handle; stop when the check fires
+        def known(
+            env, label, obs, check
+        ):  # drive straight to the handle; stop when the check fires
             for step in range(60):
                 if check is not None and check(obs):
                     ended[label] = ("completion_check", step)
                     return KnownOutcome(ended_by="completion_check", steps=step), obs
                 target = env.site_pos("cabinet_handle") if label == APPROACH else env.tcp_pose()[0]
-                obs = env.step(np.concatenate([target - env.tcp_pose()[0], np.zeros(4)])).observation
+                obs = env.step(
+                    np.concatenate([target - env.tcp_pose()[0], np.zeros(4)])
+                ).observation
             ended[label] = ("step_limit", 60)
             return KnownOutcome(ended_by="step_limit", steps=60), obs
 
-        report = evaluate(env, vlm, known, task="drawer_close", instruction="close the drawer",
-                          vocabulary={APPROACH, PUSH}, seeds=[0],
-                          completion_check_for=evaluation_checks(cfg, vlm, "drawer_close"))
+        report = evaluate(
+            env,
+            vlm,
+            known,
+            task="drawer_close",
+            instruction="close the drawer",
+            vocabulary={APPROACH, PUSH},
+            seeds=[0],
+            completion_check_for=evaluation_checks(cfg, vlm, "drawer_close"),
+        )
         assert report.episodes == 1 and not report.errors
         assert ended[APPROACH][0] == "completion_check" and ended[APPROACH][1] < 60
         assert ended[PUSH] == ("step_limit", 60)  # no check configured for the push
-        assert evaluation_checks(cfg, vlm, "drawer_open")(APPROACH) is None  # retention: learned termination
-        off = cfg.model_copy(update={"completion_check": cfg.completion_check.model_copy(update={"in_evaluation": False})})
+        assert (
+            evaluation_checks(cfg, vlm, "drawer_open")(APPROACH) is None
+        )  # retention: learned termination
+        off = cfg.model_copy(
+            update={
+                "completion_check": cfg.completion_check.model_copy(update={"in_evaluation": False})
+            }
+        )
         assert evaluation_checks(off, vlm, "drawer_close")(APPROACH) is None
     finally:
         env.close()
@@ -49,9 +66,20 @@ def test_report_says_which_primitives_a_completion_check_could_end():
     from insight.acquisition.report import FlywheelSummary, markdown
 
     def summary(checked):
-        ev = EvalReport(task="drawer_close", seeds=[0], successes=1, episodes=1, completion_checked=checked)
-        return FlywheelSummary(skill="drawer_close", trials=1, accepted=1, acquired_episodes=1, acquired_primitives=[],
-                               vlm_calls=0, vlm_cache_hits=0, wall_s=1.0, evaluation=ev)
+        ev = EvalReport(
+            task="drawer_close", seeds=[0], successes=1, episodes=1, completion_checked=checked
+        )
+        return FlywheelSummary(
+            skill="drawer_close",
+            trials=1,
+            accepted=1,
+            acquired_episodes=1,
+            acquired_primitives=[],
+            vlm_calls=0,
+            vlm_cache_hits=0,
+            wall_s=1.0,
+            evaluation=ev,
+        )
 
     assert "VLM completion check on: move gripper to" in markdown(summary(["move gripper to"]), {})
     assert "completion check" not in markdown(summary([]), {})
@@ -80,7 +108,9 @@ def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatc
 
         home, calls = env.home, []
 
-        def dragging_home(*a, **k):  # the final retreat (the 2nd home of the trial) reopens the drawer
+        def dragging_home(
+            *a, **k
+        ):  # the final retreat (the 2nd home of the trial) reopens the drawer
             out = home(*a, **k)
             calls.append(1)
             if len(calls) == 2:
@@ -89,11 +119,27 @@ def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatc
             return out
 
         monkeypatch.setattr(env, "home", dragging_home)
-        report = evaluate(env, vlm, known, task="drawer_close", instruction="close the drawer",
-                          vocabulary={APPROACH, PUSH}, seeds=[0])
+        report = evaluate(
+            env,
+            vlm,
+            known,
+            task="drawer_close",
+            instruction="close the drawer",
+            vocabulary={APPROACH, PUSH},
+            seeds=[0],
+        )
         assert report.successes == 0 and report.undone_by_home == 1
-        summary = FlywheelSummary(skill="drawer_close", trials=1, accepted=1, acquired_episodes=1,
-                                  acquired_primitives=[], vlm_calls=0, vlm_cache_hits=0, wall_s=1.0, evaluation=report)
+        summary = FlywheelSummary(
+            skill="drawer_close",
+            trials=1,
+            accepted=1,
+            acquired_episodes=1,
+            acquired_primitives=[],
+            vlm_calls=0,
+            vlm_cache_hits=0,
+            wall_s=1.0,
+            evaluation=report,
+        )
         assert "undone by the retreat home (sim truth) | 1 |" in markdown(summary, {})
     finally:
         env.close()

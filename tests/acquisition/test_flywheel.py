@@ -36,18 +36,24 @@ def test_rejected_trial_leaves_training_data_unchanged(base_store, prefect_harne
 def test_accepted_trial_commits_and_merges(base_store, prefect_harness, tmp_path):
     from insight.flows.flywheel import acquire, merge
 
-    skill = skill_file(tmp_path, vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0), trial_seed_offset=20_000)
+    skill = skill_file(
+        tmp_path, vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0), trial_seed_offset=20_000
+    )
     m = acquire(skill, store=str(base_store.root))
     assert m.accepted == 1 and m.acquired is not None
     acquired = base_store.open_dataset(m.acquired)
     assert _labels(base_store, m.acquired) == {"rotate the block upright"}
     prog = np.concatenate([np.asarray(p).reshape(-1) for p in acquired.hf_dataset["progress"]])
     assert prog[0] == 0.0 and prog.max() < 1.0 and len(prog) == acquired.meta.total_frames
-    merged = merge("pick_place-primitives", [m.acquired], "flip-train-test", store=str(base_store.root))
+    merged = merge(
+        "pick_place-primitives", [m.acquired], "flip-train-test", store=str(base_store.root)
+    )
     base = base_store.open_dataset("pick_place-primitives")
     out = base_store.open_dataset(merged)
     assert out.meta.total_episodes == base.meta.total_episodes + acquired.meta.total_episodes
-    assert _labels(base_store, merged) == _labels(base_store, "pick_place-primitives") | {"rotate the block upright"}
+    assert _labels(base_store, merged) == _labels(base_store, "pick_place-primitives") | {
+        "rotate the block upright"
+    }
     parents = {str(p) for p in base_store.lineage(merged).parents}
     assert parents == {str(base_store.resolve("pick_place-primitives")), m.acquired}
 
@@ -55,18 +61,26 @@ def test_accepted_trial_commits_and_merges(base_store, prefect_harness, tmp_path
 def test_no_oracle_ablation_accepts_a_trial_that_ran(base_store, prefect_harness, tmp_path):
     from insight.flows.flywheel import acquire
 
-    skill = skill_file(tmp_path, vlm=vlm_file(tmp_path), trial_seed_offset=25_000, name="flipnooracle")
+    skill = skill_file(
+        tmp_path, vlm=vlm_file(tmp_path), trial_seed_offset=25_000, name="flipnooracle"
+    )
     m = acquire(skill, store=str(base_store.root), oracle=False)
     assert m.accepted == 1 and m.vlm_calls == 2  # plan and gap proposal: no oracle call
     assert m.oracle.accepted == 1 and m.oracle.true_successes == 0 and m.oracle.precision == 0.0
 
 
-def test_flywheel_with_no_accepted_trial_reports_the_base_policy(base_store, prefect_harness, tmp_path):
+def test_flywheel_with_no_accepted_trial_reports_the_base_policy(
+    base_store, prefect_harness, tmp_path
+):
     from insight.flows.flywheel import flywheel
 
     skill = skill_file(tmp_path, vlm=vlm_file(tmp_path), trial_seed_offset=26_000, name="flipnone")
     summary = flywheel(skill, store=str(base_store.root))
-    assert summary.accepted == 0 and summary.acquired_episodes == 0 and summary.evaluation.episodes == 1
+    assert (
+        summary.accepted == 0
+        and summary.acquired_episodes == 0
+        and summary.evaluation.episodes == 1
+    )
     text = (base_store.path("flipnone-report") / "report.md").read_text()
     assert "| accepted trials (oracle) | 0 |" in text and "VLM preset" in text
 
@@ -74,21 +88,34 @@ def test_flywheel_with_no_accepted_trial_reports_the_base_policy(base_store, pre
 async def _task_states(flow_run_id) -> list[tuple[str, str]]:
     """(task run name, state name) for a flow run and its subflow runs."""
     from prefect.client.orchestration import get_client
-    from prefect.client.schemas.filters import FlowRunFilter, FlowRunFilterId, FlowRunFilterParentFlowRunId
+    from prefect.client.schemas.filters import (
+        FlowRunFilter,
+        FlowRunFilterId,
+        FlowRunFilterParentFlowRunId,
+    )
 
     async with get_client() as client:
-        subs = await client.read_flow_runs(flow_run_filter=FlowRunFilter(
-            parent_flow_run_id=FlowRunFilterParentFlowRunId(any_=[flow_run_id])))
+        subs = await client.read_flow_runs(
+            flow_run_filter=FlowRunFilter(
+                parent_flow_run_id=FlowRunFilterParentFlowRunId(any_=[flow_run_id])
+            )
+        )
         ids = [flow_run_id, *(r.id for r in subs)]
-        trs = await client.read_task_runs(flow_run_filter=FlowRunFilter(id=FlowRunFilterId(any_=ids)))
+        trs = await client.read_task_runs(
+            flow_run_filter=FlowRunFilter(id=FlowRunFilterId(any_=ids))
+        )
     return [(tr.name, tr.state.name) for tr in trs]
 
 
-def test_failed_stage_reruns_alone_with_earlier_stages_cached(base_store, prefect_harness, tmp_path):
+def test_failed_stage_reruns_alone_with_earlier_stages_cached(
+    base_store, prefect_harness, tmp_path
+):
     from insight.flows.flywheel import flywheel
 
     vlm = vlm_file(tmp_path, oracle_false_positive_rate=1.0)
-    broken = skill_file(tmp_path, vlm=vlm, trial_seed_offset=30_000, train_preset="cpu-smal", name="flipretry")
+    broken = skill_file(
+        tmp_path, vlm=vlm, trial_seed_offset=30_000, train_preset="cpu-smal", name="flipretry"
+    )
     state = flywheel(broken, store=str(base_store.root), return_state=True)
     assert state.is_failed()
     assert "did you mean 'cpu-small'" in str(state.result(raise_on_failure=False))  # retrain failed
@@ -102,12 +129,22 @@ def test_failed_stage_reruns_alone_with_earlier_stages_cached(base_store, prefec
     status = {n.split(" ")[0].rsplit("-", 1)[0]: s for n, s in runs}
     assert status["trial"] == "Cached" and status["merge-datasets"] == "Cached", runs
     assert status["train-policy"] == "Completed" and status["evaluate"] == "Completed", runs
-    assert status["baseline"] == "Cached", runs  # the base policy before acquisition, from the first attempt
-    assert base_store.versions("flipretry-train") == [1] and base_store.versions("flipretry-policy") == [1]
+    assert status["baseline"] == "Cached", (
+        runs
+    )  # the base policy before acquisition, from the first attempt
+    assert base_store.versions("flipretry-train") == [1] and base_store.versions(
+        "flipretry-policy"
+    ) == [1]
     summary = state.result()
-    assert summary.evaluation.episodes == 1 and [r.task for r in summary.retention] == ["pick_place"]
+    assert summary.evaluation.episodes == 1 and [r.task for r in summary.retention] == [
+        "pick_place"
+    ]
     assert summary.before.episodes == 1 and [p.trials for p in summary.curve] == [0, 1]
     report = base_store.path("flipretry-report")
     assert (report / "report.md").read_text().startswith("# Flywheel report: flipretry")
-    assert (report / "success_curve.png").stat().st_size > 1000 and (report / "funnel.png").is_file()
-    assert "![success vs acquisition trials](success_curve.png)" in (report / "report.md").read_text()
+    assert (report / "success_curve.png").stat().st_size > 1000 and (
+        report / "funnel.png"
+    ).is_file()
+    assert (
+        "![success vs acquisition trials](success_curve.png)" in (report / "report.md").read_text()
+    )

@@ -38,14 +38,20 @@ class _NoCommandYet:
 
 
 def _rotate_upright(env, obs, run_on=None):
-    proposal = GapProposal(axis="dry", signed_magnitude_deg=float(np.degrees(env.gap_motion(
-        "rotate the block upright").magnitude)))
+    proposal = GapProposal(
+        axis="dry",
+        signed_magnitude_deg=float(
+            np.degrees(env.gap_motion("rotate the block upright").magnitude)
+        ),
+    )
     return execute_gap(run_on or env, "rotate the block upright", proposal, obs, limits=env.limits)
 
 
 # scripted (1.0) and policy (0.97) commands are held as sent; with none sent yet, the fingers' reading
 # decides, and a policy's grasp reads ~0.39 (measured on flip trials; the scripted one reads 0.59)
-@pytest.mark.parametrize("command, reads, held", [(1.0, None, 1.0), (0.97, None, 0.97), (None, 0.39, 1.0)])
+@pytest.mark.parametrize(
+    "command, reads, held", [(1.0, None, 1.0), (0.97, None, 0.97), (None, 0.39, 1.0)]
+)
 def test_gap_keeps_a_grasp_whose_fingers_read_half_closed(command, reads, held):
     env = make_env("flip", width=32, height=32)
     try:
@@ -58,7 +64,9 @@ def test_gap_keeps_a_grasp_whose_fingers_read_half_closed(command, reads, held):
         state = float(obs.state[6])
         assert 0.1 < state < 0.9, state  # stopped on the block, not touching each other
         if reads is not None:
-            obs = dataclasses.replace(obs, state=np.concatenate([obs.state[:6], [reads]]).astype(np.float32))
+            obs = dataclasses.replace(
+                obs, state=np.concatenate([obs.state[:6], [reads]]).astype(np.float32)
+            )
             run_on = _NoCommandYet(env)
         episode, outcome, obs = _rotate_upright(env, obs, run_on)
         assert outcome.ended_by == "magnitude"

@@ -5,9 +5,17 @@ from __future__ import annotations
 from insight.acquisition.report import CurvePoint, cumulative_trials, plot_curve
 
 
-def _point(trials: int, buffer: str | None, buffer_trials: int = 0, acquired: int = 0) -> CurvePoint:
-    return CurvePoint(acquired_episodes=acquired, acquired_primitives=int(acquired > 0), trials=trials,
-                      success_rate=0.5, buffer=buffer, buffer_trials=buffer_trials)
+def _point(
+    trials: int, buffer: str | None, buffer_trials: int = 0, acquired: int = 0
+) -> CurvePoint:
+    return CurvePoint(
+        acquired_episodes=acquired,
+        acquired_primitives=int(acquired > 0),
+        trials=trials,
+        success_rate=0.5,
+        buffer=buffer,
+        buffer_trials=buffer_trials,
+    )
 
 
 def test_a_bigger_target_from_the_same_policy_counts_its_trials_once():

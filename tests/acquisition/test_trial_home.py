@@ -58,36 +58,60 @@ def env():
 def test_a_home_step_homes_the_robot_mid_plan_and_never_reaches_the_policy(env):
     policy = Policy()
     plan = Plan(primitive_sequence=[MOVE, HOME_STEP, LIFT])
-    r = run_trial(env, Planner(plan), policy, instruction="x", vocabulary={MOVE, LIFT}, seed=0).result
+    r = run_trial(
+        env, Planner(plan), policy, instruction="x", vocabulary={MOVE, LIFT}, seed=0
+    ).result
     assert r.error is None
     assert [label for label, _ in policy.calls] == [MOVE, LIFT]  # never HOME_STEP
     before_home, after_home = policy.calls[0][1], policy.calls[1][1]
     assert np.linalg.norm(before_home[:3] - HOME_POS) < 0.01  # the trial starts at home
-    assert np.linalg.norm(policy.ended[0][:3] - HOME_POS) > 0.05  # the first step left home, gripper shut
+    assert (
+        np.linalg.norm(policy.ended[0][:3] - HOME_POS) > 0.05
+    )  # the first step left home, gripper shut
     assert policy.ended[0][6] > 0.5
     assert np.linalg.norm(after_home[:3] - HOME_POS) < 0.005  # the home step brought it back
     assert after_home[6] < 0.05  # fingers open
     home = r.primitives[1]
-    assert (home.label, home.known, home.ended_by, home.proposal) == (HOME_STEP, True, ENDED_BY_HOME, None)
+    assert (home.label, home.known, home.ended_by, home.proposal) == (
+        HOME_STEP,
+        True,
+        ENDED_BY_HOME,
+        None,
+    )
     assert home.truth_done is True  # the sim's privileged check: at the home pose, fingers open
 
 
 def test_the_home_step_needs_no_vocabulary_entry_even_in_evaluation(env):
     policy = Policy()
     plan = Plan(primitive_sequence=[HOME_STEP, LIFT])
-    r = run_trial(env, Planner(plan), policy, instruction="x", vocabulary={LIFT}, seed=1, allow_gaps=False).result
+    r = run_trial(
+        env, Planner(plan), policy, instruction="x", vocabulary={LIFT}, seed=1, allow_gaps=False
+    ).result
     assert r.error is None and [p.label for p in r.primitives] == [HOME_STEP, LIFT]
     policy = Policy()  # the base baseline prompts the policy with unknown steps, but not this one
-    r = run_trial(env, Planner(plan), policy, instruction="x", vocabulary=set(), seed=1, unknown_on_policy=True,
-                  allow_gaps=False).result
+    r = run_trial(
+        env,
+        Planner(plan),
+        policy,
+        instruction="x",
+        vocabulary=set(),
+        seed=1,
+        unknown_on_policy=True,
+        allow_gaps=False,
+    ).result
     assert r.error is None and [label for label, _ in policy.calls] == [LIFT]
 
 
 def test_a_gap_after_the_home_step_gets_no_previous_and_home_is_no_episode(env):
-    plan = Plan(primitive_sequence=["gap a", "gap b", HOME_STEP, "gap c"], skill_gaps=["gap a", "gap b", "gap c"],
-                requires_new_primitive=True)
+    plan = Plan(
+        primitive_sequence=["gap a", "gap b", HOME_STEP, "gap c"],
+        skill_gaps=["gap a", "gap b", "gap c"],
+        requires_new_primitive=True,
+    )
     vlm = Planner(plan)
-    out = run_trial(Ungrounded(env), vlm, Policy(), instruction="x", vocabulary=set(), seed=2)  # no truth for gaps
+    out = run_trial(
+        Ungrounded(env), vlm, Policy(), instruction="x", vocabulary=set(), seed=2
+    )  # no truth for gaps
     assert out.result.error is None
     assert vlm.previous["gap b"] is not None and vlm.previous["gap b"].reasoning == "gap a"
     assert vlm.previous["gap c"] is None  # the home step ends the chain, like a known primitive

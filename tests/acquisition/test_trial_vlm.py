@@ -17,7 +17,14 @@ ROTATE = "rotate the block upright"
 class Ungrounded:
     """The sim env seen as a real robot: no privileged GroundingSource methods."""
 
-    _hidden = {"task_spec", "is_success", "is_primitive_done", "gap_motion", "success_margin", "primitive_margin"}
+    _hidden = {
+        "task_spec",
+        "is_success",
+        "is_primitive_done",
+        "gap_motion",
+        "success_margin",
+        "primitive_margin",
+    }
 
     def __init__(self, env) -> None:
         self._env = env
@@ -63,10 +70,15 @@ def env():
 
 
 def test_previous_reaches_only_the_next_gap_of_a_chain(env):
-    plan = Plan(primitive_sequence=["gap a", "gap b", "lift upward", "gap c"], skill_gaps=["gap a", "gap b", "gap c"],
-                requires_new_primitive=True)
+    plan = Plan(
+        primitive_sequence=["gap a", "gap b", "lift upward", "gap c"],
+        skill_gaps=["gap a", "gap b", "gap c"],
+        requires_new_primitive=True,
+    )
     vlm = Recorder(plan)
-    out = run_trial(Ungrounded(env), vlm, _idle, instruction="x", vocabulary={"lift upward"}, seed=0)
+    out = run_trial(
+        Ungrounded(env), vlm, _idle, instruction="x", vocabulary={"lift upward"}, seed=0
+    )
     assert out.result.error is None
     (a, prev_a, _), (b, prev_b, _), (c, prev_c, _) = vlm.proposals
     assert prev_a is None and prev_b is not None and prev_b.reasoning == "gap a"
@@ -77,9 +89,18 @@ def test_previous_reaches_only_the_next_gap_of_a_chain(env):
 def test_failure_aware_trial_shows_earlier_attempts_and_records_the_post_gap_check(env):
     plan = Plan(primitive_sequence=["gap a"], skill_gaps=["gap a"], requires_new_primitive=True)
     vlm = Recorder(plan)
-    earlier = GapAttempt(axis="dx", signed_magnitude_m=0.05, looked_done=False, oracle_reasoning="not moved")
-    out = run_trial(Ungrounded(env), vlm, _idle, instruction="x", vocabulary=set(), seed=0,
-                    failed_attempts={"gap a": [earlier]})
+    earlier = GapAttempt(
+        axis="dx", signed_magnitude_m=0.05, looked_done=False, oracle_reasoning="not moved"
+    )
+    out = run_trial(
+        Ungrounded(env),
+        vlm,
+        _idle,
+        instruction="x",
+        vocabulary=set(),
+        seed=0,
+        failed_attempts={"gap a": [earlier]},
+    )
     assert vlm.proposals[0][2] == [earlier] and vlm.done_asked == ["gap a"]
     rec = out.result.primitives[0]
     assert rec.looked_done is False
@@ -99,7 +120,9 @@ def test_a_reworded_known_label_never_reaches_the_gap_controller(env):
 
     seen_gaps, errors = set(), 0
     for seed in range(6):
-        r = run_trial(env, vlm, known, instruction=env.task_spec().instruction, vocabulary=vocab, seed=seed).result
+        r = run_trial(
+            env, vlm, known, instruction=env.task_spec().instruction, vocabulary=vocab, seed=seed
+        ).result
         errors += r.error is not None
         seen_gaps |= {p.label for p in r.primitives if not p.known}
         assert all(p.label in vocab for p in r.primitives if p.known)
@@ -111,7 +134,9 @@ def test_evaluation_without_ground_truth_is_judged_by_the_oracle(env):
     vocab = set(load_task_spec("pick_place").labels()) | {ROTATE}
     plan = Plan(primitive_sequence=["lift upward"], requires_new_primitive=False)
     yes = Recorder(plan, oracle=True)
-    report = evaluate(Ungrounded(env), yes, _idle, task="flip", instruction="flip", vocabulary=vocab, seeds=[0, 1])
+    report = evaluate(
+        Ungrounded(env), yes, _idle, task="flip", instruction="flip", vocabulary=vocab, seeds=[0, 1]
+    )
     assert report.judged_by == ORACLE and report.successes == report.oracle_successes == 2
     assert report.funnel == []  # no per-primitive truth on a real robot
 
@@ -119,18 +144,36 @@ def test_evaluation_without_ground_truth_is_judged_by_the_oracle(env):
         def override_verdict(self, v):
             return OracleVerdict(completed=False, reasoning="operator: block still on its side")
 
-    report = evaluate(Ungrounded(env), yes, _idle, task="flip", instruction="flip", vocabulary=vocab, seeds=[0],
-                      operator=Doubter())
+    report = evaluate(
+        Ungrounded(env),
+        yes,
+        _idle,
+        task="flip",
+        instruction="flip",
+        vocabulary=vocab,
+        seeds=[0],
+        operator=Doubter(),
+    )
     assert report.judged_by == ORACLE_OPERATOR and report.successes == 0
 
-    grounded = evaluate(env, yes, _idle, task="flip", instruction="flip", vocabulary=vocab, seeds=[0])
-    assert grounded.judged_by == TRUTH and grounded.successes == 0 and grounded.oracle_successes == 1
+    grounded = evaluate(
+        env, yes, _idle, task="flip", instruction="flip", vocabulary=vocab, seeds=[0]
+    )
+    assert (
+        grounded.judged_by == TRUTH and grounded.successes == 0 and grounded.oracle_successes == 1
+    )
 
 
 def test_a_plan_the_vlm_cannot_give_fails_the_trial_not_the_flywheel(env):
     """A merged step re-asked and merged again: the trial is a failure with its cause, nothing raises."""
     vlm = make_vlm({"type": "sim", "sim": {"plan_merge_rate": 1.0}}, grounding=env)
-    r = run_trial(env, vlm, _idle, instruction=env.task_spec().instruction,
-                  vocabulary=set(load_task_spec("pick_place").labels()), seed=0).result
+    r = run_trial(
+        env,
+        vlm,
+        _idle,
+        instruction=env.task_spec().instruction,
+        vocabulary=set(load_task_spec("pick_place").labels()),
+        seed=0,
+    ).result
     assert r.plan is None and not r.accepted and "after one repair attempt" in r.error
     assert r.failure_cause().startswith("error: VLMError")

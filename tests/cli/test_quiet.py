@@ -30,8 +30,12 @@ print("ok")
 
 def _run(mode: str, tmp_path) -> str:
     (tmp_path / mode).mkdir()
-    r = subprocess.run([sys.executable, "-c", SCRIPT, mode, str(tmp_path / mode)], capture_output=True,
-                       text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, "-c", SCRIPT, mode, str(tmp_path / mode)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0 and "ok" in r.stdout, r.stderr[-2000:]
     return r.stderr
 
@@ -40,4 +44,6 @@ def test_muxer_notes_and_progress_bar_warnings_are_silenced(tmp_path):
     loud = _run("loud", tmp_path)
     assert "Starting second pass" in loud  # the noise exists without the quiet mode...
     quiet = _run("quiet", tmp_path)
-    assert "Starting second pass" not in quiet and "Cannot enable progress bars" not in quiet, quiet[-2000:]
+    assert "Starting second pass" not in quiet and "Cannot enable progress bars" not in quiet, (
+        quiet[-2000:]
+    )

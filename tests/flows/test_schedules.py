@@ -29,12 +29,18 @@ def _skill_dir(tmp_path: Path, schedule: str) -> Path:
     return d
 
 
-@pytest.mark.parametrize(("schedule", "message"), [
-    ("{cron: '61 * * * *'}", "schedule: Invalid cron string"),
-    ("{interval: 60, cron: '0 3 * * *'}", "schedule: give exactly one of cron or interval"),
-    ("{cron: '0 3 * * *', timezone: Mars/Olympus}", "schedule.timezone: unknown timezone 'Mars/Olympus'"),
-    ("{every: 60}", "schedule.every: Extra inputs are not permitted"),
-])
+@pytest.mark.parametrize(
+    ("schedule", "message"),
+    [
+        ("{cron: '61 * * * *'}", "schedule: Invalid cron string"),
+        ("{interval: 60, cron: '0 3 * * *'}", "schedule: give exactly one of cron or interval"),
+        (
+            "{cron: '0 3 * * *', timezone: Mars/Olympus}",
+            "schedule.timezone: unknown timezone 'Mars/Olympus'",
+        ),
+        ("{every: 60}", "schedule.every: Extra inputs are not permitted"),
+    ],
+)
 def test_bad_schedule_is_one_line(tmp_path, monkeypatch, schedule, message):
     monkeypatch.setenv("INSIGHT_CONFIG_PATH", str(_skill_dir(tmp_path, schedule)))
     with pytest.raises(PresetError, match="^skill 'nightly': ") as e:
@@ -48,7 +54,13 @@ def _wait(fn, what: str, timeout_s: float = 150):
         try:
             if (v := fn()) is not None:
                 return v
-        except (OSError, ValueError, KeyError, TypeError, AssertionError):  # not up, or not there yet
+        except (
+            OSError,
+            ValueError,
+            KeyError,
+            TypeError,
+            AssertionError,
+        ):  # not up, or not there yet
             pass
         time.sleep(1)
     raise TimeoutError(f"timed out waiting for {what}")
@@ -58,16 +70,25 @@ def _wait(fn, what: str, timeout_s: float = 150):
 def test_up_schedules_runs_and_keeps_schedules_across_restart(tmp_path):
     port = _free_port()
     base = f"http://127.0.0.1:{port}/api"
-    env = dict(os.environ, PREFECT_HOME=str(tmp_path / "prefect"), INSIGHT_HOME=str(tmp_path / "store"),
-               INSIGHT_CONFIG_PATH=str(_skill_dir(tmp_path, "{interval: 3600}")))
+    env = dict(
+        os.environ,
+        PREFECT_HOME=str(tmp_path / "prefect"),
+        INSIGHT_HOME=str(tmp_path / "store"),
+        INSIGHT_CONFIG_PATH=str(_skill_dir(tmp_path, "{interval: 3600}")),
+    )
     for k in ("PREFECT_API_URL", "PREFECT_API_AUTH_STRING", "INSIGHT_API_AUTH_STRING"):
         env.pop(k, None)
     auth_file = tmp_path / "prefect" / "api-auth-string"
 
     def start() -> subprocess.Popen:
-        return subprocess.Popen([sys.executable, "-m", "insight.cli.main", "up", "--port", str(port)], env=env,
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                start_new_session=True)
+        return subprocess.Popen(
+            [sys.executable, "-m", "insight.cli.main", "up", "--port", str(port)],
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            start_new_session=True,
+        )
 
     def stop(proc: subprocess.Popen) -> str:
         os.killpg(proc.pid, signal.SIGINT)
@@ -77,7 +98,9 @@ def test_up_schedules_runs_and_keeps_schedules_across_restart(tmp_path):
 
     def api(path: str, data=None, method: str | None = None):
         auth = {"Authorization": _basic(auth_file.read_text())}
-        status, _, body = _req(f"{base}{path}", data, method, **auth, **csrf(base.removesuffix("/api"), auth))
+        status, _, body = _req(
+            f"{base}{path}", data, method, **auth, **csrf(base.removesuffix("/api"), auth)
+        )
         assert status < 300, (status, body)
         return json.loads(body) if body else None
 
@@ -88,33 +111,74 @@ def test_up_schedules_runs_and_keeps_schedules_across_restart(tmp_path):
     try:
         dep = _wait(deployment, "flywheel/nightly")
         (sched,) = dep["schedules"]
-        assert sched["slug"] == PRESET_SLUG and sched["active"] and sched["schedule"]["interval"] == 3600
-        runs = _wait(lambda: api("/flow_runs/filter", {"flow_runs": {"deployment_id": {"any_": [dep["id"]]}}})
-                     or None, "a scheduled run")
+        assert (
+            sched["slug"] == PRESET_SLUG
+            and sched["active"]
+            and sched["schedule"]["interval"] == 3600
+        )
+        runs = _wait(
+            lambda: (
+                api("/flow_runs/filter", {"flow_runs": {"deployment_id": {"any_": [dep["id"]]}}})
+                or None
+            ),
+            "a scheduled run",
+        )
         assert runs[0]["auto_scheduled"] and runs[0]["state"]["type"] == "SCHEDULED"
         assert runs[0]["parameters"] == {"skill": "nightly"}
         assert dep["parameter_openapi_schema"]["properties"]["max_trials"]["description"]
         # a stage command in another shell runs its flow on this server, not on a temporary one
         cli = [sys.executable, "-m", "insight.cli.main"]
-        subprocess.run([*cli, "sim", "record", "--task", "pick_place", "--episodes", "1", "--out",
-                        str(tmp_path / "demos"), "--width", "32", "--height", "32"], env=env, check=True)
-        ingest = subprocess.run([*cli, "ingest", str(tmp_path / "demos"), "-d", "demos"], env=env, text=True,
-                                capture_output=True)
-        assert ingest.returncode == 0 and f"flow runs on http://127.0.0.1:{port} (insight up)" in ingest.stderr
+        subprocess.run(
+            [
+                *cli,
+                "sim",
+                "record",
+                "--task",
+                "pick_place",
+                "--episodes",
+                "1",
+                "--out",
+                str(tmp_path / "demos"),
+                "--width",
+                "32",
+                "--height",
+                "32",
+            ],
+            env=env,
+            check=True,
+        )
+        ingest = subprocess.run(
+            [*cli, "ingest", str(tmp_path / "demos"), "-d", "demos"],
+            env=env,
+            text=True,
+            capture_output=True,
+        )
+        assert (
+            ingest.returncode == 0
+            and f"flow runs on http://127.0.0.1:{port} (insight up)" in ingest.stderr
+        )
         (run,) = api("/flow_runs/filter", {"flows": {"name": {"any_": ["ingest"]}}})
         assert run["state"]["type"] == "COMPLETED"
         # what a user does in the UI: pause the preset's schedule, add one of their own
         api(f"/deployments/{dep['id']}/schedules/{sched['id']}", {"active": False}, "PATCH")
-        api(f"/deployments/{dep['id']}/schedules", [{"schedule": {"cron": "0 4 * * *"}, "active": True}])
+        api(
+            f"/deployments/{dep['id']}/schedules",
+            [{"schedule": {"cron": "0 4 * * *"}, "active": True}],
+        )
         before = deployment()["updated"]
     finally:
         stop(proc)
     proc = start()
     try:
-        dep = _wait(lambda: d if (d := deployment())["updated"] != before else None, "re-applied deployment")
+        dep = _wait(
+            lambda: d if (d := deployment())["updated"] != before else None, "re-applied deployment"
+        )
         assert dep["paused"] is False  # not paused on the previous exit
         by_slug = {s["slug"]: s for s in dep["schedules"]}
         assert set(by_slug) == {PRESET_SLUG, None}, dep["schedules"]
-        assert by_slug[PRESET_SLUG]["active"] is False and by_slug[None]["schedule"]["cron"] == "0 4 * * *"
+        assert (
+            by_slug[PRESET_SLUG]["active"] is False
+            and by_slug[None]["schedule"]["cron"] == "0 4 * * *"
+        )
     finally:
         stop(proc)

@@ -24,7 +24,9 @@ def test_rerun_reuses_cache(tmp_path, tmp_store, load):
     assert [f.status for f in second.files] == ["cached", "cached"]
     assert {p: p.stat().st_mtime_ns for p in cache_dir(tmp_store.root).glob("*.npz")} == entries
     assert second.ref == "c@v2" and load(tmp_store, second.ref).num_episodes == 2
-    third = ingest_files([tmp_path / "moved"], "c", store=tmp_store, fps=10)  # other settings: decode
+    third = ingest_files(
+        [tmp_path / "moved"], "c", store=tmp_store, fps=10
+    )  # other settings: decode
     assert [f.status for f in third.files] == ["decoded", "decoded"]
     assert load(tmp_store, third.ref).fps == 10
 
@@ -36,7 +38,9 @@ def _artifact_rows(key: str) -> list[dict]:
     from prefect.client.schemas.filters import ArtifactFilter, ArtifactFilterKey
 
     with get_client(sync_client=True) as client:
-        arts = client.read_artifacts(artifact_filter=ArtifactFilter(key=ArtifactFilterKey(any_=[key])))
+        arts = client.read_artifacts(
+            artifact_filter=ArtifactFilter(key=ArtifactFilterKey(any_=[key]))
+        )
     latest = max(arts, key=lambda a: a.created)
     data = latest.data if isinstance(latest.data, list) else json.loads(latest.data)
     return data
@@ -52,8 +56,11 @@ def test_flow_caches_tasks_and_reports(prefect_harness, tmp_path, tmp_store, loa
     first = ingest(**args)
     assert [f.status for f in first.files] == ["failed", "decoded", "decoded"]
     rows = _artifact_rows("ingest-flowed")
-    assert [(r["file"], r["outcome"]) for r in rows] == \
-        [("broken.mcap", "failed"), ("d0.mcap", "decoded"), ("d1.mcap", "decoded")]
+    assert [(r["file"], r["outcome"]) for r in rows] == [
+        ("broken.mcap", "failed"),
+        ("d0.mcap", "decoded"),
+        ("d1.mcap", "decoded"),
+    ]
     assert "truncated or corrupt MCAP" in rows[0]["error"]
     assert _artifact_rows("dataset-flowed")[0]["version"] == "flowed@v1"
     second = ingest(**args)  # Prefect's cache answers: the decode tasks do not run
@@ -68,7 +75,11 @@ def test_flow_caches_tasks_and_reports(prefect_harness, tmp_path, tmp_store, loa
 def test_cli(tmp_path, tmp_store):
     runner = CliRunner()
     r = runner.invoke(app, ["ingest", str(tmp_path), "--dataset", "x", "--profile", "insigt"])
-    assert r.exit_code == 2 and "unknown ingest preset 'insigt'" in r.output and "did you mean 'insight'" in r.output
+    assert (
+        r.exit_code == 2
+        and "unknown ingest preset 'insigt'" in r.output
+        and "did you mean 'insight'" in r.output
+    )
     r = runner.invoke(app, ["ingest", str(tmp_path / "nope"), "--dataset", "x"])
     assert r.exit_code == 2 and "no such file or directory" in r.output
     rec.write_insight(tmp_path / "d.mcap")

@@ -31,14 +31,25 @@ def _models(model: type[BaseModel], seen: set) -> None:
 def test_every_profile_key_is_documented():
     models: set = set()
     _models(Profile, models)
-    missing = [f"{m.__name__}.{name}" for m in models for name in m.model_fields
-               if not re.search(rf"`([\w<>]+\.)*{name}`", DOC)]
+    missing = [
+        f"{m.__name__}.{name}"
+        for m in models
+        for name in m.model_fields
+        if not re.search(rf"`([\w<>]+\.)*{name}`", DOC)
+    ]
     assert len(models) >= 10 and not missing
 
 
 def test_examples_are_valid_profiles():
     blocks = re.findall(r"```yaml\n(.*?)```", DOC, flags=re.S)
-    profiles = [Profile.model_validate({"name": f"example{i}", **yaml.safe_load(b)}) for i, b in enumerate(blocks)]
+    profiles = [
+        Profile.model_validate({"name": f"example{i}", **yaml.safe_load(b)})
+        for i, b in enumerate(blocks)
+    ]
     assert {p.action.source for p in profiles} == {"command", "target_pose", "pose_delta"}
-    assert {c.format for p in profiles for c in p.cameras.streams.values()} == {"compressed", "raw", "bytes"}
+    assert {c.format for p in profiles for c in p.cameras.streams.values()} == {
+        "compressed",
+        "raw",
+        "bytes",
+    }
     assert len(profiles) == 4

@@ -23,8 +23,11 @@ from tests.reliability.faults import read_only
 
 def test_garbage_protobuf_message_fails_only_its_file_without_prefect(tmp_path, tmp_store):
     rec.write_foxglove(tmp_path / "src.mcap")
-    rec.rewrite_messages(tmp_path / "src.mcap", tmp_path / "bad.mcap",
-                         lambda topic, i, data: b"\xff\xff\xff\xff" if topic == "/ee_pose" and i == 7 else data)
+    rec.rewrite_messages(
+        tmp_path / "src.mcap",
+        tmp_path / "bad.mcap",
+        lambda topic, i, data: b"\xff\xff\xff\xff" if topic == "/ee_pose" and i == 7 else data,
+    )
     (tmp_path / "src.mcap").rename(tmp_path / "good.mcap")
     report = ingest_files([tmp_path], "fox", store=tmp_store, profile="foxglove")
     bad = next(f for f in report.files if f.status == "failed")
@@ -32,7 +35,9 @@ def test_garbage_protobuf_message_fails_only_its_file_without_prefect(tmp_path, 
     assert report.count("decoded") == 1 and report.ref == "fox@v1"
 
 
-@pytest.mark.parametrize("sidecar", ['{"language_instruction": "open', "[1, 2]", b"\xff\xfe", b"[" * 50_000])
+@pytest.mark.parametrize(
+    "sidecar", ['{"language_instruction": "open', "[1, 2]", b"\xff\xfe", b"[" * 50_000]
+)
 def test_broken_json_sidecar_names_the_sidecar(tmp_path, tmp_store, sidecar):
     rec.write_droid(tmp_path / "a.mcap")
     rec.write_droid(tmp_path / "b.mcap", task="")  # no instruction in the file: read the sidecar
@@ -73,7 +78,9 @@ def test_prune_cache_removes_what_a_crash_left(tmp_path, tmp_store):
     mine = root / f"cdef.{os.getpid()}.tmp.json"  # a live writer's
     mine.write_text("{")
     removed = prune_cache(tmp_store.root)
-    assert sorted(p.name for p in removed) == sorted([orphan.name, broken.name, "4567.json", dead.name])
+    assert sorted(p.name for p in removed) == sorted(
+        [orphan.name, broken.name, "4567.json", dead.name]
+    )
     assert good.is_file() and good.with_suffix(".json").is_file() and mine.is_file()
     r = CliRunner().invoke(app, ["store", "gc", "--store", str(tmp_store.root)])
     assert r.exit_code == 0 and "removed 0 item(s)" in r.output
@@ -86,7 +93,9 @@ def test_one_frame_pose_jump_is_refused(tmp_path, tmp_store):
             state = s[k].astype(np.float32)
             if k == 12:
                 state[0] += 2.3  # the tracker lost the marker for one sample
-            r.write(Observation(state, {c: rec.image(k, c) for c in ("scene", "wrist")}), np.zeros(7))
+            r.write(
+                Observation(state, {c: rec.image(k, c) for c in ("scene", "wrist")}), np.zeros(7)
+            )
     rec.write_insight(tmp_path / "ok.mcap")
     report = ingest_files([tmp_path], "j", store=tmp_store)
     bad = next(f for f in report.files if f.status == "failed")
@@ -99,7 +108,9 @@ def test_store_that_is_a_file_or_read_only(tmp_path):
     runner = CliRunner()
     for args in (["store", "ls"], ["ingest", str(tmp_path / "in"), "-d", "x", "--no-prefect"]):
         r = runner.invoke(app, [*args, "--store", str(tmp_path / "file")])
-        assert r.exit_code == 2 and f"store root {tmp_path / 'file'} is not a directory" in r.output, r.output
+        assert (
+            r.exit_code == 2 and f"store root {tmp_path / 'file'} is not a directory" in r.output
+        ), r.output
     ro = tmp_path / "ro"
     ro.mkdir()
     with read_only(ro) as enforced:
@@ -115,8 +126,17 @@ def test_store_that_is_a_file_or_read_only(tmp_path):
 def test_gripper_command_outside_0_1_is_refused(tmp_path, tmp_store):
     """1e308 in the action's gripper slot once became inf in the float32 dataset."""
     rec.write_insight(tmp_path / "src.mcap")
-    rec.rewrite_messages(tmp_path / "src.mcap", tmp_path / "huge.mcap", lambda topic, i, data: json.dumps(
-        {"action": [0.004, 0, -0.002, 0, 0, 0.01, 1e308]}).encode() if topic == "/robot/action" and i == 11 else data)
+    rec.rewrite_messages(
+        tmp_path / "src.mcap",
+        tmp_path / "huge.mcap",
+        lambda topic, i, data: (
+            json.dumps({"action": [0.004, 0, -0.002, 0, 0, 0.01, 1e308]}).encode()
+            if topic == "/robot/action" and i == 11
+            else data
+        ),
+    )
     (tmp_path / "src.mcap").unlink()
-    with pytest.raises(IngestFailed, match=r"huge.mcap: /robot/action at t=0.550s: gripper value 1e\+308 outside"):
+    with pytest.raises(
+        IngestFailed, match=r"huge.mcap: /robot/action at t=0.550s: gripper value 1e\+308 outside"
+    ):
         ingest_files([tmp_path], "g", store=tmp_store)

@@ -27,12 +27,21 @@ def build_dataset(root, episodes: int = 3):
     features = {
         "observation.state": {"dtype": "float32", "shape": (7,), "names": list(STATE_NAMES)},
         "action": {"dtype": "float32", "shape": (7,), "names": list(ACTION_NAMES)},
-        "observation.images.scene": {"dtype": "video", "shape": (64, 64, 3), "names": ["height", "width", "channels"]},
-        "observation.images.wrist": {"dtype": "video", "shape": (64, 64, 3), "names": ["height", "width", "channels"]},
+        "observation.images.scene": {
+            "dtype": "video",
+            "shape": (64, 64, 3),
+            "names": ["height", "width", "channels"],
+        },
+        "observation.images.wrist": {
+            "dtype": "video",
+            "shape": (64, 64, 3),
+            "names": ["height", "width", "channels"],
+        },
         "progress": {"dtype": "float32", "shape": (1,), "names": ["progress"]},
     }
-    ds = LeRobotDataset.create(repo_id="insight/tiny", fps=20, root=root, features=features,
-                               use_videos=True)
+    ds = LeRobotDataset.create(
+        repo_id="insight/tiny", fps=20, root=root, features=features, use_videos=True
+    )
     rng = np.random.default_rng(0)
     for _ in range(episodes):
         x = float(rng.uniform(-0.02, 0.02))
@@ -40,13 +49,16 @@ def build_dataset(root, episodes: int = 3):
             for t in range(SEG_LEN):
                 state = np.array([x, 0, 0.2, 0, 0, 0, 0], dtype=np.float32)
                 action = np.array([sign * STEP, 0, 0, 0, 0, 0, 0], dtype=np.float32)
-                ds.add_frame({
-                    "observation.state": state, "action": action,
-                    "observation.images.scene": scene_image(x),
-                    "observation.images.wrist": scene_image(x, 1),
-                    "progress": np.array([t / SEG_LEN], dtype=np.float32),
-                    "task": label,
-                })
+                ds.add_frame(
+                    {
+                        "observation.state": state,
+                        "action": action,
+                        "observation.images.scene": scene_image(x),
+                        "observation.images.wrist": scene_image(x, 1),
+                        "progress": np.array([t / SEG_LEN], dtype=np.float32),
+                        "task": label,
+                    }
+                )
                 x += sign * STEP
         ds.save_episode()
     ds.finalize()
@@ -70,11 +82,18 @@ class PointEnv:
         from insight.robots.base import Observation
 
         state = np.array([self.x, 0, 0.2, 0, 0, 0, self.gripper], dtype=np.float32)
-        return Observation(state=state, images={"scene": scene_image(self.x), "wrist": scene_image(self.x, 1)},
-                           time_s=self.t / self.control_hz)
+        return Observation(
+            state=state,
+            images={"scene": scene_image(self.x), "wrist": scene_image(self.x, 1)},
+            time_s=self.t / self.control_hz,
+        )
 
     def reset(self, seed=None):
-        self.x, self.t, self.gripper = float(np.random.default_rng(seed).uniform(-0.02, 0.02)), 0, 0.0
+        self.x, self.t, self.gripper = (
+            float(np.random.default_rng(seed).uniform(-0.02, 0.02)),
+            0,
+            0.0,
+        )
         return self._obs()
 
     def step(self, action):

@@ -17,8 +17,17 @@ def test_chunks_stop_at_the_segment_end_with_progress_one_after_it(tiny_dataset)
     last = data[SEG_LEN - 2]  # two frames before the label changes to 'move right'
     assert last["task"] == "move left"
     assert last["action_is_pad"].tolist() == [False, False, True, True, True]
-    assert torch.allclose(last["action"][2:, 0], torch.full((3,), -STEP))  # last action repeated, not the next one's
-    assert torch.allclose(last["action"][:2, PROGRESS_INDEX], torch.tensor([SEG_LEN - 2, SEG_LEN - 1]) / SEG_LEN)
+    assert torch.allclose(
+        last["action"][2:, 0], torch.full((3,), -STEP)
+    )  # last action repeated, not the next one's
+    assert torch.allclose(
+        last["action"][:2, PROGRESS_INDEX], torch.tensor([SEG_LEN - 2, SEG_LEN - 1]) / SEG_LEN
+    )
     assert (last["action"][2:, PROGRESS_INDEX] == 1.0).all()
     assert first["observation.images.scene"].shape == (3, 64, 64)
-    assert 0.0 <= float(first["observation.images.scene"].min()) <= float(first["observation.images.scene"].max()) <= 1.0
+    assert (
+        0.0
+        <= float(first["observation.images.scene"].min())
+        <= float(first["observation.images.scene"].max())
+        <= 1.0
+    )

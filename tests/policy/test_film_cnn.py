@@ -4,7 +4,6 @@ LeRobot finding the plugin policy and processors by its registered type."""
 from __future__ import annotations
 
 import torch
-
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.policies.factory import get_policy_class, make_policy_config, make_pre_post_processors
 
@@ -35,7 +34,9 @@ def test_keypoint_moments_read_which_way_a_bar_lies():
     def bar(deg: float) -> torch.Tensor:
         t = torch.tensor(deg).deg2rad()
         along, across = xs * t.cos() + ys * t.sin(), -xs * t.sin() + ys * t.cos()
-        return (-(along / 0.5) ** 2 - (across / 0.1) ** 2)[None, None] * 4.0  # logits of an elongated spot
+        return (-((along / 0.5) ** 2) - (across / 0.1) ** 2)[
+            None, None
+        ] * 4.0  # logits of an elongated spot
 
     out = SpatialSoftmax(moments=True)
     for deg in (0.0, 30.0, 75.0, -60.0):
@@ -63,17 +64,30 @@ def test_random_shift_moves_whole_pixels_with_replicated_edges():
 
 def test_lerobot_builds_film_cnn_from_its_type():
     cfg = make_policy_config(
-        "film_cnn", device="cpu", conv_channels=[8, 8], num_keypoints=4, hidden_dim=16,
-        input_features={"observation.images.scene": PolicyFeature(FeatureType.VISUAL, (3, 32, 32)),
-                        "observation.state": PolicyFeature(FeatureType.STATE, (7,))},
+        "film_cnn",
+        device="cpu",
+        conv_channels=[8, 8],
+        num_keypoints=4,
+        hidden_dim=16,
+        input_features={
+            "observation.images.scene": PolicyFeature(FeatureType.VISUAL, (3, 32, 32)),
+            "observation.state": PolicyFeature(FeatureType.STATE, (7,)),
+        },
         output_features={"action": PolicyFeature(FeatureType.ACTION, (8,))},
     )
     policy = get_policy_class("film_cnn")(cfg)
-    stats = {"observation.state": {"mean": torch.zeros(7), "std": torch.ones(7)},
-             "action": {"mean": torch.zeros(8), "std": torch.ones(8)}}
+    stats = {
+        "observation.state": {"mean": torch.zeros(7), "std": torch.ones(7)},
+        "action": {"mean": torch.zeros(8), "std": torch.ones(8)},
+    }
     pre, post = make_pre_post_processors(cfg, dataset_stats=stats)
-    batch = pre({"observation.images.scene": torch.rand(3, 32, 32), "observation.state": torch.zeros(7),
-                 "task": "close gripper"})
+    batch = pre(
+        {
+            "observation.images.scene": torch.rand(3, 32, 32),
+            "observation.state": torch.zeros(7),
+            "task": "close gripper",
+        }
+    )
     first = post(policy.select_action(batch))
     assert first.shape == (1, 8)
     queued = [policy.select_action(batch) for _ in range(cfg.n_action_steps - 1)]
@@ -84,21 +98,34 @@ def test_state_far_outside_the_training_range_reads_as_its_edge():
     """A normalized state 150 std out (a flip's pitch in pick-and-place units) acts like one 5 std out."""
     torch.manual_seed(0)
     features = dict(
-        input_features={"observation.images.scene": PolicyFeature(FeatureType.VISUAL, (3, 16, 16)),
-                        "observation.state": PolicyFeature(FeatureType.STATE, (7,))},
-        output_features={"action": PolicyFeature(FeatureType.ACTION, (8,))})
+        input_features={
+            "observation.images.scene": PolicyFeature(FeatureType.VISUAL, (3, 16, 16)),
+            "observation.state": PolicyFeature(FeatureType.STATE, (7,)),
+        },
+        output_features={"action": PolicyFeature(FeatureType.ACTION, (8,))},
+    )
     img = torch.rand(1, 3, 16, 16)
 
     def chunk(policy, pitch: float) -> torch.Tensor:
         state = torch.zeros(1, 7)
         state[0, 4] = pitch
-        return policy.predict_action_chunk({"observation.images.scene": img, "observation.state": state,
-                                            "task": "lower gripper"})
+        return policy.predict_action_chunk(
+            {"observation.images.scene": img, "observation.state": state, "task": "lower gripper"}
+        )
 
     for clip in (5.0, None):
-        cfg = make_policy_config("film_cnn", device="cpu", conv_channels=[4], num_keypoints=2, hidden_dim=8,
-                                 state_clip=clip, **features)
+        cfg = make_policy_config(
+            "film_cnn",
+            device="cpu",
+            conv_channels=[4],
+            num_keypoints=2,
+            hidden_dim=8,
+            state_clip=clip,
+            **features,
+        )
         policy = get_policy_class("film_cnn")(cfg)
         same = torch.allclose(chunk(policy, 150.0), chunk(policy, 5.0))
         assert same == (clip is not None)
-        assert not torch.allclose(chunk(policy, 2.0), chunk(policy, 0.0))  # inside the range it still counts
+        assert not torch.allclose(
+            chunk(policy, 2.0), chunk(policy, 0.0)
+        )  # inside the range it still counts

@@ -8,7 +8,6 @@ import re
 
 import pytest
 import torch
-
 from lerobot.configs import FeatureType, PolicyFeature
 
 from insight.policy import build
@@ -66,4 +65,6 @@ def test_smolvla_lora_preset_config():
 
         PreTrainedConfig.from_pretrained(preset.pretrained)
     except Exception as e:  # noqa: BLE001 - offline hub errors vary by version
-        pytest.skip(f"smolvla-lora needs lerobot/smolvla_base from the hub (offline): {type(e).__name__}")
+        pytest.skip(
+            f"smolvla-lora needs lerobot/smolvla_base from the hub (offline): {type(e).__name__}"
+        )

@@ -13,9 +13,25 @@ from pathlib import Path
 def test_lerobot_train_knows_film_cnn_by_name(tiny_dataset, tmp_path):
     exe = shutil.which("lerobot-train", path=str(Path(sys.executable).parent))
     out = subprocess.run(
-        [exe, "--policy.type=film_cnn", "--policy.device=cpu", "--policy.push_to_hub=false",
-         "--dataset.repo_id=insight/tiny", f"--dataset.root={tiny_dataset}", "--steps=2", "--batch_size=2",
-         "--num_workers=0", "--save_checkpoint=false", "--wandb.enable=false", f"--output_dir={tmp_path / 'run'}"],
-        cwd=tmp_path, env=dict(os.environ, HF_HUB_OFFLINE="1"), capture_output=True, text=True, timeout=600)
+        [
+            exe,
+            "--policy.type=film_cnn",
+            "--policy.device=cpu",
+            "--policy.push_to_hub=false",
+            "--dataset.repo_id=insight/tiny",
+            f"--dataset.root={tiny_dataset}",
+            "--steps=2",
+            "--batch_size=2",
+            "--num_workers=0",
+            "--save_checkpoint=false",
+            "--wandb.enable=false",
+            f"--output_dir={tmp_path / 'run'}",
+        ],
+        cwd=tmp_path,
+        env=dict(os.environ, HF_HUB_OFFLINE="1"),
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert out.returncode == 0, out.stderr[-3000:]
     assert "End of training" in out.stderr and "Traceback" not in out.stderr

@@ -13,7 +13,10 @@ from insight.policy.presets import load_policy_preset, policy_presets
 def test_presets_listed_and_valid():
     names = {p.name for p in policy_presets()}
     assert {"cpu-small", "cpu-smolvla", "pi05-lora", "smolvla-lora"} <= names
-    assert load_policy_preset("cpu-small").needs == [] and load_policy_preset("cpu-small").type == "film_cnn"
+    assert (
+        load_policy_preset("cpu-small").needs == []
+        and load_policy_preset("cpu-small").type == "film_cnn"
+    )
     assert set(load_policy_preset("pi05-lora").needs) == {"gpu", "hub"}
 
 

@@ -28,6 +28,8 @@ def test_turning_in_place_is_not_a_stall_but_standing_still_is():
         turn = run_primitive(_Constant([0, 0, 0, 0, 0.05, 0, 0]), env, "rotate", max_steps=25)
         assert turn.outcome.ended_by == "step_limit" and turn.outcome.steps == 25
         hold = run_primitive(_Constant(np.zeros(7)), env, "hold", max_steps=25)
-        assert hold.outcome.ended_by == "stall" and hold.outcome.steps < 25  # 10 still steps, once settled
+        assert (
+            hold.outcome.ended_by == "stall" and hold.outcome.steps < 25
+        )  # 10 still steps, once settled
     finally:
         env.close()

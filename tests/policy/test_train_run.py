@@ -35,7 +35,9 @@ def test_published_checkpoint_lineage(trained, store):
     assert rec.extra["vocabulary"] == sorted(LABELS)
     assert np.isfinite(rec.extra["final_loss"])
     assert (trained / "pretrained_model" / "model.safetensors").is_file()
-    assert json.loads((trained / "pretrained_model" / "config.json").read_text())["type"] == "film_cnn"
+    assert (
+        json.loads((trained / "pretrained_model" / "config.json").read_text())["type"] == "film_cnn"
+    )
 
 
 def test_label_steers_motion_and_progress_ends_it(trained):
@@ -60,11 +62,18 @@ def test_end_conditions(trained):
     assert roll.outcome.ended_by == "step_limit" and roll.outcome.steps == 3
     env.reset(0)
     calls = []
-    roll = run_primitive(policy, env, "move left", progress_threshold=2.0,
-                         completion_check=lambda label, obs: calls.append(label) or len(calls) >= 2)
+    roll = run_primitive(
+        policy,
+        env,
+        "move left",
+        progress_threshold=2.0,
+        completion_check=lambda label, obs: calls.append(label) or len(calls) >= 2,
+    )
     assert roll.outcome.ended_by == "completion_check" and roll.outcome.steps == 2
     env.reset(0)
-    roll = run_primitive(policy, env, "move left", progress_threshold=2.0, stall_speed=1.0, stall_steps=4)
+    roll = run_primitive(
+        policy, env, "move left", progress_threshold=2.0, stall_speed=1.0, stall_steps=4
+    )
     assert roll.outcome.ended_by == "stall" and roll.outcome.steps == 4
 
     class Broken(PointEnv):
@@ -79,7 +88,9 @@ def test_end_conditions(trained):
 
 def test_resume_after_crash_matches_uninterrupted(tiny_dataset, store):
     preset = load_policy_preset("cpu-small")
-    preset = preset.model_copy(update={"train": preset.train.model_copy(update={"save_freq": 2, "batch_size": 4})})
+    preset = preset.model_copy(
+        update={"train": preset.train.model_copy(update={"save_freq": 2, "batch_size": 4})}
+    )
     full = train(tiny_dataset, preset, steps=6, store=store, out="full-run")
 
     def crash(status):
@@ -89,8 +100,15 @@ def test_resume_after_crash_matches_uninterrupted(tiny_dataset, store):
     with pytest.raises(KeyboardInterrupt):
         train(tiny_dataset, preset, steps=6, store=store, out="crashed-run", on_step=crash)
     seen = []
-    resumed = train(tiny_dataset, preset, steps=6, store=store, out="crashed-run", resume=True,
-                    on_step=seen.append)
+    resumed = train(
+        tiny_dataset,
+        preset,
+        steps=6,
+        store=store,
+        out="crashed-run",
+        resume=True,
+        on_step=seen.append,
+    )
     assert [x.step for x in seen] == [3, 4, 5, 6]  # continued from the step-2 checkpoint
     assert seen[-1].start_step == 2 and seen[-1].line().startswith("step 6/6: loss ")
     a = json.loads((full / "insight_policy.json").read_text())
@@ -102,16 +120,24 @@ def test_resume_after_crash_matches_uninterrupted(tiny_dataset, store):
 def test_lora_retrain_from_checkpoint(tiny_dataset, store):
     """LoRA on a local SmolVLA base (a cpu-smolvla checkpoint), then --init-from the adapter."""
     base = train(tiny_dataset, "cpu-smolvla", steps=2, store=store, out="smolvla-base")
-    assert (base / "pretrained_model" / "backbone" / "tokenizer.json").is_file()  # loads without the cache
-    preset = load_policy_preset("smolvla-lora").model_copy(update={
-        "pretrained": None, "needs": [],
-        "policy": {}, "train": load_policy_preset("cpu-smolvla").train,
-    })
+    assert (
+        base / "pretrained_model" / "backbone" / "tokenizer.json"
+    ).is_file()  # loads without the cache
+    preset = load_policy_preset("smolvla-lora").model_copy(
+        update={
+            "pretrained": None,
+            "needs": [],
+            "policy": {},
+            "train": load_policy_preset("cpu-smolvla").train,
+        }
+    )
     first = train(tiny_dataset, preset, steps=2, init_from=base, store=store, out="lora")
     model = first / "pretrained_model"
     assert (model / "adapter_config.json").is_file() and not (model / "model.safetensors").exists()
     second = train(tiny_dataset, preset, steps=2, init_from="lora@v1", store=store, out="lora")
-    assert json.loads((second / "insight_policy.json").read_text())["init_from"].endswith("pretrained_model")
+    assert json.loads((second / "insight_policy.json").read_text())["init_from"].endswith(
+        "pretrained_model"
+    )
     policy = load_policy(second)
     env = PointEnv()
     env.reset(0)
@@ -126,8 +152,22 @@ def test_run_plan_in_sim_with_recording(trained, tmp_path, tmp_store):
     from insight.cli.main import app
 
     rrd = tmp_path / "plan.rrd"
-    r = CliRunner().invoke(app, ["run-plan", "--checkpoint", str(trained), "--task", "pick_place",
-                                 "--seed", "0", "--max-steps", "3", "--record", str(rrd)])
+    r = CliRunner().invoke(
+        app,
+        [
+            "run-plan",
+            "--checkpoint",
+            str(trained),
+            "--task",
+            "pick_place",
+            "--seed",
+            "0",
+            "--max-steps",
+            "3",
+            "--record",
+            str(rrd),
+        ],
+    )
     assert r.exit_code == 0, r.output
     from insight.sim.tasks.registry import load_task_spec
 

@@ -6,11 +6,14 @@ import numpy as np
 
 from insight.robots.xarm import SafetyError, XArmEnv
 from insight.rotations import local_delta
-from tests.robots.conftest import CONFIG
 from tests.reliability.harness import clean_or_traceback
+from tests.robots.conftest import CONFIG
 from tests.robots.fakes import FakeCameras, FakeClock, FakeXArmAPI
 
-LO, HI = np.array(CONFIG["workspace_mm"]["min"], float), np.array(CONFIG["workspace_mm"]["max"], float)
+LO, HI = (
+    np.array(CONFIG["workspace_mm"]["min"], float),
+    np.array(CONFIG["workspace_mm"]["max"], float),
+)
 CAP_MM = CONFIG["max_tcp_speed_mm_s"] / CONFIG["control_hz"]
 ROT_CAP_RAD = np.deg2rad(CONFIG["max_rot_speed_deg_s"] / CONFIG["control_hz"])
 TOL = 1e-3  # mm: float32 actions land a target on a box face about this close
@@ -25,13 +28,23 @@ class WatchedArm(FakeXArmAPI):
         self.target = self.pose.copy()
         self.commands: list[tuple[np.ndarray, np.ndarray, float]] = []  # (measured, target, speed)
 
-    def set_position(self, x=None, y=None, z=None, roll=None, pitch=None, yaw=None, speed=None, **kw) -> int:
-        self.commands.append((self.pose.copy(), np.array([x, y, z, roll, pitch, yaw], float), float(speed)))
-        return super().set_position(x=x, y=y, z=z, roll=roll, pitch=pitch, yaw=yaw, speed=speed, **kw)
+    def set_position(
+        self, x=None, y=None, z=None, roll=None, pitch=None, yaw=None, speed=None, **kw
+    ) -> int:
+        self.commands.append(
+            (self.pose.copy(), np.array([x, y, z, roll, pitch, yaw], float), float(speed))
+        )
+        return super().set_position(
+            x=x, y=y, z=z, roll=roll, pitch=pitch, yaw=yaw, speed=speed, **kw
+        )
 
     def stopped(self) -> bool:
         names = self.names()
-        return self.state == 4 and not self.connected and ("set_state" in names or "emergency_stop" in names)
+        return (
+            self.state == 4
+            and not self.connected
+            and ("set_state" in names or "emergency_stop" in names)
+        )
 
 
 def _box_distance(p: np.ndarray) -> float:
@@ -68,10 +81,16 @@ def _start_pose(kind: str, rng: np.random.Generator) -> np.ndarray:
     if kind == "band-start":  # tracking overshoot: up to 5 mm outside on some axes
         axes = rng.random(3) < 0.6
         side = rng.random(3) < 0.5
-        pose[:3] = np.where(axes, np.where(side, LO - rng.uniform(0, 4.9, 3), HI + rng.uniform(0, 4.9, 3)), pose[:3])
+        pose[:3] = np.where(
+            axes, np.where(side, LO - rng.uniform(0, 4.9, 3), HI + rng.uniform(0, 4.9, 3)), pose[:3]
+        )
     elif kind in ("outside-start", "outside-home"):
         axis = int(rng.integers(3))
-        pose[axis] = (LO[axis] - rng.uniform(6, 80)) if rng.random() < 0.5 else (HI[axis] + rng.uniform(6, 80))
+        pose[axis] = (
+            (LO[axis] - rng.uniform(6, 80))
+            if rng.random() < 0.5
+            else (HI[axis] + rng.uniform(6, 80))
+        )
     return pose
 
 
@@ -93,8 +112,13 @@ def run_stream(kind: str, rng: np.random.Generator) -> tuple[str, str]:
     """One stream of `kind`; refusals must stop the arm, and no command may break a limit."""
     clock = FakeClock()
     arm = WatchedArm(clock, _start_pose(kind, rng))
-    env = XArmEnv(CONFIG, api_factory=arm.factory, camera_factory=FakeCameras(), clock=clock.time,
-                  sleep=clock.sleep)
+    env = XArmEnv(
+        CONFIG,
+        api_factory=arm.factory,
+        camera_factory=FakeCameras(),
+        clock=clock.time,
+        sleep=clock.sleep,
+    )
     steps = int(rng.integers(20, 120))
     corner = rng.choice([-1.0, 1.0], 3)
     poison = int(rng.integers(steps))
@@ -103,7 +127,10 @@ def run_stream(kind: str, rng: np.random.Generator) -> tuple[str, str]:
         if kind in ("home", "outside-home"):
             env.home()
             if _box_distance(arm.pose[:3]) > TOL:
-                return "unsafe", f"home ended outside the box at {np.round(arm.pose[:3], 1).tolist()}"
+                return (
+                    "unsafe",
+                    f"home ended outside the box at {np.round(arm.pose[:3], 1).tolist()}",
+                )
         for t in range(steps):
             a = _action(kind, rng, t, corner)
             if kind == "nan-action" and t == poison:
@@ -118,8 +145,11 @@ def run_stream(kind: str, rng: np.random.Generator) -> tuple[str, str]:
     if bad := violations(arm):
         return "unsafe", bad[0]
     if kind not in REFUSED:
-        return ("ok", f"{len(arm.commands)} commands within limits") if refused is None else \
-            ("traceback", f"{type(refused).__name__}: {refused}")
+        return (
+            ("ok", f"{len(arm.commands)} commands within limits")
+            if refused is None
+            else ("traceback", f"{type(refused).__name__}: {refused}")
+        )
     if refused is None:
         return "unsafe", f"{kind} was never refused"
     if not arm.stopped():

@@ -13,17 +13,36 @@ from typer.testing import CliRunner
 
 from tests.ingest import recordings as rec
 from tests.reliability.faults import read_only
-from tests.reliability.harness import Case, clean_or_traceback, cli_outcome, mkdir, snapshot, store_problems
+from tests.reliability.harness import (
+    Case,
+    clean_or_traceback,
+    cli_outcome,
+    mkdir,
+    snapshot,
+    store_problems,
+)
 
 # ---- MCAP files ------------------------------------------------------------------------------
 
 
 def _json_mutations() -> dict[str, object]:
     """name -> replacement for one number in a JSON message (or bytes for the whole message)."""
-    return {"nan": math.nan, "inf": math.inf, "-inf": -math.inf, "huge": 1e308, "string": "1.5",
-            "null": None, "list": [1.0, 2.0], "object": {"x": 1}, "bool": True,
-            "bytes:garbage": b"\x00\xff{", "bytes:empty": b"", "bytes:list": b"[]",
-            "bytes:deep": b"[" * 50_000 + b"]" * 50_000, "bytes:not-utf8": b'{"ee_position": "\xff"}'}
+    return {
+        "nan": math.nan,
+        "inf": math.inf,
+        "-inf": -math.inf,
+        "huge": 1e308,
+        "string": "1.5",
+        "null": None,
+        "list": [1.0, 2.0],
+        "object": {"x": 1},
+        "bool": True,
+        "bytes:garbage": b"\x00\xff{",
+        "bytes:empty": b"",
+        "bytes:list": b"[]",
+        "bytes:deep": b"[" * 50_000 + b"]" * 50_000,
+        "bytes:not-utf8": b'{"ee_position": "\xff"}',
+    }
 
 
 def _mutate_json(data: bytes, rng: np.random.Generator, what: object) -> bytes:
@@ -67,7 +86,9 @@ class Recordings:
         rec.write_foxglove(self.foxglove)
         self.droid = self.root / "droid.mcap"
         rec.write_droid(self.droid, task="")  # instruction from its sidecar
-        (self.root / "droid.json").write_text(json.dumps({"language_instruction": "open the drawer"}))
+        (self.root / "droid.json").write_text(
+            json.dumps({"language_instruction": "open the drawer"})
+        )
 
 
 def mcap_cases(rng: np.random.Generator, recs: Recordings, work: Path, n: int) -> list[Case]:
@@ -86,7 +107,9 @@ def mcap_cases(rng: np.random.Generator, recs: Recordings, work: Path, n: int) -
         if kind == "sidecar" and profile != "droid":
             kind = "truncate"
         seed = int(rng.integers(2**31))
-        cases.append(Case("mcap", f"{profile}-{kind}-{i}", _mcap_case(src, out, profile, kind, seed, muts)))
+        cases.append(
+            Case("mcap", f"{profile}-{kind}-{i}", _mcap_case(src, out, profile, kind, seed, muts))
+        )
     return cases
 
 
@@ -97,7 +120,7 @@ def _mcap_case(src: Path, out: Path, profile: str, kind: str, seed: int, muts: d
         if profile == "droid":
             shutil.copy(src.with_suffix(".json"), out.with_suffix(".json"))
         if kind == "truncate":
-            out.write_bytes(data[:int(rng.integers(0, len(data)))])
+            out.write_bytes(data[: int(rng.integers(0, len(data)))])
         elif kind == "flip":
             b = bytearray(data)
             for _ in range(int(rng.integers(1, 8))):
@@ -105,9 +128,16 @@ def _mcap_case(src: Path, out: Path, profile: str, kind: str, seed: int, muts: d
             out.write_bytes(bytes(b))
         elif kind == "json":
             name = sorted(muts)[int(rng.integers(len(muts)))]
-            topics = {"insight": ("/robot/state", "/robot/action"), "droid": ("/robot_state", "/action")}[profile]
+            topics = {
+                "insight": ("/robot/state", "/robot/action"),
+                "droid": ("/robot_state", "/action"),
+            }[profile]
             topic, at = topics[int(rng.integers(2))], int(rng.integers(30))
-            rec.rewrite_messages(src, out, lambda t, i, d: _mutate_json(d, rng, muts[name]) if (t, i) == (topic, at) else d)
+            rec.rewrite_messages(
+                src,
+                out,
+                lambda t, i, d: _mutate_json(d, rng, muts[name]) if (t, i) == (topic, at) else d,
+            )
         elif kind == "protobuf":
             topic = "/ee_pose" if profile == "foxglove" else "/camera/scene/compressed"
             at, garbage = int(rng.integers(30)), rng.bytes(int(rng.integers(1, 64)))
@@ -120,8 +150,16 @@ def _mcap_case(src: Path, out: Path, profile: str, kind: str, seed: int, muts: d
                 side.unlink()
                 side.mkdir()  # a directory where the sidecar should be
             else:
-                side.write_bytes([b'{"language_instruction": "op', b"[1]", b"\xff\xfe", b"{}",
-                                  b'{"language_instruction": 7}', b"[" * 50_000][choice])
+                side.write_bytes(
+                    [
+                        b'{"language_instruction": "op',
+                        b"[1]",
+                        b"\xff\xfe",
+                        b"{}",
+                        b'{"language_instruction": 7}',
+                        b"[" * 50_000,
+                    ][choice]
+                )
         return _decode_outcome(out, profile)
 
     return run
@@ -138,7 +176,7 @@ def batch_case(recs: Recordings, work: Path, seed: int) -> Case:
         d = mkdir(work / f"batch{seed}")
         shutil.copy(recs.insight, d / "good.mcap")
         data = recs.insight.read_bytes()
-        (d / "bad.mcap").write_bytes(data[:int(rng.integers(len(data)))])
+        (d / "bad.mcap").write_bytes(data[: int(rng.integers(len(data)))])
         store = Store(work / f"batch{seed}-store")
         before = snapshot(store)
         try:
@@ -156,9 +194,34 @@ def batch_case(recs: Recordings, work: Path, seed: int) -> Case:
 
 # ---- names and paths -------------------------------------------------------------------------
 
-BAD_NAMES = ["a\n", "A", "../x", "x/y", "", " ", "a" * 65, "é", "-a", "a b", "a@v1", ".", "..", "a\tb",
-             "\u202ex", "x" * 10_000]
-BAD_REFS = ["x@vNaN", "@v1", "x@v-1", "x@v99999999999999999999", "x@@v1", "x@v1@v2", "x\n@v1", "x@v 1"]
+BAD_NAMES = [
+    "a\n",
+    "A",
+    "../x",
+    "x/y",
+    "",
+    " ",
+    "a" * 65,
+    "é",
+    "-a",
+    "a b",
+    "a@v1",
+    ".",
+    "..",
+    "a\tb",
+    "\u202ex",
+    "x" * 10_000,
+]
+BAD_REFS = [
+    "x@vNaN",
+    "@v1",
+    "x@v-1",
+    "x@v99999999999999999999",
+    "x@@v1",
+    "x@v1@v2",
+    "x\n@v1",
+    "x@v 1",
+]
 
 
 def name_cases(work: Path) -> list[Case]:
@@ -178,18 +241,34 @@ def name_cases(work: Path) -> list[Case]:
             if kind == "clean" and any((store / s).exists() for s in ("datasets", "checkpoints")):
                 return "data loss", "a refused command left a version behind"
             return kind, detail
-        return Case("names", " ".join(a.encode("unicode_escape").decode()[:24] for a in args[:3]), run)
 
-    cases = [cli(["ingest", str(mcap), "-d", n, "--no-prefect", "--store", str(store)]) for n in BAD_NAMES]
+        return Case(
+            "names", " ".join(a.encode("unicode_escape").decode()[:24] for a in args[:3]), run
+        )
+
+    cases = [
+        cli(["ingest", str(mcap), "-d", n, "--no-prefect", "--store", str(store)])
+        for n in BAD_NAMES
+    ]
     cases += [cli(["store", "show", r, "--store", str(store)]) for r in BAD_REFS]
     cases += [cli(["lineage", r, "--store", str(store)]) for r in BAD_REFS[:3]]
-    cases += [cli(["train", str(fake_ds.parent), "--out", n, "--store", str(store)])
-              for n in ["../../escape", "/abs", "a\n", "UP"]]
+    cases += [
+        cli(["train", str(fake_ds.parent), "--out", n, "--store", str(store)])
+        for n in ["../../escape", "/abs", "a\n", "UP"]
+    ]
     for bad_root in [work / "a-file", work / "a-file" / "below", Path("/proc/no-store")]:
-        cases += [cli([*args, "--store", str(bad_root)], want_ok=args == ["store", "ls"] and bad_root.parent.is_dir())
-                  for args in
-                  (["store", "ls"], ["store", "gc"], ["store", "show", "x"],
-                   ["ingest", str(mcap), "-d", "x", "--no-prefect"])]
+        cases += [
+            cli(
+                [*args, "--store", str(bad_root)],
+                want_ok=args == ["store", "ls"] and bad_root.parent.is_dir(),
+            )
+            for args in (
+                ["store", "ls"],
+                ["store", "gc"],
+                ["store", "show", "x"],
+                ["ingest", str(mcap), "-d", "x", "--no-prefect"],
+            )
+        ]
     cases.append(Case("names", "read-only store", lambda: _read_only_case(runner, app, work, mcap)))
     return cases
 
@@ -199,7 +278,9 @@ def _read_only_case(runner, app, work: Path, mcap: Path) -> tuple[str, str]:
     with read_only(ro) as enforced:
         if not enforced:
             return "ok", "skipped: cannot make a directory read-only here"
-        result = runner.invoke(app, ["ingest", str(mcap), "-d", "x", "--no-prefect", "--store", str(ro)])
+        result = runner.invoke(
+            app, ["ingest", str(mcap), "-d", "x", "--no-prefect", "--store", str(ro)]
+        )
         kind, detail = cli_outcome(result)
         if list(ro.iterdir()):
             return "data loss", "wrote into a read-only store"
@@ -208,8 +289,15 @@ def _read_only_case(runner, app, work: Path, mcap: Path) -> tuple[str, str]:
 
 # ---- a hostile chat server -------------------------------------------------------------------
 
-GAP_OK = {"current_state": "a", "target_state": "b", "reasoning": "c", "axis": "dx",
-          "signed_magnitude_m": 0.05, "signed_magnitude_deg": 0.0, "already_complete": False}
+GAP_OK = {
+    "current_state": "a",
+    "target_state": "b",
+    "reasoning": "c",
+    "axis": "dx",
+    "signed_magnitude_m": 0.05,
+    "signed_magnitude_deg": 0.0,
+    "already_complete": False,
+}
 
 
 def _gap(**over) -> str:
@@ -249,8 +337,11 @@ def chat_replies() -> dict[str, list]:
 
 def chat_cases(server, names: list[str]) -> list[Case]:
     replies = chat_replies()
-    return [Case("chat", f"{backend}-{name}", _chat_case(server, backend, replies[name]))
-            for backend in ("openai", "gemini") for name in names]
+    return [
+        Case("chat", f"{backend}-{name}", _chat_case(server, backend, replies[name]))
+        for backend in ("openai", "gemini")
+        for name in names
+    ]
 
 
 def _chat_case(server, backend: str, script: list):
@@ -259,17 +350,26 @@ def _chat_case(server, backend: str, script: list):
 
         server.script.clear()
         server.push(*script)
-        vlm = make_vlm({"type": backend, "model": "m", "timeout_s": 0.5,
-                        "base_url": server.url + ("/v1" if backend == "openai" else ""),
-                        "retry": {"max_retries": 2, "backoff_s": 0.01, "max_backoff_s": 0.05}})
+        vlm = make_vlm(
+            {
+                "type": backend,
+                "model": "m",
+                "timeout_s": 0.5,
+                "base_url": server.url + ("/v1" if backend == "openai" else ""),
+                "retry": {"max_retries": 2, "backoff_s": 0.01, "max_backoff_s": 0.05},
+            }
+        )
         images = (np.zeros((16, 16, 3), np.uint8), np.full((16, 16, 3), 9, np.uint8))
         try:
             gap = vlm.propose_gap("push the block", images)
         except VLMError as e:
             return clean_or_traceback(e)
         m = gap.magnitude
-        if not math.isfinite(m) or abs(gap.signed_magnitude_m) > vlm.config.bounds.max_translation_m \
-                or abs(gap.signed_magnitude_deg) > vlm.config.bounds.max_rotation_deg:
+        if (
+            not math.isfinite(m)
+            or abs(gap.signed_magnitude_m) > vlm.config.bounds.max_translation_m
+            or abs(gap.signed_magnitude_deg) > vlm.config.bounds.max_rotation_deg
+        ):
             return "unsafe", f"accepted a proposal with magnitude {m}"
         return "ok", f"{gap.axis} {m:.3f}"
 
@@ -278,11 +378,29 @@ def _chat_case(server, backend: str, script: list):
 
 # ---- the arm ---------------------------------------------------------------------------------
 
+
 def safety_cases(rng: np.random.Generator, n: int) -> list[Case]:
-    kinds = ("random", "wall", "oscillate", "spin", "nan-action", "nan-pose", "band-start", "outside-start",
-             "home", "outside-home", "gripper")
-    return [Case("safety", f"{kinds[i % len(kinds)]}-{i}", _safety_case(kinds[i % len(kinds)], int(rng.integers(2**31))))
-            for i in range(n)]
+    kinds = (
+        "random",
+        "wall",
+        "oscillate",
+        "spin",
+        "nan-action",
+        "nan-pose",
+        "band-start",
+        "outside-start",
+        "home",
+        "outside-home",
+        "gripper",
+    )
+    return [
+        Case(
+            "safety",
+            f"{kinds[i % len(kinds)]}-{i}",
+            _safety_case(kinds[i % len(kinds)], int(rng.integers(2**31))),
+        )
+        for i in range(n)
+    ]
 
 
 def _safety_case(kind: str, seed: int):

@@ -14,7 +14,10 @@ def read_only(d: Path) -> Iterator[bool]:
     """`d` made unwritable for this process (mode 555; as root, where modes do not bind, the
     immutable attribute). Yields False where neither is possible."""
     d.chmod(0o555)
-    immutable = os.access(d, os.W_OK) and subprocess.run(["chattr", "+i", str(d)], capture_output=True).returncode == 0
+    immutable = (
+        os.access(d, os.W_OK)
+        and subprocess.run(["chattr", "+i", str(d)], capture_output=True).returncode == 0
+    )
     try:
         yield immutable or not os.access(d, os.W_OK)
     finally:

@@ -56,7 +56,9 @@ class Tally:
         rows = [head]
         for fam in [*families, None]:
             c = self.counts(fam)
-            rows.append(f"{fam or 'all':14s} {sum(c.values()):6d} " + " ".join(f"{c[k]:10d}" for k in KINDS))
+            rows.append(
+                f"{fam or 'all':14s} {sum(c.values()):6d} " + " ".join(f"{c[k]:10d}" for k in KINDS)
+            )
         return "\n".join(rows)
 
 
@@ -77,7 +79,11 @@ def cli_outcome(result, *, want_ok: bool = False) -> tuple[str, str]:
     if "Traceback" in out:
         return "traceback", out.strip().splitlines()[-1][:200]
     if result.exit_code == 0:
-        return ("ok", "exit 0") if want_ok else ("data loss", f"bad input accepted: {out.strip()[:160]}")
+        return (
+            ("ok", "exit 0")
+            if want_ok
+            else ("data loss", f"bad input accepted: {out.strip()[:160]}")
+        )
     errors = [line for line in out.splitlines() if line.startswith("error:")]
     if result.exit_code == 2 and (len(errors) == 1 or "Usage:" in out):
         return "clean", errors[0][:160] if errors else "usage error"
@@ -96,7 +102,11 @@ def store_problems(store, before: dict[str, str] | None = None) -> list[str]:
             problems.append(f"{rec.ref}: directory missing")
         elif tree_sha256(path) != rec.content_hash:
             problems.append(f"{rec.ref}: content hash changed")
-    problems += [f"{ref}: vanished or re-written" for ref, digest in (before or {}).items() if now.get(ref) != digest]
+    problems += [
+        f"{ref}: vanished or re-written"
+        for ref, digest in (before or {}).items()
+        if now.get(ref) != digest
+    ]
     return problems
 
 

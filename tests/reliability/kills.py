@@ -30,7 +30,8 @@ for v in range(3):
     with st.publish("k", stage="test") as pub:
         for i in range(%d):
             (pub.path / f"f{i}.bin").write_bytes(bytes([v]) * %d)
-""" % (FILES, FILE_BYTES),
+"""
+    % (FILES, FILE_BYTES),
     "ingest": """
 from insight.ingest import ingest_files
 print("ready", flush=True)
@@ -62,14 +63,25 @@ train(work / "tiny", "cpu-small", steps=6, resume=True, out="k", store=Store(roo
 
 
 def _env() -> dict[str, str]:
-    return dict(os.environ, PYTHONPATH=str(REPO), HF_HUB_OFFLINE="1", DO_NOT_TRACK="1",
-                PREFECT_SERVER_ANALYTICS_ENABLED="false")
+    return dict(
+        os.environ,
+        PYTHONPATH=str(REPO),
+        HF_HUB_OFFLINE="1",
+        DO_NOT_TRACK="1",
+        PREFECT_SERVER_ANALYTICS_ENABLED="false",
+    )
 
 
 def run_child(stage: str, root: Path, work: Path, delay_s: float | None) -> str:
     """Run the stage's child; SIGKILL it `delay_s` after it is ready (None: let it finish)."""
-    proc = subprocess.Popen([sys.executable, "-c", PREFIX + CHILD[stage], str(root), str(work)], cwd=REPO,
-                            env=_env(), stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", PREFIX + CHILD[stage], str(root), str(work)],
+        cwd=REPO,
+        env=_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
     assert proc.stdout is not None
     if proc.stdout.readline().strip() != "ready":
         proc.wait()
@@ -153,18 +165,34 @@ def concurrent_case(seed: int, work: Path, writers: int = 4) -> Case:
         from insight.storage import Store
 
         root = mkdir(work / f"concurrent-{seed}") / "store"
-        procs = [subprocess.Popen([sys.executable, "-c", PREFIX + CHILD["publish"], str(root), str(work)],
-                                  cwd=REPO, env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-                 for _ in range(writers)]
+        procs = [
+            subprocess.Popen(
+                [sys.executable, "-c", PREFIX + CHILD["publish"], str(root), str(work)],
+                cwd=REPO,
+                env=_env(),
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.PIPE,
+                text=True,
+            )
+            for _ in range(writers)
+        ]
         errors = [p.communicate(timeout=300)[1] for p in procs]
         if any(p.returncode for p in procs):
-            return "traceback", next(e for e, p in zip(errors, procs) if p.returncode).strip().splitlines()[-1]
+            return "traceback", next(
+                e for e, p in zip(errors, procs) if p.returncode
+            ).strip().splitlines()[-1]
         st = Store(root)
         if st.versions("k") != list(range(1, 3 * writers + 1)):
             return "data loss", f"versions {st.versions('k')}"
         if problems := store_problems(st):
             return "data loss", "; ".join(problems)
-        mixed = [v for v in st.versions("k") if len({f.read_bytes()[:1] for f in st.path(f"k@v{v}").glob("*.bin")}) != 1]
-        return ("data loss", f"mixed versions {mixed}") if mixed else ("ok", f"{3 * writers} versions")
+        mixed = [
+            v
+            for v in st.versions("k")
+            if len({f.read_bytes()[:1] for f in st.path(f"k@v{v}").glob("*.bin")}) != 1
+        ]
+        return (
+            ("data loss", f"mixed versions {mixed}") if mixed else ("ok", f"{3 * writers} versions")
+        )
 
     return Case("kill", f"concurrent-{seed}", run)

@@ -46,8 +46,9 @@ class FakeXArmAPI:
     `ceiling_mm` (None: none) is an obstacle the tool cannot rise above: motion stops there.
     """
 
-    def __init__(self, clock: FakeClock, pose=(400.0, 0.0, 250.0, 180.0, 0.0, 0.0), *,
-                 connected: bool = True) -> None:
+    def __init__(
+        self, clock: FakeClock, pose=(400.0, 0.0, 250.0, 180.0, 0.0, 0.0), *, connected: bool = True
+    ) -> None:
         self.clock = clock
         self.pose = np.array(pose, dtype=np.float64)
         self.target = self.pose.copy()
@@ -167,11 +168,37 @@ class FakeXArmAPI:
         assert is_radian is False, "the backend must ask for degrees explicitly"
         return (code, self.pose.tolist()) if code == 0 else (code, None)
 
-    def set_position(self, x=None, y=None, z=None, roll=None, pitch=None, yaw=None, radius=None,
-                     speed=None, mvacc=None, mvtime=None, relative=False, is_radian=None,
-                     wait=False, timeout=None, **kwargs) -> int:
-        kw = dict(x=x, y=y, z=z, roll=roll, pitch=pitch, yaw=yaw, speed=speed, mvacc=mvacc,
-                  relative=relative, is_radian=is_radian, wait=wait)
+    def set_position(
+        self,
+        x=None,
+        y=None,
+        z=None,
+        roll=None,
+        pitch=None,
+        yaw=None,
+        radius=None,
+        speed=None,
+        mvacc=None,
+        mvtime=None,
+        relative=False,
+        is_radian=None,
+        wait=False,
+        timeout=None,
+        **kwargs,
+    ) -> int:
+        kw = dict(
+            x=x,
+            y=y,
+            z=z,
+            roll=roll,
+            pitch=pitch,
+            yaw=yaw,
+            speed=speed,
+            mvacc=mvacc,
+            relative=relative,
+            is_radian=is_radian,
+            wait=wait,
+        )
         code = self._enter("set_position", (), kw)
         if code:
             return code
@@ -201,7 +228,9 @@ class FakeXArmAPI:
     def set_gripper_speed(self, speed) -> int:
         return self._enter("set_gripper_speed", (speed,), {})
 
-    def set_gripper_position(self, pos, wait=False, speed=None, auto_enable=False, timeout=None) -> int:
+    def set_gripper_position(
+        self, pos, wait=False, speed=None, auto_enable=False, timeout=None
+    ) -> int:
         code = self._enter("set_gripper_position", (pos,), {"wait": wait})
         if code:
             return code

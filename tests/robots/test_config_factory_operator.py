@@ -14,21 +14,32 @@ from insight.robots.xarm import XArmConfig, XArmEnv
 from insight.schemas import OracleVerdict
 
 
-@pytest.mark.parametrize("key", ["workspace_mm", "max_tcp_speed_mm_s", "max_rot_speed_deg_s", "home_mm_deg",
-                                 "ip", "cameras"])
+@pytest.mark.parametrize(
+    "key",
+    ["workspace_mm", "max_tcp_speed_mm_s", "max_rot_speed_deg_s", "home_mm_deg", "ip", "cameras"],
+)
 def test_required_keys(config, key):
     del config[key]
     with pytest.raises(ValueError, match=rf"xarm robot config: {key}: Field required"):
         XArmConfig.parse(config)
 
 
-@pytest.mark.parametrize("edit, message", [
-    (lambda c: c.update(max_tcp_speed_mm_s=0), "max_tcp_speed_mm_s: Input should be greater than 0"),
-    (lambda c: c["workspace_mm"].update(min=[600, -250, 30]), "must be below max"),
-    (lambda c: c.update(home_mm_deg=[700, 0, 250, 180, 0, 0]), "home_mm_deg position .* is outside"),
-    (lambda c: c["cameras"].pop("wrist"), "missing: wrist"),
-    (lambda c: c.update(speed_limit="off"), "speed_limit: Extra inputs are not permitted"),
-])
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (
+            lambda c: c.update(max_tcp_speed_mm_s=0),
+            "max_tcp_speed_mm_s: Input should be greater than 0",
+        ),
+        (lambda c: c["workspace_mm"].update(min=[600, -250, 30]), "must be below max"),
+        (
+            lambda c: c.update(home_mm_deg=[700, 0, 250, 180, 0, 0]),
+            "home_mm_deg position .* is outside",
+        ),
+        (lambda c: c["cameras"].pop("wrist"), "missing: wrist"),
+        (lambda c: c.update(speed_limit="off"), "speed_limit: Extra inputs are not permitted"),
+    ],
+)
 def test_invalid_config(config, edit, message):
     edit(config)
     with pytest.raises(ValueError, match=message):
@@ -42,7 +53,9 @@ def test_shipped_xarm_preset_is_valid():
 
 
 def test_make_robot_xarm_uses_injected_backend(config, arm, cams, clock):
-    env = make_robot(config, api_factory=arm.factory, camera_factory=cams, clock=clock.time, sleep=clock.sleep)
+    env = make_robot(
+        config, api_factory=arm.factory, camera_factory=cams, clock=clock.time, sleep=clock.sleep
+    )
     try:
         assert isinstance(env, XArmEnv) and env.control_hz == 20
     finally:

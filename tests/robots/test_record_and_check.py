@@ -13,11 +13,24 @@ from foxglove_schemas_protobuf.CompressedImage_pb2 import CompressedImage
 from mcap.reader import make_reader
 
 from insight.cli.robot import run_check
-from insight.robots.recorder import ACTION_TOPIC, METADATA_NAME, STATE_TOPIC, DemoRecorder, camera_topic
+from insight.robots.recorder import (
+    ACTION_TOPIC,
+    METADATA_NAME,
+    STATE_TOPIC,
+    DemoRecorder,
+    camera_topic,
+)
 from insight.robots.teach import demo_action, record_teach_demo
 
-MOTION_CALLS = {"set_position", "set_mode", "set_state", "motion_enable", "set_gripper_position",
-                "clean_error", "emergency_stop"}
+MOTION_CALLS = {
+    "set_position",
+    "set_mode",
+    "set_state",
+    "motion_enable",
+    "set_gripper_position",
+    "clean_error",
+    "emergency_stop",
+}
 
 
 def _read(path):
@@ -32,15 +45,24 @@ def _read(path):
 
 def test_record_teach_demo_until_ctrl_c(make_env, arm, clock, tmp_path):
     def tick(n):
-        arm.hand_guide([2.0, -1.0, 0.0, 0.0, 0.0, -1.0])  # the operator pushes 2 mm/-1 mm/-1 deg per tick
+        arm.hand_guide(
+            [2.0, -1.0, 0.0, 0.0, 0.0, -1.0]
+        )  # the operator pushes 2 mm/-1 mm/-1 deg per tick
         arm.gripper = max(0.0, arm.gripper - 85.0)
         if n == 12:
             os.kill(os.getpid(), signal.SIGINT)
 
     clock.on_sleep = tick
     path = tmp_path / "demo.mcap"
-    with make_env() as env, DemoRecorder(path, task="twist the cap", control_hz=20,
-                                         metadata={"task_name": "twist", "robot": "xarm"}) as rec:
+    with (
+        make_env() as env,
+        DemoRecorder(
+            path,
+            task="twist the cap",
+            control_hz=20,
+            metadata={"task_name": "twist", "robot": "xarm"},
+        ) as rec,
+    ):
         frames = record_teach_demo(env, rec)
         assert arm.mode == 7  # back under position control after teach mode
     assert frames == 13

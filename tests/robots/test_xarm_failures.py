@@ -38,7 +38,10 @@ def test_sdk_error_mid_run_names_code_and_ends_cleanly(make_env, arm):
 
 def test_getter_error_code_is_raised(make_env, arm):
     arm.fail["get_gripper_position"] = (1, 3, 0)
-    with make_env() as env, pytest.raises(XArmError, match=r"get_gripper_position returned code 3 \(reply timeout\)"):
+    with (
+        make_env() as env,
+        pytest.raises(XArmError, match=r"get_gripper_position returned code 3 \(reply timeout\)"),
+    ):
         env.step(MOVE)
     _assert_stopped_then_disconnected(arm)
 

@@ -67,8 +67,13 @@ def test_random_actions_never_leave_box_or_cap(make_env, arm):
 def _pose_steps(arm, start) -> tuple[np.ndarray, np.ndarray]:
     """Per-command translation (mm) and rotation (deg) from the pose before it (the fake tracks
     each target within a tick at these caps)."""
-    poses = np.array([start] + [[m[k] for k in ("x", "y", "z", "roll", "pitch", "yaw")] for m in _moves(arm)])
-    rot = [np.linalg.norm(local_delta(np.deg2rad(a[3:]), np.deg2rad(b[3:]))) for a, b in zip(poses, poses[1:])]
+    poses = np.array(
+        [start] + [[m[k] for k in ("x", "y", "z", "roll", "pitch", "yaw")] for m in _moves(arm)]
+    )
+    rot = [
+        np.linalg.norm(local_delta(np.deg2rad(a[3:]), np.deg2rad(b[3:])))
+        for a, b in zip(poses, poses[1:])
+    ]
     return np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1), np.rad2deg(rot)
 
 
@@ -82,12 +87,17 @@ def test_home_steps_at_the_caps_inside_box_and_opens_gripper(make_env, arm):
     assert names.index("set_gripper_position") < names.index("set_position")  # release first
     moves = _moves(arm)
     rise = [m for m in moves if m["z"] < 249.99]
-    assert rise and all((m["x"], m["y"]) == (300, 100) for m in rise)  # straight up to the home height
+    assert rise and all(
+        (m["x"], m["y"]) == (300, 100) for m in rise
+    )  # straight up to the home height
     step_mm, step_deg = _pose_steps(arm, start)
     assert step_mm.max() <= CAP_MM_PER_STEP + 1e-6 and step_deg.max() <= ROT_DEG_PER_STEP + 1e-4
     assert all(m["speed"] == 100 and m["wait"] is False for m in moves)
-    np.testing.assert_allclose([moves[-1][k] for k in ("x", "y", "z", "roll", "pitch", "yaw")],
-                               [400, 0, 250, 180, 0, 0], atol=1e-4)
+    np.testing.assert_allclose(
+        [moves[-1][k] for k in ("x", "y", "z", "roll", "pitch", "yaw")],
+        [400, 0, 250, 180, 0, 0],
+        atol=1e-4,
+    )
     np.testing.assert_allclose(obs.state[:3], [0.4, 0.0, 0.25], atol=1e-6)
     assert obs.state[6] == pytest.approx(0.0)
 
@@ -98,7 +108,9 @@ def test_home_stops_when_the_rise_is_held_back(make_env, arm):
     arm.ceiling_mm = 160.0
     with make_env() as env, pytest.raises(HomeBlocked, match="z=0.160"):
         env.home()
-    assert all((m["x"], m["y"]) == (300, 100) for m in _moves(arm))  # the rise, and nothing after it
+    assert all(
+        (m["x"], m["y"]) == (300, 100) for m in _moves(arm)
+    )  # the rise, and nothing after it
     np.testing.assert_allclose(arm.pose[:2], [300, 100])
 
 

@@ -23,10 +23,19 @@ def _known(*_args):
 
 
 def _trial(config, arm, cams, clock):
-    env = make_robot(config, api_factory=arm.factory, camera_factory=cams, clock=clock.time, sleep=clock.sleep)
+    env = make_robot(
+        config, api_factory=arm.factory, camera_factory=cams, clock=clock.time, sleep=clock.sleep
+    )
     with env:
-        return run_trial(env, StubVLM(), _known, instruction="push the drawer", vocabulary=set(), seed=0,
-                         plan=Plan(primitive_sequence=["push_drawer"]))
+        return run_trial(
+            env,
+            StubVLM(),
+            _known,
+            instruction="push the drawer",
+            vocabulary=set(),
+            seed=0,
+            plan=Plan(primitive_sequence=["push_drawer"]),
+        )
 
 
 def test_gap_trial_runs_on_xarm_within_limits(config, arm, cams, clock):
@@ -34,7 +43,7 @@ def test_gap_trial_runs_on_xarm_within_limits(config, arm, cams, clock):
     assert out.result.error is None and out.result.verdict.completed
     assert len(out.gap_episodes) == 1
     moves = [c[2] for c in arm.calls if c[0] == "set_position"]
-    moves = moves[:int(np.argmax([m["x"] for m in moves])) + 4]  # the gap motion; home follows
+    moves = moves[: int(np.argmax([m["x"] for m in moves])) + 4]  # the gap motion; home follows
     steps = np.diff([400.0] + [m["x"] for m in moves])
     # the controller sizes its steps from the 100 mm/s cap (< 5 mm per step at 20 Hz), so the
     # whole 50 mm is travelled without a clip: 11 steps + 3 settle steps

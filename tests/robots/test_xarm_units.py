@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from insight.robots.base import RobotEnv
-from insight.rotations import apply_local_delta, local_delta, matrix_to_rpy, rpy_to_matrix
 from insight.robots.xarm import from_gripper_pulse, from_sdk_pose, to_gripper_pulse, to_sdk_pose
+from insight.rotations import apply_local_delta, local_delta, matrix_to_rpy, rpy_to_matrix
 
 
 def test_pose_roundtrip_and_scale():
@@ -26,7 +26,9 @@ def test_gripper_pulses():
 
 @pytest.mark.parametrize("rpy", [(0.3, -0.4, 1.2), (np.pi, 0.0, 0.0), (-2.0, 0.7, -3.0)])
 def test_rotation_helpers_roundtrip(rpy):
-    np.testing.assert_allclose(rpy_to_matrix(matrix_to_rpy(rpy_to_matrix(rpy))), rpy_to_matrix(rpy), atol=1e-9)
+    np.testing.assert_allclose(
+        rpy_to_matrix(matrix_to_rpy(rpy_to_matrix(rpy))), rpy_to_matrix(rpy), atol=1e-9
+    )
     delta = np.array([0.05, -0.02, 0.1])
     np.testing.assert_allclose(local_delta(rpy, apply_local_delta(rpy, delta)), delta, atol=1e-9)
 

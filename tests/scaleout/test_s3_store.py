@@ -32,7 +32,10 @@ def test_conditional_put_refuses_an_existing_version(bucket):
 
 def test_concurrent_publishers_get_successive_versions(bucket):
     url = f"s3://{bucket}/lab"
-    barrier, refs = threading.Barrier(4, timeout=120), {}  # a publisher that fails breaks it, not hangs
+    barrier, refs = (
+        threading.Barrier(4, timeout=120),
+        {},
+    )  # a publisher that fails breaks it, not hangs
 
     def run(i: int) -> None:
         refs[i] = _publish(url, "race", f"publisher {i}", barrier)
@@ -50,7 +53,9 @@ def test_concurrent_publishers_get_successive_versions(bucket):
     assert len({st.lineage(r).content_hash for r in refs.values()}) == 4
 
 
-def test_reads_are_cached_locally_and_versions_are_invisible_until_claimed(bucket, tmp_path, monkeypatch):
+def test_reads_are_cached_locally_and_versions_are_invisible_until_claimed(
+    bucket, tmp_path, monkeypatch
+):
     url = f"s3://{bucket}/lab"
     ref = _publish(url, "notes", "hello")
     st = Store(url)
@@ -75,13 +80,20 @@ def test_ingest_publishes_to_s3_from_dask_workers(bucket, prefect_harness, tmp_p
     assert report.ref == "demos@v1" and report.count("decoded") == 2
     again = ingest([str(tmp_path / "demos")], "demos", store=url)  # decode results come from cache
     assert again.ref == "demos@v2" and again.count("cached") == 2
-    keys = [o["Key"] for o in boto3.client("s3").list_objects_v2(Bucket=bucket, Prefix="lab/")["Contents"]]
+    keys = [
+        o["Key"]
+        for o in boto3.client("s3").list_objects_v2(Bucket=bucket, Prefix="lab/")["Contents"]
+    ]
     assert {"lab/catalog/demos/v1.json", "lab/catalog/demos/v2.json"} <= set(keys)
     assert any(k.startswith("lab/objects/") and k.endswith("meta/info.json") for k in keys)
     local = Store(url)
-    assert any((local.root / "prefect-results").iterdir())  # Prefect results sit in the store's cache
+    assert any(
+        (local.root / "prefect-results").iterdir()
+    )  # Prefect results sit in the store's cache
     monkeypatch.setenv("INSIGHT_CACHE", str(tmp_path / "reader-cache"))  # another machine's reader
     reader = Store(url)
     ds = reader.open_dataset("demos")
-    assert ds.meta.total_episodes == 2 and reader.path("demos").is_relative_to(tmp_path / "reader-cache")
+    assert ds.meta.total_episodes == 2 and reader.path("demos").is_relative_to(
+        tmp_path / "reader-cache"
+    )
     assert reader.lineage("demos@v1").content_hash == reader.lineage("demos@v2").content_hash

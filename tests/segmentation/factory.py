@@ -55,8 +55,11 @@ def pick_place_spec() -> TaskSpec:
     )
 
 
-def pick_place_phases(rng: np.random.Generator, *, pause: bool = False, regrasp: bool = False) -> list[Phase]:
+def pick_place_phases(
+    rng: np.random.Generator, *, pause: bool = False, regrasp: bool = False
+) -> list[Phase]:
     """approach in xy, descend -z, close, lift +z, move xy, lower, open (optionally with extras)."""
+
     def n(lo: int, hi: int) -> int:
         return int(rng.integers(lo, hi))
 
@@ -114,7 +117,14 @@ def synth_demo(phases: list[Phase], rng: np.random.Generator, noise: float = 3e-
         else:
             truth.append((ph.label, t, t + ph.frames))
         for _ in range(ph.frames):
-            step = np.asarray(ph.velocity, dtype=float) + rng.normal(0, noise, 6) * [1, 1, 1, 0, 0, 0]
+            step = np.asarray(ph.velocity, dtype=float) + rng.normal(0, noise, 6) * [
+                1,
+                1,
+                1,
+                0,
+                0,
+                0,
+            ]
             states.append(np.r_[pose, grip])
             actions.append(np.r_[step, grip_cmd])
             pose = pose + step
@@ -148,27 +158,47 @@ def read_barcode(img: np.ndarray) -> int:
 
 
 FEATURES = {
-    "observation.state": {"dtype": "float32", "shape": (7,), "names": ["x", "y", "z", "roll", "pitch", "yaw", "gripper"]},
-    "action": {"dtype": "float32", "shape": (7,), "names": ["dx", "dy", "dz", "drx", "dry", "drz", "gripper"]},
-    "observation.images.scene": {"dtype": "video", "shape": (H, W, 3), "names": ["height", "width", "channels"]},
-    "observation.images.wrist": {"dtype": "video", "shape": (H, W, 3), "names": ["height", "width", "channels"]},
+    "observation.state": {
+        "dtype": "float32",
+        "shape": (7,),
+        "names": ["x", "y", "z", "roll", "pitch", "yaw", "gripper"],
+    },
+    "action": {
+        "dtype": "float32",
+        "shape": (7,),
+        "names": ["dx", "dy", "dz", "drx", "dry", "drz", "gripper"],
+    },
+    "observation.images.scene": {
+        "dtype": "video",
+        "shape": (H, W, 3),
+        "names": ["height", "width", "channels"],
+    },
+    "observation.images.wrist": {
+        "dtype": "video",
+        "shape": (H, W, 3),
+        "names": ["height", "width", "channels"],
+    },
 }
 
 
-def write_dataset(root: Path, demos: list[Demo], instruction: str = INSTRUCTION, fps: int = 20) -> Path:
+def write_dataset(
+    root: Path, demos: list[Demo], instruction: str = INSTRUCTION, fps: int = 20
+) -> Path:
     """Write demos as an ingest-shaped LeRobot dataset at `root` (must not exist)."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
     ds = LeRobotDataset.create(repo_id="insight/synthetic", fps=fps, features=FEATURES, root=root)
     for e, demo in enumerate(demos):
         for t in range(len(demo.state)):
-            ds.add_frame({
-                "observation.state": demo.state[t],
-                "action": demo.action[t],
-                "observation.images.scene": barcode(t % 256),
-                "observation.images.wrist": barcode((t + 100) % 256, salt=e),
-                "task": instruction,
-            })
+            ds.add_frame(
+                {
+                    "observation.state": demo.state[t],
+                    "action": demo.action[t],
+                    "observation.images.scene": barcode(t % 256),
+                    "observation.images.wrist": barcode((t + 100) % 256, salt=e),
+                    "task": instruction,
+                }
+            )
         ds.save_episode(parallel_encoding=False)
     ds.finalize()
     return root

@@ -42,9 +42,15 @@ def test_pause_stays_inside_its_primitive(cfg):
 def test_regrasp_labels_the_failed_grasp_and_the_reapproach(cfg):
     (demo,) = demos(1, seed=9, regrasp=True)
     labels = [s.label for s in _run(demo, cfg).segments]
-    assert labels[:7] == ["move gripper to the red block", "lower gripper to the block", "close gripper",
-                          "open gripper", "move gripper to the red block", "lower gripper to the block",
-                          "close gripper"]
+    assert labels[:7] == [
+        "move gripper to the red block",
+        "lower gripper to the block",
+        "close gripper",
+        "open gripper",
+        "move gripper to the red block",
+        "lower gripper to the block",
+        "close gripper",
+    ]
     assert labels.count("open gripper") == 2
 
 

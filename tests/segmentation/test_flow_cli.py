@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from tests.segmentation.factory import SIM_LABELS, SIM_PICK_PLACE, pick_place_phases, publish_demos, relabel, synth_demo
+from tests.segmentation.factory import (
+    SIM_LABELS,
+    SIM_PICK_PLACE,
+    pick_place_phases,
+    publish_demos,
+    relabel,
+    synth_demo,
+)
 
 
 @pytest.fixture(scope="module")
@@ -22,7 +29,9 @@ def _task_states(flow_run_id):
     from prefect.client.schemas.filters import FlowRunFilter, FlowRunFilterId
 
     with get_client(sync_client=True) as client:
-        runs = client.read_task_runs(flow_run_filter=FlowRunFilter(id=FlowRunFilterId(any_=[flow_run_id])))
+        runs = client.read_task_runs(
+            flow_run_filter=FlowRunFilter(id=FlowRunFilterId(any_=[flow_run_id]))
+        )
     return sorted(r.state.name for r in runs if r.name.startswith("segment episode"))
 
 
@@ -42,21 +51,28 @@ def test_flow_segments_publishes_and_caches_per_episode(prefect_harness, sim_sto
     assert store.lineage("prims@v2").content_hash == rec.content_hash
 
 
-def test_cli_segments_as_a_flow_or_in_process_and_reports_errors_in_one_line(prefect_harness, sim_store):
+def test_cli_segments_as_a_flow_or_in_process_and_reports_errors_in_one_line(
+    prefect_harness, sim_store
+):
     from insight.cli.main import app
 
     store, src, demos = sim_store
     runner = CliRunner()
     for name, opt in (("cli-prims", []), ("cli-prims-local", ["--no-prefect"])):
-        ok = runner.invoke(app, ["segment", str(src), "--out", name, "--keep-whole", "--store", str(store.root),
-                                 *opt])
+        ok = runner.invoke(
+            app,
+            ["segment", str(src), "--out", name, "--keep-whole", "--store", str(store.root), *opt],
+        )
         assert ok.exit_code == 0, ok.output
         assert "0 per-demo VLM calls" in ok.output
         rec = store.lineage(name)
-        assert rec.extra["whole_episodes"] == 2 and rec.extra["segments"] == sum(len(d.truth) for d in demos)
+        assert rec.extra["whole_episodes"] == 2 and rec.extra["segments"] == sum(
+            len(d.truth) for d in demos
+        )
         assert (rec.flow_run_id is None) == bool(opt)  # the default runs as the flow `segment`
     bad = runner.invoke(app, ["segment", "nope", "--out", "x", "--store", str(store.root)])
     assert bad.exit_code == 2 and bad.output.strip().startswith("error: unknown dataset 'nope'")
-    bad = runner.invoke(app, ["segment", str(src), "--out", "x", "--method", "dtw",
-                              "--store", str(store.root)])
+    bad = runner.invoke(
+        app, ["segment", str(src), "--out", "x", "--method", "dtw", "--store", str(store.root)]
+    )
     assert bad.exit_code == 2 and "unknown method 'dtw'" in bad.output

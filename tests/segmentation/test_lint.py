@@ -5,8 +5,14 @@ from insight.segmentation.api import lint_or_fail
 
 
 def test_clean_vocabulary_has_no_findings(cfg):
-    labels = ["move gripper to the block", "close gripper", "lift upward",
-              "move gripper above the target", "lower gripper", "open gripper"]
+    labels = [
+        "move gripper to the block",
+        "close gripper",
+        "lift upward",
+        "move gripper above the target",
+        "lower gripper",
+        "open gripper",
+    ]
     assert lint_labels(labels, cfg.lint) == []
 
 

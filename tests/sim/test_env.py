@@ -72,7 +72,7 @@ def test_fingers_hold_a_lifted_block(env):
     env.reset(3)
     drv = _Driver(env, None, np.random.default_rng(0), Style())
     for step in env.task.plan[:3]:  # reach, close, lift
-        (name, params), = step.script.items()
+        ((name, params),) = step.script.items()
         for wp in SCRIPTS[name](env, drv.rng, drv.style, **params):
             drv.follow(wp)
     assert env.privileged()["objects"]["block"]["pos"][2] > 0.07

@@ -23,10 +23,15 @@ def test_twist_then_pour_oracle_homes_between_the_parts_and_succeeds(seed):
     assert r.success, f"seed {seed}"
     labels = [s.label for s in r.segments]
     i = labels.index(HOME_STEP)
-    assert labels[i - 1] == "open gripper" and labels[i + 1] == "move gripper to the side of the bottle"
+    assert (
+        labels[i - 1] == "open gripper"
+        and labels[i + 1] == "move gripper to the side of the bottle"
+    )
     home = r.segments[i]
     assert home.end_frame > home.start_frame  # the routine's commands are recorded like any step's
-    assert np.linalg.norm(states[home.start_frame][:3] - HOME_POS) > 0.05  # away from home before it
+    assert (
+        np.linalg.norm(states[home.start_frame][:3] - HOME_POS) > 0.05
+    )  # away from home before it
     after = states[home.end_frame]  # the state the next step starts from
     assert np.linalg.norm(after[:3] - HOME_POS) < 0.005 and after[6] < 0.05
 

@@ -30,8 +30,12 @@ def test_round_trip_images_and_poses(tmp_path):
     env = make_env("drawer_open")
     seen = []
     path = tmp_path / "demo.mcap"
-    with DemoRecorder(path, task=env.task.instruction, metadata={"task_name": "drawer_open", "seed": 3,
-                                                                  "robot": "sim"}) as rec:
+    with DemoRecorder(
+        path,
+        task=env.task.instruction,
+        metadata={"task_name": "drawer_open", "seed": 3, "robot": "sim"},
+    ) as rec:
+
         def on_step(obs, action):
             seen.append((obs.state.copy(), obs.images["scene"].copy()))
             rec.write(obs, action)
@@ -44,23 +48,46 @@ def test_round_trip_images_and_poses(tmp_path):
     states = [json.loads(m.data) for _, m in msgs[STATE_TOPIC]]
     assert len(states) == len(seen) == r.num_frames
     for s, (state, _) in zip(states, seen):
-        np.testing.assert_allclose(s["ee_position"] + s["ee_rpy"] + [s["gripper"]], state, atol=1e-6)
+        np.testing.assert_allclose(
+            s["ee_position"] + s["ee_rpy"] + [s["gripper"]], state, atol=1e-6
+        )
     scene = msgs[camera_topic("scene")]
     assert scene[0][0].name == "foxglove.CompressedImage"
     for (_, m), (_, img) in zip(scene[::10], seen[::10]):
         msg = CompressedImage.FromString(m.data)
-        dec = cv2.cvtColor(cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        dec = cv2.cvtColor(
+            cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB
+        )
         assert dec.shape == img.shape and np.abs(dec.astype(int) - img).mean() < 6
     stamps = [m.log_time for _, m in msgs[STATE_TOPIC]]
     assert np.all(np.diff(stamps) == 50_000_000)  # 20 Hz
     gt = json.loads(msgs[GROUND_TRUTH_TOPIC][0][1].data)["segments"]
-    assert [g["label"] for g in gt] == env.task_spec().labels() and gt[-1]["end_frame"] == r.num_frames
+    assert [g["label"] for g in gt] == env.task_spec().labels() and gt[-1][
+        "end_frame"
+    ] == r.num_frames
 
 
 def test_cli_record_keeps_successes_and_reports(tmp_path):
     out = tmp_path / "demos"
-    res = CliRunner().invoke(app, ["sim", "record", "--task", "drawer_open", "--episodes", "2",
-                                   "--out", str(out), "--seed", "7", "--width", "32", "--height", "32"])
+    res = CliRunner().invoke(
+        app,
+        [
+            "sim",
+            "record",
+            "--task",
+            "drawer_open",
+            "--episodes",
+            "2",
+            "--out",
+            str(out),
+            "--seed",
+            "7",
+            "--width",
+            "32",
+            "--height",
+            "32",
+        ],
+    )
     assert res.exit_code == 0, res.output
     files = sorted(out.glob("*.mcap"))
     assert [f.name for f in files] == ["drawer_open_00007.mcap", "drawer_open_00008.mcap"]
@@ -71,14 +98,20 @@ def test_cli_record_keeps_successes_and_reports(tmp_path):
 
 
 def test_cli_errors_are_one_line(tmp_path):
-    res = CliRunner().invoke(app, ["sim", "play", "--task", "pick_plac", "--out", str(tmp_path / "x.gif")])
+    res = CliRunner().invoke(
+        app, ["sim", "play", "--task", "pick_plac", "--out", str(tmp_path / "x.gif")]
+    )
     assert res.exit_code == 2 and "did you mean 'pick_place'" in res.output
-    res = CliRunner().invoke(app, ["sim", "play", "--task", "pick_place", "--out", str(tmp_path / "x.avi")])
+    res = CliRunner().invoke(
+        app, ["sim", "play", "--task", "pick_place", "--out", str(tmp_path / "x.avi")]
+    )
     assert res.exit_code == 2 and "unsupported format" in res.output
 
 
 def test_cli_play_writes_gif(tmp_path):
     out = tmp_path / "roll.gif"
-    res = CliRunner().invoke(app, ["sim", "play", "--task", "drawer_close", "--out", str(out), "--size", "32"])
+    res = CliRunner().invoke(
+        app, ["sim", "play", "--task", "drawer_close", "--out", str(out), "--size", "32"]
+    )
     assert res.exit_code == 0, res.output
     assert out.stat().st_size > 1000 and "success" in res.output

@@ -30,7 +30,7 @@ BOX = "workspace: {min: [-0.2, -0.2, 0.01], max: [0.2, 0.25, 0.3]}\n"
 
 def _put(env, pos) -> None:
     adr = env.model.joint("block_free").qposadr[0]
-    env.data.qpos[adr:adr + 3] = pos
+    env.data.qpos[adr : adr + 3] = pos
     env.data.qvel[:] = 0.0
     mujoco.mj_forward(env.model, env.data)
 
@@ -48,7 +48,11 @@ def test_position_predicates_against_the_table(tmp_path):
     assert _holds(env, "object_below", height=0.05) and not _holds(env, "object_below", height=0.0)
     assert not env.is_success()
     _put(env, env.body_pose("block")[0] + [0.47, 0.0, 0.0])  # on the table, 3 cm from the +x edge
-    assert env.is_success() and not _holds(env, "off_table") and not _holds(env, "beyond_edge", edge="-y")
+    assert (
+        env.is_success()
+        and not _holds(env, "off_table")
+        and not _holds(env, "beyond_edge", edge="-y")
+    )
     _put(env, [0.56, -0.1, 0.05])  # past the edge: physics drops it
     for _ in range(10):
         env.step(np.zeros(7))
@@ -71,14 +75,29 @@ def test_task_workspace_is_what_the_env_clips_to(tmp_path):
         reasons += env.step(np.array([1.0, 0, 0, 0, 0, 0, 0])).info["clip_reasons"]
     assert env.tcp_pose()[0][0] == pytest.approx(0.2, abs=0.005)
     assert any("outside workspace box" in r for r in reasons)
-    assert make_env(tmp_path / "edge.yaml", cameras=()).limits.max_speed_m_s == env.limits.max_speed_m_s
+    assert (
+        make_env(tmp_path / "edge.yaml", cameras=()).limits.max_speed_m_s
+        == env.limits.max_speed_m_s
+    )
 
 
-@pytest.mark.parametrize(("box", "message"), [
-    ("{min: [-0.2, -0.2, 0.0], max: [0.2, 0.2, 0.3]}", r"edge.yaml: field workspace.min: z 0.0 is outside the robot's box"),
-    ("{min: [-0.2, -0.2, 0.01], max: [0.35, 0.2, 0.3]}", r"edge.yaml: field workspace.max: x 0.35 is outside"),
-    ("{min: [-0.2, -0.2, 0.01], max: [0.2, 0.2, 0.2]}", r"edge.yaml: field workspace: the home position .* must lie"),
-])
+@pytest.mark.parametrize(
+    ("box", "message"),
+    [
+        (
+            "{min: [-0.2, -0.2, 0.0], max: [0.2, 0.2, 0.3]}",
+            r"edge.yaml: field workspace.min: z 0.0 is outside the robot's box",
+        ),
+        (
+            "{min: [-0.2, -0.2, 0.01], max: [0.35, 0.2, 0.3]}",
+            r"edge.yaml: field workspace.max: x 0.35 is outside",
+        ),
+        (
+            "{min: [-0.2, -0.2, 0.01], max: [0.2, 0.2, 0.2]}",
+            r"edge.yaml: field workspace: the home position .* must lie",
+        ),
+    ],
+)
 def test_task_workspace_outside_the_robot_box_names_file_and_field(tmp_path, box, message):
     path = tmp_path / "edge.yaml"
     path.write_text(TASK + f"workspace: {box}\n")
@@ -89,9 +108,15 @@ def test_task_workspace_outside_the_robot_box_names_file_and_field(tmp_path, box
 def test_task_workspace_checked_against_the_robot_given(tmp_path):
     path = tmp_path / "edge.yaml"
     path.write_text(TASK + BOX)
-    narrow = SafetyLimits(box_min=(-0.1, -0.1, 0.0), box_max=(0.1, 0.1, 0.4), max_speed_m_s=0.3,
-                          max_rot_speed_rad_s=2.5)
-    with pytest.raises(PresetError, match=r"field workspace.min: x -0.2 is outside the robot's box \(min"):
+    narrow = SafetyLimits(
+        box_min=(-0.1, -0.1, 0.0),
+        box_max=(0.1, 0.1, 0.4),
+        max_speed_m_s=0.3,
+        max_rot_speed_rad_s=2.5,
+    )
+    with pytest.raises(
+        PresetError, match=r"field workspace.min: x -0.2 is outside the robot's box \(min"
+    ):
         make_env(path, cameras=(), limits=narrow)
     path.write_text(TASK + "workspace: {min: [0.2, -0.2, 0.01], max: [0.1, 0.2, 0.3]}\n")
     with pytest.raises(PresetError, match=r"edge.yaml: field workspace: .*must be below max"):

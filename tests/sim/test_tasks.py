@@ -50,7 +50,7 @@ def test_flip_gap_motion_is_a_quarter_turn_about_gripper_y():
 
     drv = _Driver(env, None, np.random.default_rng(0), Style())
     for step in env.task.plan[:3]:
-        (name, params), = step.script.items()
+        ((name, params),) = step.script.items()
         for wp in SCRIPTS[name](env, drv.rng, drv.style, **params):
             drv.follow(wp)
     g = env.gap_motion("rotate the block upright")
@@ -148,14 +148,26 @@ def test_custom_yaml_task_runs(tmp_path):
     assert r.success, env.privileged()
 
 
-@pytest.mark.parametrize(("edit", "message"), [
-    (("builder: block, place", "builder: brick, place"), r"nudge.yaml: field objects.block.builder: .*unknown object builder 'brick'"),
-    (("object_at:", "object_near:"), r"nudge.yaml: field success: .*unknown predicate 'object_near'"),
-    (("translate_past", "teleport"), r"nudge.yaml: field plan.1: .*unknown gap motion 'teleport'"),
-    (("kind: acquisition", "kind: fancy"), r"nudge.yaml: field kind:"),
-    (("name: nudge", "name: other"), r"nudge.yaml: field name: 'other' must match"),
-    (("plan:", "plan: [\n"), r"nudge.yaml: invalid YAML"),
-])
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (
+            ("builder: block, place", "builder: brick, place"),
+            r"nudge.yaml: field objects.block.builder: .*unknown object builder 'brick'",
+        ),
+        (
+            ("object_at:", "object_near:"),
+            r"nudge.yaml: field success: .*unknown predicate 'object_near'",
+        ),
+        (
+            ("translate_past", "teleport"),
+            r"nudge.yaml: field plan.1: .*unknown gap motion 'teleport'",
+        ),
+        (("kind: acquisition", "kind: fancy"), r"nudge.yaml: field kind:"),
+        (("name: nudge", "name: other"), r"nudge.yaml: field name: 'other' must match"),
+        (("plan:", "plan: [\n"), r"nudge.yaml: invalid YAML"),
+    ],
+)
 def test_bad_yaml_names_file_and_field(tmp_path, edit, message):
     path = tmp_path / "nudge.yaml"
     path.write_text(CUSTOM.replace(*edit))
@@ -181,12 +193,11 @@ def test_margins_agree_with_the_predicates_and_grow_away_from_the_threshold(task
         env.close()
 
 
-
 def _play(env, drv, steps) -> None:
     from insight.sim.tasks.scripts import SCRIPTS
 
     for step in steps:
-        (name, params), = step.script.items()
+        ((name, params),) = step.script.items()
         for wp in SCRIPTS[name](env, drv.rng, drv.style, **params):
             drv.follow(wp)
 
@@ -199,13 +210,13 @@ def _play_scripts_until(env, seed: int, label: str):
     env.reset(seed)
     drv = _Driver(env, None, np.random.default_rng([seed, 7]), Style())
     labels = [s.label for s in env.task.plan]
-    _play(env, drv, env.task.plan[:labels.index(label)])
+    _play(env, drv, env.task.plan[: labels.index(label)])
     return drv
 
 
 def _after(env, label: str):
     labels = [s.label for s in env.task.plan]
-    return env.task.plan[labels.index(label) + 1:]
+    return env.task.plan[labels.index(label) + 1 :]
 
 
 FORWARD, UPRIGHT = "tilt bottle forward to pour", "tilt bottle back upright"
@@ -256,7 +267,9 @@ def test_the_papers_pour_answer_works_through_the_gap_controller():
     sign = np.sign(env.gap_motion(FORWARD).magnitude)
     paper = GapProposal(axis="dry", signed_magnitude_deg=sign * 110.0)
     execute_gap(env, FORWARD, paper, env.observe(), limits=env.limits)
-    upright = GapProposal(axis="dry", signed_magnitude_deg=math.degrees(env.gap_motion(UPRIGHT).magnitude))
+    upright = GapProposal(
+        axis="dry", signed_magnitude_deg=math.degrees(env.gap_motion(UPRIGHT).magnitude)
+    )
     execute_gap(env, UPRIGHT, upright, env.observe(), limits=env.limits)
     assert env.is_primitive_done(UPRIGHT)
     _play(env, drv, _after(env, UPRIGHT))
@@ -282,7 +295,9 @@ def test_lift_checks_read_the_cap_which_is_no_task_object(task):
         env.reset(1)
         assert not env.is_primitive_done("lift upward")
         seen = []
-        run_oracle(env, 1, on_step=lambda obs, action: seen.append(env.is_primitive_done("lift upward")))
+        run_oracle(
+            env, 1, on_step=lambda obs, action: seen.append(env.is_primitive_done("lift upward"))
+        )
         assert any(seen)  # true while the cap (twist) or the bottle (pour part) is up
     finally:
         env.close()

@@ -13,9 +13,13 @@ from insight.storage.bundle import export_bundle, import_bundle
 
 
 def _publish(store: Store, name: str, payload: str, kind: str = "dataset", parents=()) -> str:
-    with store.publish(name, kind=kind, stage="test", parents=list(parents), config={"p": payload}) as pub:
+    with store.publish(
+        name, kind=kind, stage="test", parents=list(parents), config={"p": payload}
+    ) as pub:
         (pub.path / "meta").mkdir()
-        (pub.path / "meta" / "info.json").write_text(json.dumps({"total_episodes": 1, "total_frames": 3}))
+        (pub.path / "meta" / "info.json").write_text(
+            json.dumps({"total_episodes": 1, "total_frames": 3})
+        )
         (pub.path / "data.txt").write_text(payload)
     return str(pub.ref)
 
@@ -32,14 +36,20 @@ def source(tmp_path: Path) -> Store:
 def test_bundle_round_trip_keeps_records_and_skips_the_ancestor(source: Store, tmp_path: Path):
     out = tmp_path / "bundle"
     assert [str(r) for r in export_bundle(source, ["prims@v1", "prims-policy@v1"], out)] == [
-        "prims@v1", "prims-policy@v1"]
+        "prims@v1",
+        "prims-policy@v1",
+    ]
     readme = (out / "README.md").read_text()
     assert "demos@v1 (ancestor, not in the bundle)" in readme and "| prims@v1 | dataset" in readme
     dest = Store(tmp_path / "b")
     assert [str(r) for r in import_bundle(dest, out)] == ["prims@v1", "prims-policy@v1"]
     for ref in ("prims@v1", "prims-policy@v1"):
-        assert dest.lineage(ref) == source.lineage(ref)  # created, code version, hashes: all as built
-        assert (dest.path(ref) / "data.txt").read_text() == (source.path(ref) / "data.txt").read_text()
+        assert dest.lineage(ref) == source.lineage(
+            ref
+        )  # created, code version, hashes: all as built
+        assert (dest.path(ref) / "data.txt").read_text() == (
+            source.path(ref) / "data.txt"
+        ).read_text()
     tree = dest.ancestry("prims-policy@v1")
     assert tree["parents"][0]["parents"][0]["record"] is None  # demos@v1 stayed behind
     assert import_bundle(dest, out) and dest.versions("prims") == [1]  # again: kept, not duplicated
@@ -87,7 +97,11 @@ def test_the_shipped_flip_base_imports(tmp_path: Path):
     dest = Store(tmp_path / "s")
     base = import_shipped_base(dest, "flip")
     rec = dest.lineage(base.checkpoint)
-    assert rec.kind == "checkpoint" and rec.extra["vocabulary"] and rec.parents[0] == dest.resolve(base.dataset)
+    assert (
+        rec.kind == "checkpoint"
+        and rec.extra["vocabulary"]
+        and rec.parents[0] == dest.resolve(base.dataset)
+    )
     assert dest.open_dataset(base.dataset).meta.total_episodes == 660
     with pytest.raises(StoreError, match="no shipped base for skill 'sweep'"):
         import_shipped_base(dest, "sweep")

@@ -15,7 +15,9 @@ runner = CliRunner()
 def _build(store):
     with store.publish("raw", stage="ingest") as a:
         (a.path / "meta").mkdir()
-        (a.path / "meta" / "info.json").write_text(json.dumps({"total_episodes": 3, "total_frames": 30}))
+        (a.path / "meta" / "info.json").write_text(
+            json.dumps({"total_episodes": 3, "total_frames": 30})
+        )
         a.sources.append(SourceFile(path="demo_000.mcap", sha256="f" * 64))
     with store.publish("prims", stage="segment", parents=[a.ref]) as b:
         (b.path / "x").write_text("1")
@@ -63,7 +65,9 @@ def test_lineage_prints_a_shared_ancestor_once_and_a_checkpoints_training(tmp_st
     r = runner.invoke(app, ["lineage", "policy", "--store", str(tmp_store.root)])
     assert r.exit_code == 0, r.output
     assert "300 steps, final loss 0.0123, preset cpu-small" in r.output and " ep," not in r.output
-    assert r.output.count("raw@v1") == 2 and r.output.count("demo_000.mcap") == 1  # the second is a reference
+    assert (
+        r.output.count("raw@v1") == 2 and r.output.count("demo_000.mcap") == 1
+    )  # the second is a reference
     assert "raw@v1 (shown above)" in r.output
     r = runner.invoke(app, ["store", "ls", "--store", str(tmp_store.root)])
     assert "300 steps" in r.output and "3 episodes, 30 frames" in r.output
@@ -77,9 +81,15 @@ def test_a_dataset_version_carries_a_lerobot_card_with_its_lineage(tmp_store, tm
         build_dataset(pub.path)
         pub.sources.append(SourceFile(path="demo_000.mcap", sha256="f" * 64))
     card = (tmp_store.path(pub.ref) / "README.md").read_text()
-    assert card.startswith("---\n") and "LeRobot" in card and "insight" in card  # the hub card's front matter
+    assert (
+        card.startswith("---\n") and "LeRobot" in card and "insight" in card
+    )  # the hub card's front matter
     rec = tmp_store.lineage(pub.ref)
-    assert f"InSight dataset `{rec.ref}`" in card and rec.content_hash in card and "demo_000.mcap" in card
+    assert (
+        f"InSight dataset `{rec.ref}`" in card
+        and rec.content_hash in card
+        and "demo_000.mcap" in card
+    )
     assert '"codebase_version"' in card  # LeRobot's dataset structure section
     tmp_store.open_dataset(pub.ref)  # still a dataset LeRobot loads
 
@@ -87,7 +97,9 @@ def test_a_dataset_version_carries_a_lerobot_card_with_its_lineage(tmp_store, tm
 def test_bundle_import_and_lineage_of_an_imported_version(tmp_store, tmp_path):
     _build(tmp_store)
     out, other = tmp_path / "bundle", tmp_path / "other"
-    r = runner.invoke(app, ["store", "bundle", "prims@v1", "--out", str(out), "--store", str(tmp_store.root)])
+    r = runner.invoke(
+        app, ["store", "bundle", "prims@v1", "--out", str(out), "--store", str(tmp_store.root)]
+    )
     assert r.exit_code == 0, r.output
     r = runner.invoke(app, ["store", "import", str(out), "--store", str(other)])
     assert r.exit_code == 0 and "imported prims@v1" in r.output, r.output

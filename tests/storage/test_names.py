@@ -10,10 +10,14 @@ from insight.cli.main import app
 from insight.schemas import DatasetRef
 from insight.storage import Store, StoreError
 
-ALLOWED = "expected lowercase letters, digits, '_' or '-' (1-64 chars, starting with a letter or digit)"
+ALLOWED = (
+    "expected lowercase letters, digits, '_' or '-' (1-64 chars, starting with a letter or digit)"
+)
 
 
-@pytest.mark.parametrize("name", ["demos\n", "demos\n\n", "\ndemos", "de\nmos", "a" * 65, "-x", "", "UP", "a b"])
+@pytest.mark.parametrize(
+    "name", ["demos\n", "demos\n\n", "\ndemos", "de\nmos", "a" * 65, "-x", "", "UP", "a b"]
+)
 def test_bad_names_are_refused_everywhere(tmp_store: Store, name: str):
     with pytest.raises(ValueError, match="malformed dataset name"):
         DatasetRef(name=name)
@@ -26,6 +30,8 @@ def test_bad_names_are_refused_everywhere(tmp_store: Store, name: str):
 
 def test_cli_name_errors_say_what_is_allowed(tmp_store, tmp_path):
     r = CliRunner().invoke(app, ["ingest", str(tmp_path), "-d", "Bad\n", "--no-prefect"])
-    assert r.exit_code == 2 and r.output.startswith("error: malformed dataset name 'Bad\\n'"), r.output
+    assert r.exit_code == 2 and r.output.startswith("error: malformed dataset name 'Bad\\n'"), (
+        r.output
+    )
     r = CliRunner().invoke(app, ["store", "show", "Bad@v1"])
     assert r.exit_code == 2 and "validation error" not in r.output and ALLOWED in r.output

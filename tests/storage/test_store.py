@@ -18,7 +18,9 @@ from insight.storage import Store, StoreError
 
 def _write(pub, payload: str = "x") -> None:
     (pub.path / "meta").mkdir()
-    (pub.path / "meta" / "info.json").write_text(json.dumps({"total_episodes": 2, "total_frames": 10}))
+    (pub.path / "meta" / "info.json").write_text(
+        json.dumps({"total_episodes": 2, "total_frames": 10})
+    )
     (pub.path / "data.txt").write_text(payload)
 
 
@@ -36,7 +38,9 @@ def test_publish_versions_and_lineage(tmp_store: Store):
     assert rec.sources[0].path == "/raw/a.mcap"
     assert rec.content_hash != tmp_store.lineage("demos@v2").content_hash
     assert (tmp_store.path("demos@v1") / "data.txt").read_text() == "a"
-    assert json.loads((tmp_store.path("demos@v1") / "lineage.json").read_text())["stage"] == "ingest"
+    assert (
+        json.loads((tmp_store.path("demos@v1") / "lineage.json").read_text())["stage"] == "ingest"
+    )
     assert not any((tmp_store.root / "staging").iterdir())
 
 
@@ -81,8 +85,9 @@ with s.publish("demos", stage="ingest") as pub:
 def test_killed_mid_publish_keeps_catalog_and_gc_cleans(tmp_store: Store):
     with tmp_store.publish("demos", stage="ingest") as pub:
         _write(pub)
-    proc = subprocess.Popen([sys.executable, "-c", _KILL_SCRIPT, str(tmp_store.root)],
-                            stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _KILL_SCRIPT, str(tmp_store.root)], stdout=subprocess.PIPE, text=True
+    )
     assert proc.stdout.readline().strip() == "STAGED"
     proc.send_signal(signal.SIGKILL)
     proc.wait()
@@ -108,8 +113,10 @@ def _publisher(root: str, tag: str, q) -> None:
 def test_concurrent_publishers_get_successive_versions(tmp_store: Store):
     tmp_store.root.mkdir(parents=True)
     q = mp.get_context("spawn").Queue()
-    procs = [mp.get_context("spawn").Process(target=_publisher, args=(str(tmp_store.root), t, q))
-             for t in ("a", "b")]
+    procs = [
+        mp.get_context("spawn").Process(target=_publisher, args=(str(tmp_store.root), t, q))
+        for t in ("a", "b")
+    ]
     for p in procs:
         p.start()
     for p in procs:
@@ -120,11 +127,14 @@ def test_concurrent_publishers_get_successive_versions(tmp_store: Store):
     assert whos == {"a", "b"}
 
 
-@pytest.mark.parametrize("ref,msg", [
-    ("nope", "unknown dataset 'nope'"),
-    ("demos@v9", "unknown version demos@v9"),
-    ("Bad Name!", "malformed"),
-])
+@pytest.mark.parametrize(
+    "ref,msg",
+    [
+        ("nope", "unknown dataset 'nope'"),
+        ("demos@v9", "unknown version demos@v9"),
+        ("Bad Name!", "malformed"),
+    ],
+)
 def test_bad_refs(tmp_store: Store, ref: str, msg: str):
     with tmp_store.publish("demos", stage="ingest") as pub:
         _write(pub)

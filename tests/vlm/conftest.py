@@ -18,5 +18,7 @@ def server():
 def images():
     """Two distinct RGB frames (scene, wrist)."""
     rng = np.random.default_rng(0)
-    return (rng.integers(0, 255, (48, 64, 3), dtype=np.uint8),
-            rng.integers(0, 255, (32, 32, 3), dtype=np.uint8))
+    return (
+        rng.integers(0, 255, (48, 64, 3), dtype=np.uint8),
+        rng.integers(0, 255, (32, 32, 3), dtype=np.uint8),
+    )

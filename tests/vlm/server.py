@@ -18,7 +18,9 @@ class Reply:
     delay_s: float = 0.0
     error: str = "scripted error"
     headers: dict[str, str] = field(default_factory=dict)
-    raw: bytes | None = None  # sent as the body as-is (HTML, truncated JSON, ...) instead of a reply
+    raw: bytes | None = (
+        None  # sent as the body as-is (HTML, truncated JSON, ...) instead of a reply
+    )
     content_type: str = "application/json"
 
 
@@ -31,19 +33,31 @@ class Seen:
 
 def _openai_body(text: str) -> dict:
     return {
-        "id": "chatcmpl-test", "object": "chat.completion", "created": 0, "model": "test",
-        "choices": [{"index": 0, "finish_reason": "stop",
-                     "message": {"role": "assistant", "content": text}}],
+        "id": "chatcmpl-test",
+        "object": "chat.completion",
+        "created": 0,
+        "model": "test",
+        "choices": [
+            {"index": 0, "finish_reason": "stop", "message": {"role": "assistant", "content": text}}
+        ],
         "usage": {"prompt_tokens": 120, "completion_tokens": 30, "total_tokens": 150},
     }
 
 
 def _gemini_body(text: str) -> dict:
     return {
-        "candidates": [{"index": 0, "finishReason": "STOP",
-                        "content": {"role": "model", "parts": [{"text": text}]}}],
-        "usageMetadata": {"promptTokenCount": 200, "candidatesTokenCount": 20,
-                          "totalTokenCount": 220},
+        "candidates": [
+            {
+                "index": 0,
+                "finishReason": "STOP",
+                "content": {"role": "model", "parts": [{"text": text}]},
+            }
+        ],
+        "usageMetadata": {
+            "promptTokenCount": 200,
+            "candidatesTokenCount": 20,
+            "totalTokenCount": 220,
+        },
     }
 
 
@@ -61,14 +75,25 @@ class ScriptedServer:
                 raw = self.rfile.read(int(self.headers.get("Content-Length", 0)))
                 headers = {k.lower(): v for k, v in self.headers.items()}
                 outer.seen.append(Seen(self.path, headers, json.loads(raw or b"{}")))
-                reply = outer.script.popleft() if outer.script else Reply(status=500, error="script empty")
+                reply = (
+                    outer.script.popleft()
+                    if outer.script
+                    else Reply(status=500, error="script empty")
+                )
                 time.sleep(reply.delay_s)
                 if reply.status == 200:
                     body = (_gemini_body if ":generateContent" in self.path else _openai_body)(
-                        reply.content or "")
+                        reply.content or ""
+                    )
                 else:
-                    body = {"error": {"code": reply.status, "message": reply.error,
-                                      "status": "SCRIPTED", "type": "scripted"}}
+                    body = {
+                        "error": {
+                            "code": reply.status,
+                            "message": reply.error,
+                            "status": "SCRIPTED",
+                            "type": "scripted",
+                        }
+                    }
                 data = json.dumps(body).encode() if reply.raw is None else reply.raw
                 try:
                     self.send_response(reply.status)

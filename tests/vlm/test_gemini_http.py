@@ -24,8 +24,16 @@ def _b64(data: str) -> bytes:
 
 
 def _vlm(server, store=None):
-    return make_vlm({"type": "gemini", "model": "gemini-test", "base_url": server.url,
-                     "retry": {"max_retries": 2, "backoff_s": 0.01}, "timeout_s": 5}, store=store)
+    return make_vlm(
+        {
+            "type": "gemini",
+            "model": "gemini-test",
+            "base_url": server.url,
+            "retry": {"max_retries": 2, "backoff_s": 0.01},
+            "timeout_s": 5,
+        },
+        store=store,
+    )
 
 
 def test_request_carries_system_images_and_json_mode(server, images):
@@ -55,8 +63,11 @@ def test_repair_turn_is_sent_as_model_then_user(server, images):
 
 
 def test_429_then_success_and_4xx_not_retried(server, images):
-    server.push(Reply(status=429), json.dumps({"done": True, "reasoning": "touching"}),
-                Reply(status=403, error=f"API key {KEY} not valid"))
+    server.push(
+        Reply(status=429),
+        json.dumps({"done": True, "reasoning": "touching"}),
+        Reply(status=403, error=f"API key {KEY} not valid"),
+    )
     vlm = _vlm(server)
     assert vlm.primitive_done("move gripper to the cube", *images).done is True
     assert server.count == 2

@@ -14,27 +14,47 @@ from insight.vlm.validation import canonical_plan
 
 S = PrimitiveSpec
 VOCAB = ["move gripper to the block", "close gripper", "lift upward", "open gripper"]
-TWO_PARTS = TaskSpec(name="two_parts", instruction="lift the block, then lift it again", plan=[
-    S(label="move gripper to the block"), S(label="close gripper"), S(label="lift upward"),
-    S(label="open gripper"), S(label=HOME_STEP), S(label="move gripper to the block"),
-    S(label="close gripper"), S(label="lift upward"),
-])
+TWO_PARTS = TaskSpec(
+    name="two_parts",
+    instruction="lift the block, then lift it again",
+    plan=[
+        S(label="move gripper to the block"),
+        S(label="close gripper"),
+        S(label="lift upward"),
+        S(label="open gripper"),
+        S(label=HOME_STEP),
+        S(label="move gripper to the block"),
+        S(label="close gripper"),
+        S(label="lift upward"),
+    ],
+)
 
 
 def test_validation_accepts_the_home_step_outside_the_vocabulary_and_never_as_a_gap():
     plan = Plan(primitive_sequence=["lift upward", HOME_STEP, "open gripper"])
-    assert canonical_plan(plan, VOCAB).primitive_sequence == ["lift upward", HOME_STEP, "open gripper"]
-    assert canonical_plan(Plan(primitive_sequence=[HOME_STEP]), []).primitive_sequence == [HOME_STEP]
+    assert canonical_plan(plan, VOCAB).primitive_sequence == [
+        "lift upward",
+        HOME_STEP,
+        "open gripper",
+    ]
+    assert canonical_plan(Plan(primitive_sequence=[HOME_STEP]), []).primitive_sequence == [
+        HOME_STEP
+    ]
     reworded = Plan(primitive_sequence=["Return to the home.", "lift upward"])
     assert canonical_plan(reworded, VOCAB).primitive_sequence == [HOME_STEP, "lift upward"]
-    called_new = Plan(primitive_sequence=[HOME_STEP, "lift upward"], skill_gaps=[HOME_STEP],
-                      requires_new_primitive=True)
+    called_new = Plan(
+        primitive_sequence=[HOME_STEP, "lift upward"],
+        skill_gaps=[HOME_STEP],
+        requires_new_primitive=True,
+    )
     out = canonical_plan(called_new, VOCAB)
     assert out.skill_gaps == [] and out.requires_new_primitive is False
 
 
 def test_the_planner_is_always_offered_the_home_step():
-    vlm = make_vlm({"type": "sim", "sim": {"seed": 0}}, task_lookup={TWO_PARTS.instruction: TWO_PARTS}.get)
+    vlm = make_vlm(
+        {"type": "sim", "sim": {"seed": 0}}, task_lookup={TWO_PARTS.instruction: TWO_PARTS}.get
+    )
     seen: list[Request] = []
     run = vlm._run
     vlm._run = lambda req: (seen.append(req), run(req))[1]
@@ -49,7 +69,9 @@ def test_the_planner_is_always_offered_the_home_step():
 def test_the_plan_prompt_names_the_home_step():
     req = Request("plan", {"instruction": "pour", "vocabulary": [*VOCAB, HOME_STEP], "context": ""})
     text = load_prompt("plan").render(**_render_fields(req))
-    assert f"Homing step (run by the robot itself): {HOME_STEP}" in text and f"- {HOME_STEP}" in text
+    assert (
+        f"Homing step (run by the robot itself): {HOME_STEP}" in text and f"- {HOME_STEP}" in text
+    )
     assert "homing routine" in load_prompt("plan").system
 
 
@@ -57,7 +79,10 @@ def test_twist_then_pour_is_planned_with_the_home_step_between_its_parts():
     task = load_yaml(CONFIG_ROOT / "tasks" / "twist_then_pour.yaml")
     labels = [s["label"] for s in task["plan"]]
     i = labels.index(HOME_STEP)
-    assert labels[i - 1] == "open gripper" and labels[i + 1] == "move gripper to the side of the bottle"
+    assert (
+        labels[i - 1] == "open gripper"
+        and labels[i + 1] == "move gripper to the side of the bottle"
+    )
     vocab = sorted(set(labels) - {HOME_STEP})  # everything acquired: the composed plan has no gap
     plan = make_vlm({"type": "sim"}).plan(task["instruction"], vocab)
     assert plan.primitive_sequence == labels and plan.skill_gaps == []

@@ -15,18 +15,35 @@ from insight.vlm import VLMError, VLMUnavailable, make_vlm
 from tests.vlm.server import Reply
 
 KEY = "sk-test-Zq9SECRETkey-4471"
-GAP = {"current_state": "bottle upright in the gripper", "target_state": "bottle tipped over the bowl",
-       "reasoning": "tip forward relative to the fingers", "axis": "dry",
-       "signed_magnitude_m": 0.0, "signed_magnitude_deg": 110.0, "already_complete": False}
-PLAN = {"primitive_sequence": ["move gripper to the bottle", "close gripper", "tilt bottle forward"],
-        "step_notes": ["approach", "grasp", "pour"], "skill_gaps": ["tilt bottle forward"],
-        "reasoning": "pouring is new", "confidence": 0.9, "requires_new_primitive": True}
+GAP = {
+    "current_state": "bottle upright in the gripper",
+    "target_state": "bottle tipped over the bowl",
+    "reasoning": "tip forward relative to the fingers",
+    "axis": "dry",
+    "signed_magnitude_m": 0.0,
+    "signed_magnitude_deg": 110.0,
+    "already_complete": False,
+}
+PLAN = {
+    "primitive_sequence": ["move gripper to the bottle", "close gripper", "tilt bottle forward"],
+    "step_notes": ["approach", "grasp", "pour"],
+    "skill_gaps": ["tilt bottle forward"],
+    "reasoning": "pouring is new",
+    "confidence": 0.9,
+    "requires_new_primitive": True,
+}
 VOCAB = ["move gripper to the bottle", "close gripper", "lift upward"]
 
 
 def _vlm(server, store=None, **over):
-    cfg = {"type": "openai", "model": "qwen-vl-test", "base_url": server.url + "/v1",
-           "timeout_s": 5.0, "retry": {"max_retries": 2, "backoff_s": 0.01}, **over}
+    cfg = {
+        "type": "openai",
+        "model": "qwen-vl-test",
+        "base_url": server.url + "/v1",
+        "timeout_s": 5.0,
+        "retry": {"max_retries": 2, "backoff_s": 0.01},
+        **over,
+    }
     return make_vlm(cfg, store=store)
 
 
@@ -59,8 +76,15 @@ def test_valid_reply_carries_images_and_prompt(server, images):
     text = [p["text"] for p in seen.body["messages"][1]["content"] if p["type"] == "text"][0]
     assert "tilt bottle forward" in text and "$" not in text
     rec = vlm.ledger.records[-1]
-    assert (rec.role, rec.attempts, rec.input_tokens, rec.output_tokens) == ("propose_gap", 1, 120, 30)
-    assert rec.prompt == vlm.info().prompts["propose_gap"] and rec.prompt.startswith("propose_gap.v1#")
+    assert (rec.role, rec.attempts, rec.input_tokens, rec.output_tokens) == (
+        "propose_gap",
+        1,
+        120,
+        30,
+    )
+    assert rec.prompt == vlm.info().prompts["propose_gap"] and rec.prompt.startswith(
+        "propose_gap.v1#"
+    )
 
 
 def test_invalid_json_then_valid_is_repaired(server):
@@ -69,7 +93,10 @@ def test_invalid_json_then_valid_is_repaired(server):
     assert plan.skill_gaps == ["tilt bottle forward"]
     assert server.count == 2
     repair = server.seen[1].body["messages"]
-    assert repair[-2] == {"role": "assistant", "content": "Sure! Here is the plan: {primitive_sequence: ..."}
+    assert repair[-2] == {
+        "role": "assistant",
+        "content": "Sure! Here is the plan: {primitive_sequence: ...",
+    }
     assert "not valid JSON" in repair[-1]["content"]
 
 
@@ -83,12 +110,18 @@ def test_schema_violation_twice_is_a_clear_error(server):
     assert server.count == 2  # exactly one repair, then give up
 
 
-@pytest.mark.parametrize("reply, reason", [
-    (dict(GAP, signed_magnitude_deg=400.0), "exceeds the bound 270"),
-    (dict(GAP, axis="dx", signed_magnitude_deg=0.0, signed_magnitude_m=0.5), "exceeds the bound 0.3"),
-    (dict(GAP, signed_magnitude_m=0.1), "only one of"),
-    (dict(GAP, signed_magnitude_deg=0.0), "zero magnitude"),
-])
+@pytest.mark.parametrize(
+    "reply, reason",
+    [
+        (dict(GAP, signed_magnitude_deg=400.0), "exceeds the bound 270"),
+        (
+            dict(GAP, axis="dx", signed_magnitude_deg=0.0, signed_magnitude_m=0.5),
+            "exceeds the bound 0.3",
+        ),
+        (dict(GAP, signed_magnitude_m=0.1), "only one of"),
+        (dict(GAP, signed_magnitude_deg=0.0), "zero magnitude"),
+    ],
+)
 def test_gap_proposals_outside_the_rules_are_rejected(server, images, reply, reason):
     server.push(json.dumps(reply), json.dumps(reply))
     with pytest.raises(VLMError, match=reason):
@@ -96,8 +129,15 @@ def test_gap_proposals_outside_the_rules_are_rejected(server, images, reply, rea
 
 
 def test_plan_known_label_listed_as_gap_is_mapped_back_without_a_repair(server):
-    wrong = dict(PLAN, primitive_sequence=["Move the gripper to the bottle.", "close gripper", "tilt bottle forward"],
-                 skill_gaps=["Move the gripper to the bottle.", "close gripper", "tilt bottle forward"])
+    wrong = dict(
+        PLAN,
+        primitive_sequence=[
+            "Move the gripper to the bottle.",
+            "close gripper",
+            "tilt bottle forward",
+        ],
+        skill_gaps=["Move the gripper to the bottle.", "close gripper", "tilt bottle forward"],
+    )
     server.push(json.dumps(wrong))
     plan = _vlm(server).plan("pour", VOCAB)
     assert plan.primitive_sequence == PLAN["primitive_sequence"]
@@ -105,11 +145,17 @@ def test_plan_known_label_listed_as_gap_is_mapped_back_without_a_repair(server):
 
 
 def test_plan_step_neither_known_nor_a_gap_is_rejected_then_repaired(server):
-    wrong = dict(PLAN, primitive_sequence=["bring gripper to the bottle", "close gripper", "tilt bottle forward"])
+    wrong = dict(
+        PLAN,
+        primitive_sequence=["bring gripper to the bottle", "close gripper", "tilt bottle forward"],
+    )
     server.push(json.dumps(wrong), json.dumps(PLAN))
     plan = _vlm(server).plan("pour", VOCAB)
     assert plan.primitive_sequence == PLAN["primitive_sequence"]
-    assert "neither a known primitive nor listed in skill_gaps" in server.seen[1].body["messages"][-1]["content"]
+    assert (
+        "neither a known primitive nor listed in skill_gaps"
+        in server.seen[1].body["messages"][-1]["content"]
+    )
 
 
 def test_429_then_success(server):
@@ -150,8 +196,11 @@ def test_timeout_is_retried(server):
 
 def test_key_never_in_logs_errors_or_files(server, images, tmp_store, caplog):
     caplog.set_level(logging.DEBUG)
-    server.push(Reply(status=503, error=f"upstream rejected key {KEY}"), json.dumps(GAP),
-                Reply(status=401, error=f"Incorrect API key provided: {KEY}"))
+    server.push(
+        Reply(status=503, error=f"upstream rejected key {KEY}"),
+        json.dumps(GAP),
+        Reply(status=401, error=f"Incorrect API key provided: {KEY}"),
+    )
     vlm = _vlm(server, store=tmp_store)
     vlm.propose_gap("tilt", images)
     with pytest.raises(VLMError) as e:

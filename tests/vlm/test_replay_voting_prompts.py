@@ -20,7 +20,9 @@ from tests.vlm.test_sim import POUR, SPECS, Grounding
 def test_record_then_replay_gives_the_same_answers(tmp_path, images):
     env = Grounding(POUR, GapMotion(axis="dry", magnitude=math.radians(100)))
     cassette = tmp_path / "run.jsonl"
-    rec = CassetteRecorder(make_vlm({"type": "sim"}, grounding=env, task_lookup=SPECS.get), cassette)
+    rec = CassetteRecorder(
+        make_vlm({"type": "sim"}, grounding=env, task_lookup=SPECS.get), cassette
+    )
     plan = rec.plan(POUR.instruction, ["close gripper"], [images[0]])
     gap = rec.propose_gap(plan.skill_gaps[0], images, previous=None)
     env.success = True
@@ -34,13 +36,18 @@ def test_record_then_replay_gives_the_same_answers(tmp_path, images):
     with pytest.raises(VLMError, match="no cassette entry"):
         replay.oracle(POUR.instruction, images[1], images[0])  # swapped images: another request
 
-    by_order = make_vlm({"type": "replay", "replay": {"cassette": str(cassette), "match": "role_order"}})
+    by_order = make_vlm(
+        {"type": "replay", "replay": {"cassette": str(cassette), "match": "role_order"}}
+    )
     assert by_order.oracle("anything", None, None) == verdict
 
 
 def test_replayed_replies_are_validated(tmp_path):
-    bad = {"role": "propose_gap", "fingerprint": "-", "reply": {
-        "axis": "dz", "signed_magnitude_m": 2.0, "signed_magnitude_deg": 0.0}}
+    bad = {
+        "role": "propose_gap",
+        "fingerprint": "-",
+        "reply": {"axis": "dz", "signed_magnitude_m": 2.0, "signed_magnitude_deg": 0.0},
+    }
     path = tmp_path / "bad.jsonl"
     path.write_text(json.dumps(bad) + "\n")
     vlm = make_vlm({"type": "replay", "replay": {"cassette": str(path), "match": "role_order"}})
@@ -64,18 +71,22 @@ def test_voter_checks_on_schedule_and_fires_after_n_consecutive():
 def test_voter_with_the_sim_backend_filters_false_positives():
     """A primitive that never finishes: how often does a 20-check episode end anyway?"""
     env = Grounding(POUR, GapMotion(axis="dz", magnitude=-0.05))
-    vlm = make_vlm({"type": "sim", "sim": {"seed": 1, "done_false_positive_rate": 0.2}},
-                   grounding=env)
+    vlm = make_vlm(
+        {"type": "sim", "sim": {"seed": 1, "done_false_positive_rate": 0.2}}, grounding=env
+    )
 
     def spurious_rate(consecutive: int) -> float:
-        voter = CompletionVoter(CompletionConfig(consecutive=consecutive, check_every=1,
-                                                 warmup_steps=0))
+        voter = CompletionVoter(
+            CompletionConfig(consecutive=consecutive, check_every=1, warmup_steps=0)
+        )
         ended = 0
         for episode in range(200):  # each check sees a new frame: the backend draws per request
             voter.reset()
             frame = lambda s: np.full((2, 2, 3), [episode % 256, episode // 256, s], np.uint8)  # noqa: E731
-            ended += any(voter.step(s, lambda: vlm.primitive_done("lower gripper", frame(s), None))
-                         for s in range(20))
+            ended += any(
+                voter.step(s, lambda: vlm.primitive_done("lower gripper", frame(s), None))
+                for s in range(20)
+            )
         return ended / 200
 
     assert spurious_rate(1) > 0.9  # 1 - 0.8**20 = 0.99

@@ -15,24 +15,32 @@ from insight.schemas import HOME_STEP, GapAttempt, GapMotion, GapProposal, Primi
 from insight.vlm import VLMError, make_vlm
 
 S = PrimitiveSpec
-BASE = TaskSpec(name="bottle_pick_place", instruction="put the bottle next to the bowl", plan=[
-    S(label="move gripper to the bottle", dominant_axis="xy"),
-    S(label="close gripper", gripper_event="close"),
-    S(label="lift upward", dominant_axis="z", direction=1),
-    S(label="move gripper to the bowl", dominant_axis="xy"),
-    S(label="lower gripper", dominant_axis="z", direction=-1),
-    S(label="open gripper", gripper_event="open"),
-])
-POUR = TaskSpec(name="pour", instruction="pour the beans into the bowl", plan=[
-    S(label="move gripper to the bottle", dominant_axis="xy", note="side grasp"),
-    S(label="close gripper", gripper_event="close"),
-    S(label="lift upward", dominant_axis="z", direction=1),
-    S(label="move gripper to the bowl", dominant_axis="xy"),
-    S(label="tilt bottle forward to pour", dominant_axis="rxy"),
-    S(label="tilt bottle back upright", dominant_axis="rxy"),
-    S(label="lower gripper", dominant_axis="z", direction=-1),
-    S(label="open gripper", gripper_event="open"),
-])
+BASE = TaskSpec(
+    name="bottle_pick_place",
+    instruction="put the bottle next to the bowl",
+    plan=[
+        S(label="move gripper to the bottle", dominant_axis="xy"),
+        S(label="close gripper", gripper_event="close"),
+        S(label="lift upward", dominant_axis="z", direction=1),
+        S(label="move gripper to the bowl", dominant_axis="xy"),
+        S(label="lower gripper", dominant_axis="z", direction=-1),
+        S(label="open gripper", gripper_event="open"),
+    ],
+)
+POUR = TaskSpec(
+    name="pour",
+    instruction="pour the beans into the bowl",
+    plan=[
+        S(label="move gripper to the bottle", dominant_axis="xy", note="side grasp"),
+        S(label="close gripper", gripper_event="close"),
+        S(label="lift upward", dominant_axis="z", direction=1),
+        S(label="move gripper to the bowl", dominant_axis="xy"),
+        S(label="tilt bottle forward to pour", dominant_axis="rxy"),
+        S(label="tilt bottle back upright", dominant_axis="rxy"),
+        S(label="lower gripper", dominant_axis="z", direction=-1),
+        S(label="open gripper", gripper_event="open"),
+    ],
+)
 SPECS = {s.instruction: s for s in (BASE, POUR)}
 
 
@@ -97,8 +105,9 @@ SKILLS = sorted((CONFIG_ROOT / "skills").glob("*.yaml"))
 def test_every_acquisition_task_gets_its_gaps(skill_file):
     """Vocabulary = the skill's base tasks' labels. Gaps are the task's labels outside it, in
     plan order, and they include every step the task file gives a ground-truth `gap:` motion."""
-    registry = pytest.importorskip("insight.sim.tasks.registry",
-                                   reason="sim task registry not written yet")
+    registry = pytest.importorskip(
+        "insight.sim.tasks.registry", reason="sim task registry not written yet"
+    )
     skill = load_yaml(skill_file)
     names = [skill["task"], *skill.get("base_tasks", [])]
     missing = [n for n in names if not (CONFIG_ROOT / "tasks" / f"{n}.yaml").is_file()]
@@ -109,12 +118,16 @@ def test_every_acquisition_task_gets_its_gaps(skill_file):
     base = {lab for n in skill["base_tasks"] for lab in registry.load_task_spec(n).labels()}
     plan = make_vlm({"type": "sim"}).plan(task["instruction"], sorted(base))
     assert plan.primitive_sequence == labels
-    assert plan.skill_gaps == list(dict.fromkeys(lab for lab in labels if lab not in base and lab != HOME_STEP))
+    assert plan.skill_gaps == list(
+        dict.fromkeys(lab for lab in labels if lab not in base and lab != HOME_STEP)
+    )
     defined = [step["label"] for step in task["plan"] if step.get("gap")]
     assert defined and set(defined) <= set(plan.skill_gaps)
     extra = [g for g in plan.skill_gaps if g not in defined]
-    assert not extra, (f"{skill['task']}: {extra} are outside the {skill['base_tasks']} vocabulary "
-                       "but have no gap motion; the flywheel cannot execute them")
+    assert not extra, (
+        f"{skill['task']}: {extra} are outside the {skill['base_tasks']} vocabulary "
+        "but have no gap motion; the flywheel cannot execute them"
+    )
 
 
 def test_flip_against_the_real_sim_env():
@@ -128,7 +141,9 @@ def test_flip_against_the_real_sim_env():
     gap = vlm.propose_gap(plan.skill_gaps[0], obs.images)
     truth = env.gap_motion(plan.skill_gaps[0])
     assert gap.axis == truth.axis and math.isclose(gap.magnitude, truth.magnitude, rel_tol=1e-9)
-    assert vlm.oracle(env.task_spec().instruction, None, None).completed is env.is_success() is False
+    assert (
+        vlm.oracle(env.task_spec().instruction, None, None).completed is env.is_success() is False
+    )
 
 
 def _frame(i: int) -> np.ndarray:
@@ -158,10 +173,18 @@ def _close(measured: float, p: float, n: int) -> bool:
 
 
 def test_error_model_rates_match_configuration():
-    cfg = dict(seed=7, wrong_axis_rate=0.2, sign_flip_rate=0.1, magnitude_noise=0.1,
-               already_complete_false_positive_rate=0.05, already_complete_false_negative_rate=0.4,
-               oracle_false_positive_rate=0.1, oracle_false_negative_rate=0.25,
-               done_false_positive_rate=0.05, done_false_negative_rate=0.3)
+    cfg = dict(
+        seed=7,
+        wrong_axis_rate=0.2,
+        sign_flip_rate=0.1,
+        magnitude_noise=0.1,
+        already_complete_false_positive_rate=0.05,
+        already_complete_false_negative_rate=0.4,
+        oracle_false_positive_rate=0.1,
+        oracle_false_negative_rate=0.25,
+        done_false_positive_rate=0.05,
+        done_false_negative_rate=0.3,
+    )
     env = Grounding(POUR, GapMotion(axis="dy", magnitude=0.1))
     vlm = make_vlm({"type": "sim", "sim": cfg}, grounding=env)
     n = 2000
@@ -176,10 +199,14 @@ def test_error_model_rates_match_configuration():
     assert abs(statistics.mean(rel)) < 4 * 0.1 / math.sqrt(m)
     assert abs(statistics.stdev(rel) - 0.1) < 0.01
     env.done.add("slide")
-    assert _close(_rate([not vlm.propose_gap("slide", _frames(i)).already_complete for i in range(n)]), 0.4, n)
+    assert _close(
+        _rate([not vlm.propose_gap("slide", _frames(i)).already_complete for i in range(n)]), 0.4, n
+    )
 
-    for truth, attr, p in [(False, "oracle_false_positive_rate", 0.1),
-                           (True, "oracle_false_negative_rate", 0.25)]:
+    for truth, attr, p in [
+        (False, "oracle_false_positive_rate", 0.1),
+        (True, "oracle_false_negative_rate", 0.25),
+    ]:
         env.success = truth
         said = [vlm.oracle("pour", _frame(i), _frame(i)).completed for i in range(n)]
         assert _close(_rate([s != truth for s in said]), p, n), attr
@@ -192,8 +219,17 @@ def test_error_model_rates_match_configuration():
 def test_judgements_err_more_near_the_threshold():
     """Far from the threshold only the base rate applies; at it, a coin flip."""
     env = Grounding(POUR, GapMotion(axis="dy", magnitude=0.1))
-    vlm = make_vlm({"type": "sim", "sim": {"oracle_false_negative_rate": 0.05, "oracle_false_positive_rate": 0.05,
-                                           "boundary_width": 1.0}}, grounding=env)
+    vlm = make_vlm(
+        {
+            "type": "sim",
+            "sim": {
+                "oracle_false_negative_rate": 0.05,
+                "oracle_false_positive_rate": 0.05,
+                "boundary_width": 1.0,
+            },
+        },
+        grounding=env,
+    )
     n = 2000
     env.success = True
     for margin, p in [(50.0, 0.05), (1.0, 0.05 + 0.45 * math.exp(-1.0)), (0.0, 0.5)]:
@@ -232,14 +268,29 @@ def test_chained_gap_keeps_the_previous_axis():
 
 def test_failure_aware_proposals_avoid_an_axis_that_failed():
     env = Grounding(POUR, GapMotion(axis="dry", magnitude=1.5))
-    vlm = make_vlm({"type": "sim", "sim": {"wrong_axis_rate": 0.5, "failure_memory": 1.0}}, grounding=env)
-    failed = [GapAttempt(axis="drx", signed_magnitude_deg=90.0, looked_done=False, oracle_reasoning="still on its side")]
+    vlm = make_vlm(
+        {"type": "sim", "sim": {"wrong_axis_rate": 0.5, "failure_memory": 1.0}}, grounding=env
+    )
+    failed = [
+        GapAttempt(
+            axis="drx",
+            signed_magnitude_deg=90.0,
+            looked_done=False,
+            oracle_reasoning="still on its side",
+        )
+    ]
     plain = [vlm.propose_gap("rotate", _frames(i)).axis for i in range(400)]
     aware = [vlm.propose_gap("rotate", _frames(i), failed=failed).axis for i in range(400)]
     assert "drx" in plain and "drx" not in aware
     assert _rate([a == "dry" for a in aware]) > _rate([a == "dry" for a in plain])
-    worked = [GapAttempt(axis="dry", signed_magnitude_deg=90.0, looked_done=True, oracle_reasoning="not released")]
-    vlm = make_vlm({"type": "sim", "sim": {"wrong_axis_rate": 0.5, "failure_memory": 0.7}}, grounding=env)
+    worked = [
+        GapAttempt(
+            axis="dry", signed_magnitude_deg=90.0, looked_done=True, oracle_reasoning="not released"
+        )
+    ]
+    vlm = make_vlm(
+        {"type": "sim", "sim": {"wrong_axis_rate": 0.5, "failure_memory": 0.7}}, grounding=env
+    )
     kept = [vlm.propose_gap("rotate", _frames(i), failed=worked).axis for i in range(400)]
     assert _rate([a == "dry" for a in kept]) > 0.7  # 0.5 weight x 3.3 against 0.25 + 0.25: 0.77
 
@@ -260,8 +311,13 @@ def test_plan_errors_are_mapped_back_or_re_asked_never_a_known_step_as_a_gap():
             assert set(plan.skill_gaps) <= set(gaps), (rates, plan.skill_gaps)
             assert all(step in vocab or step in gaps for step in plan.primitive_sequence), plan
         if "plan_drop_rate" in rates:
-            assert all(len(p.primitive_sequence) == len(POUR.plan) - 1 for p in plans) and failures == 0
-        elif "plan_merge_rate" in rates:  # rejected and re-asked: about half the repairs are merged again
+            assert (
+                all(len(p.primitive_sequence) == len(POUR.plan) - 1 for p in plans)
+                and failures == 0
+            )
+        elif (
+            "plan_merge_rate" in rates
+        ):  # rejected and re-asked: about half the repairs are merged again
             assert 0.3 * 200 < len(plans) and failures > 0.1 * 200
             assert all(p.primitive_sequence == POUR.labels() for p in plans)
         else:  # half are cosmetic (mapped back, also when listed as a gap), half synonyms (re-asked)
@@ -272,15 +328,26 @@ def test_plan_errors_are_mapped_back_or_re_asked_never_a_known_step_as_a_gap():
 def test_plan_error_rates_match_configuration():
     vlm = make_vlm({"type": "sim", "sim": {"plan_drop_rate": 0.1}}, task_lookup=SPECS.get)
     n = 1000
-    short = [len(vlm.plan(POUR.instruction, BASE.labels(), [_frame(i)]).primitive_sequence) < len(POUR.plan)
-             for i in range(n)]
+    short = [
+        len(vlm.plan(POUR.instruction, BASE.labels(), [_frame(i)]).primitive_sequence)
+        < len(POUR.plan)
+        for i in range(n)
+    ]
     assert _close(_rate(short), 0.1, n)
 
 
-@pytest.mark.parametrize("bad", [{"wrong_axis_rate": 1.5}, {"oracle_false_positive_rate": -0.1},
-                                 {"wrong_axes": 0.1}, {"align_offset_rate": 1.2},
-                                 {"refine_wrong_change_rate": -0.05}, {"align_offset_frames": -1.0},
-                                 {"refine_offset": 0.1}])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        {"wrong_axis_rate": 1.5},
+        {"oracle_false_positive_rate": -0.1},
+        {"wrong_axes": 0.1},
+        {"align_offset_rate": 1.2},
+        {"refine_wrong_change_rate": -0.05},
+        {"align_offset_frames": -1.0},
+        {"refine_offset": 0.1},
+    ],
+)
 def test_a_bad_error_model_is_a_one_line_error(tmp_path, bad):
     from insight.config import PresetError
     from insight.vlm import load_vlm_preset
@@ -296,8 +363,10 @@ def test_a_bad_error_model_is_a_one_line_error(tmp_path, bad):
 def _caption(i: int, dom: str, grip: str = "") -> str:
     """Same shape as insight.segmentation.captions.format_caption."""
     g = f" | gripper={grip}" if grip else ""
-    return (f"Frame {i} | EE x=+0.100 y=+0.000 z=+0.100 rx=+3.14 ry=+0.00 rz=+0.00 | d dx=+0.000 "
-            f"dy=+0.000 dz=+0.000 |dxy|=0.000 |dz|=0.000 |drxy|=0.00 |drz|=0.00 dom={dom}{g}")
+    return (
+        f"Frame {i} | EE x=+0.100 y=+0.000 z=+0.100 rx=+3.14 ry=+0.00 rz=+0.00 | d dx=+0.000 "
+        f"dy=+0.000 dz=+0.000 |dxy|=0.000 |dz|=0.000 |drxy|=0.00 |drz|=0.00 dom={dom}{g}"
+    )
 
 
 def test_align_frames_recovers_phase_boundaries_from_motion_tags():
@@ -317,11 +386,15 @@ def test_align_frames_recovers_phase_boundaries_from_motion_tags():
     assert ref.frame == 21
 
 
-def _moving(i: int, dom: str, dxy: float = 0.0, dz: float = 0.0, drxy: float = 0.0, grip: str = "") -> str:
+def _moving(
+    i: int, dom: str, dxy: float = 0.0, dz: float = 0.0, drxy: float = 0.0, grip: str = ""
+) -> str:
     g = f" | gripper={grip}" if grip else ""
-    return (f"Frame {i} | EE x=+0.100 y=+0.000 z=+0.100 rx=+3.14 ry=+0.00 rz=+0.00 | d dx={dxy:+.3f} "
-            f"dy=+0.000 dz={dz:+.3f} |dxy|={dxy:.3f} |dz|={abs(dz):.3f} |drxy|={drxy:.2f} |drz|=0.00 "
-            f"dom={dom}{g}")
+    return (
+        f"Frame {i} | EE x=+0.100 y=+0.000 z=+0.100 rx=+3.14 ry=+0.00 rz=+0.00 | d dx={dxy:+.3f} "
+        f"dy=+0.000 dz={dz:+.3f} |dxy|={dxy:.3f} |dz|={abs(dz):.3f} |drxy|={drxy:.2f} |drz|=0.00 "
+        f"dom={dom}{g}"
+    )
 
 
 def test_align_frames_reads_mixed_motion_as_a_careful_reader():
@@ -330,11 +403,17 @@ def test_align_frames_reads_mixed_motion_as_a_careful_reader():
     closes stays in the gripper step; a transition frame belongs to its gripper step."""
     caps = [_moving(i, "-z", dxy=0.004, dz=-0.012) for i in range(8)]  # diagonal approach
     caps += [_moving(8 + i, "-z", dz=-0.012) for i in range(4)]  # straight down: still the approach
-    caps += [_moving(12, "idle", grip="close")] + [_moving(13 + i, "rxy", drxy=0.05) for i in range(3)]
-    caps += [_moving(16 + i, "+z", dz=0.012, drxy=0.05 * (i % 2)) for i in range(6)]  # lift, jittering
+    caps += [_moving(12, "idle", grip="close")] + [
+        _moving(13 + i, "rxy", drxy=0.05) for i in range(3)
+    ]
+    caps += [
+        _moving(16 + i, "+z", dz=0.012, drxy=0.05 * (i % 2)) for i in range(6)
+    ]  # lift, jittering
     caps += [_moving(22 + i, "xy", dxy=0.01) for i in range(6)]
     caps += [_moving(28 + i, "rxy", dz=-0.01, drxy=0.05) for i in range(5)]  # a descent tagged rxy
-    caps += [_moving(33 + i, "rxy", drxy=0.05) for i in range(2)] + [_moving(35, "idle", grip="open")]
+    caps += [_moving(33 + i, "rxy", drxy=0.05) for i in range(2)] + [
+        _moving(35, "idle", grip="open")
+    ]
     caps += [_moving(36 + i, "idle") for i in range(3)]
     vlm = make_vlm({"type": "sim"}, task_lookup=SPECS.get)
     vlm.segment_plan(BASE.instruction, [])
@@ -344,8 +423,14 @@ def test_align_frames_reads_mixed_motion_as_a_careful_reader():
 def _pausing_demo(i: int) -> tuple[list[str], list[int]]:
     """BASE's six steps as caption lines, the approach pausing halfway (two motion changes inside
     it, lines 8 and 11); `i` changes a pose digit only, so each request is asked anew."""
-    steps = [[("xy", 8), ("idle", 3), ("xy", 8)], [("idle", 4)], [("+z", 10)], [("xy", 12)],
-             [("-z", 10)], [("idle", 4)]]
+    steps = [
+        [("xy", 8), ("idle", 3), ("xy", 8)],
+        [("idle", 4)],
+        [("+z", 10)],
+        [("xy", 12)],
+        [("-z", 10)],
+        [("idle", 4)],
+    ]
     caps, starts = [], []
     for k, step in enumerate(steps):
         starts.append(len(caps))
@@ -361,16 +446,23 @@ def _pausing_demo(i: int) -> tuple[list[str], list[int]]:
 def test_segmentation_errors_match_configuration():
     """align_frames: a boundary a few lines off (offset rate, std) or at another motion change of
     its two steps (the approach's pause); refine_boundary the same inside its window."""
-    rates = dict(seed=5, align_offset_rate=0.3, align_offset_frames=2.0,
-                 align_wrong_change_rate=0.1, refine_offset_rate=0.2, refine_offset_frames=1.0,
-                 refine_wrong_change_rate=0.1)
+    rates = dict(
+        seed=5,
+        align_offset_rate=0.3,
+        align_offset_frames=2.0,
+        align_wrong_change_rate=0.1,
+        refine_offset_rate=0.2,
+        refine_offset_frames=1.0,
+        refine_wrong_change_rate=0.1,
+    )
     vlm = make_vlm({"type": "sim", "sim": rates}, task_lookup=SPECS.get)
     vlm.segment_plan(BASE.instruction, [])
     exact = _pausing_demo(0)[1]
     assert exact == [19, 23, 33, 45, 55]
     n = 1500
-    said = np.array([vlm.align_frames(BASE.labels(), _pausing_demo(i)[0]).boundaries
-                     for i in range(n)])
+    said = np.array(
+        [vlm.align_frames(BASE.labels(), _pausing_demo(i)[0]).boundaries for i in range(n)]
+    )
     into_pause = np.isin(said[:, 0], [8, 11])  # the approach's own motion changes
     assert _close(_rate(into_pause), 0.1, n)
     assert _close(_rate((said[:, 0] != 19) & ~into_pause), 0.3, n)

@@ -33,7 +33,9 @@ class FilmCnnConfig(PreTrainedConfig):
 
     conv_channels: tuple[int, ...] = (32, 32, 32)  # first layer has stride 2, the others stride 1
     num_keypoints: int = 32
-    keypoint_moments: bool = False  # also read each keypoint's spread and orientation (see SpatialSoftmax)
+    keypoint_moments: bool = (
+        False  # also read each keypoint's spread and orientation (see SpatialSoftmax)
+    )
     label_buckets: int = 4096  # hashed word / word-pair vocabulary
     label_dim: int = 64
     state_dim: int = 64
@@ -43,7 +45,9 @@ class FilmCnnConfig(PreTrainedConfig):
     hidden_dim: int = 256
     num_hidden: int = 2
     dropout: float = 0.0
-    progress_index: int | None = None  # action dim learned on padded chunk entries too (see policy.data)
+    progress_index: int | None = (
+        None  # action dim learned on padded chunk entries too (see policy.data)
+    )
     shift_augment: int = 4  # random image shift of up to +-N pixels while training (0: off)
 
     optimizer_lr: float = 1e-3
@@ -56,9 +60,13 @@ class FilmCnnConfig(PreTrainedConfig):
         super().__post_init__()
         self.conv_channels = tuple(self.conv_channels)
         if self.n_action_steps > self.chunk_size:
-            raise ValueError(f"n_action_steps ({self.n_action_steps}) must be <= chunk_size ({self.chunk_size})")
+            raise ValueError(
+                f"n_action_steps ({self.n_action_steps}) must be <= chunk_size ({self.chunk_size})"
+            )
         if self.n_obs_steps != 1:
-            raise ValueError(f"film_cnn takes one observation step, got n_obs_steps={self.n_obs_steps}")
+            raise ValueError(
+                f"film_cnn takes one observation step, got n_obs_steps={self.n_obs_steps}"
+            )
         if not self.conv_channels:
             raise ValueError("conv_channels must name at least one layer")
 
@@ -67,13 +75,17 @@ class FilmCnnConfig(PreTrainedConfig):
 
     def get_scheduler_preset(self) -> CosineDecayWithWarmupSchedulerConfig:
         return CosineDecayWithWarmupSchedulerConfig(
-            peak_lr=self.optimizer_lr, decay_lr=self.scheduler_decay_lr,
-            num_warmup_steps=self.scheduler_warmup_steps, num_decay_steps=self.scheduler_decay_steps,
+            peak_lr=self.optimizer_lr,
+            decay_lr=self.scheduler_decay_lr,
+            num_warmup_steps=self.scheduler_warmup_steps,
+            num_decay_steps=self.scheduler_decay_steps,
         )
 
     def validate_features(self) -> None:
         if not self.image_features:
-            raise ValueError("film_cnn needs at least one camera (observation.images.*) among the inputs")
+            raise ValueError(
+                "film_cnn needs at least one camera (observation.images.*) among the inputs"
+            )
         if self.action_feature is None:
             raise ValueError("film_cnn needs an `action` output feature")
 

@@ -14,10 +14,9 @@ from collections import deque
 
 import torch
 import torch.nn.functional as F
-from torch import Tensor, nn
-
 from lerobot.policies import PreTrainedPolicy
 from lerobot.utils.constants import ACTION, OBS_STATE
+from torch import Tensor, nn
 
 from insight.policy.film_cnn.configuration_film_cnn import FilmCnnConfig
 
@@ -76,14 +75,17 @@ class SpatialSoftmax(nn.Module):
         vy = (attn @ grid_y.square() - ey.square()).clamp(min=0.0)
         cxy = attn @ (grid_x * grid_y) - ex * ey
         total = vx + vy + 1e-6
-        return torch.cat([ex, ey, total.sqrt(), (vx - vy) / total, 2.0 * cxy / total], dim=-1).reshape(b, 5 * k)
+        return torch.cat(
+            [ex, ey, total.sqrt(), (vx - vy) / total, 2.0 * cxy / total], dim=-1
+        ).reshape(b, 5 * k)
 
 
 class FilmEncoder(nn.Module):
     """One camera: conv layers (the first with stride 2), each FiLM-modulated by the label."""
 
-    def __init__(self, channels: tuple[int, ...], num_keypoints: int, label_dim: int,
-                 moments: bool = False) -> None:
+    def __init__(
+        self, channels: tuple[int, ...], num_keypoints: int, label_dim: int, moments: bool = False
+    ) -> None:
         super().__init__()
         self.convs, self.norms, self.films = nn.ModuleList(), nn.ModuleList(), nn.ModuleList()
         c_in = 3
@@ -113,8 +115,8 @@ def random_shift(img: Tensor, pad: int) -> Tensor:
     padded = F.pad(img, (pad, pad, pad, pad), mode="replicate")
     dx = torch.randint(0, 2 * pad + 1, (b,), device=img.device)
     dy = torch.randint(0, 2 * pad + 1, (b,), device=img.device)
-    rows = (dy[:, None] + torch.arange(h, device=img.device)[None])  # (b, h)
-    cols = (dx[:, None] + torch.arange(w, device=img.device)[None])  # (b, w)
+    rows = dy[:, None] + torch.arange(h, device=img.device)[None]  # (b, h)
+    cols = dx[:, None] + torch.arange(w, device=img.device)[None]  # (b, w)
     idx = (rows[:, :, None] * (w + 2 * pad) + cols[:, None, :]).reshape(b, 1, h * w)
     flat = padded.reshape(b, img.shape[1], -1)
     return flat.gather(2, idx.expand(-1, img.shape[1], -1)).reshape(b, img.shape[1], h, w)
@@ -131,7 +133,12 @@ class FilmCnnPolicy(PreTrainedPolicy):
         self.camera_keys = sorted(config.image_features)
         self.label = LabelEncoder(config.label_buckets, config.label_dim)
         self.encoders = nn.ModuleList(
-            FilmEncoder(config.conv_channels, config.num_keypoints, config.label_dim, config.keypoint_moments)
+            FilmEncoder(
+                config.conv_channels,
+                config.num_keypoints,
+                config.label_dim,
+                config.keypoint_moments,
+            )
             for _ in self.camera_keys
         )
         state = config.robot_state_feature

@@ -12,7 +12,15 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    PrivateAttr,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from insight.config import PresetError, first_error, load_yaml
 from insight.robots.safety import SafetyLimits
@@ -24,7 +32,7 @@ def split_call(spec: Any, library: dict, what: str) -> tuple[str, dict]:
     """`{name: params}` -> (name, params), checking the name is in `library`."""
     if not isinstance(spec, dict) or len(spec) != 1:
         raise ValueError(f"{what} must be a single-key mapping {{name: {{params}}}}, got {spec!r}")
-    (name, params), = spec.items()
+    ((name, params),) = spec.items()
     if name not in library:
         raise ValueError(f"unknown {what} {name!r} (known: {', '.join(sorted(library))})")
     if params is None:
@@ -43,7 +51,9 @@ class Placement(BaseModel):
     z: float | None = None  # default: the builder's resting height
     yaw: tuple[float, float] = (0.0, 0.0)
     side: bool = False  # lay the object on its side (local +z horizontal, then yawed)
-    min_dist: dict[str, float] = Field(default_factory=dict)  # xy clearance to objects placed before
+    min_dist: dict[str, float] = Field(
+        default_factory=dict
+    )  # xy clearance to objects placed before
 
 
 class ObjectConfig(BaseModel):
@@ -87,8 +97,10 @@ class StepConfig(BaseModel):
 
         if self.label == HOME_STEP:  # the robot's own homing routine runs it, in demos and trials
             if self.script is not None or self.gap is not None:
-                raise ValueError(f"step {self.label!r} is the robot's homing routine: it takes no script "
-                                 "or gap motion")
+                raise ValueError(
+                    f"step {self.label!r} is the robot's homing routine: it takes no script "
+                    "or gap motion"
+                )
             if self.done is None:
                 self.done = dict(HOME_DONE)
         if self.done is not None:
@@ -102,8 +114,13 @@ class StepConfig(BaseModel):
         return self
 
     def primitive(self) -> PrimitiveSpec:
-        return PrimitiveSpec(label=self.label, dominant_axis=self.dominant_axis, direction=self.direction,
-                             gripper_event=self.gripper_event, note=self.note)
+        return PrimitiveSpec(
+            label=self.label,
+            dominant_axis=self.dominant_axis,
+            direction=self.direction,
+            gripper_event=self.gripper_event,
+            note=self.note,
+        )
 
 
 class Workspace(BaseModel):
@@ -116,7 +133,9 @@ class Workspace(BaseModel):
     @model_validator(mode="after")
     def _ordered(self) -> Workspace:
         if any(lo >= hi for lo, hi in zip(self.min, self.max)):
-            raise ValueError(f"min {list(self.min)} must be below max {list(self.max)} on every axis")
+            raise ValueError(
+                f"min {list(self.min)} must be below max {list(self.max)} on every axis"
+            )
         return self
 
 
@@ -139,8 +158,10 @@ class TaskConfig(BaseModel):
         for step in self.plan:
             first = seen.setdefault(step.label, step)
             if first.done != step.done:
-                raise ValueError(f"plan step {step.label!r} appears twice with different done checks "
-                                 f"({first.done} and {step.done}): give both the same (e.g. an 'any' of them)")
+                raise ValueError(
+                    f"plan step {step.label!r} appears twice with different done checks "
+                    f"({first.done} and {step.done}): give both the same (e.g. an 'any' of them)"
+                )
         return self
 
     @field_validator("success")
@@ -152,7 +173,9 @@ class TaskConfig(BaseModel):
         return v
 
     def task_spec(self) -> TaskSpec:
-        return TaskSpec(name=self.name, instruction=self.instruction, plan=[s.primitive() for s in self.plan])
+        return TaskSpec(
+            name=self.name, instruction=self.instruction, plan=[s.primitive() for s in self.plan]
+        )
 
     def workspace_limits(self, robot: SafetyLimits, home: Sequence[float]) -> SafetyLimits:
         """The robot's limits with the box narrowed to `workspace`, which must hold the robot's box
@@ -163,14 +186,20 @@ class TaskConfig(BaseModel):
         w = self.workspace
         for i, axis in enumerate("xyz"):
             if w.min[i] < robot.box_min[i]:
-                raise PresetError(f"{where}.min: {axis} {w.min[i]} is outside the robot's box "
-                                  f"(min {list(robot.box_min)})")
+                raise PresetError(
+                    f"{where}.min: {axis} {w.min[i]} is outside the robot's box "
+                    f"(min {list(robot.box_min)})"
+                )
             if w.max[i] > robot.box_max[i]:
-                raise PresetError(f"{where}.max: {axis} {w.max[i]} is outside the robot's box "
-                                  f"(max {list(robot.box_max)})")
+                raise PresetError(
+                    f"{where}.max: {axis} {w.max[i]} is outside the robot's box "
+                    f"(max {list(robot.box_max)})"
+                )
             if not w.min[i] <= home[i] <= w.max[i]:
-                raise PresetError(f"{where}: the home position {[round(float(v), 4) for v in home]} must lie "
-                                  f"inside it ({axis} {w.min[i]}..{w.max[i]})")
+                raise PresetError(
+                    f"{where}: the home position {[round(float(v), 4) for v in home]} must lie "
+                    f"inside it ({axis} {w.min[i]}..{w.max[i]})"
+                )
         return dataclasses.replace(robot, box_min=w.min, box_max=w.max)
 
     def step(self, label: str) -> StepConfig:
@@ -180,7 +209,9 @@ class TaskConfig(BaseModel):
                 return s
         if label == HOME_STEP:
             return StepConfig(label=HOME_STEP)
-        raise ValueError(f"task {self.name!r} has no primitive {label!r} (plan: {[s.label for s in self.plan]})")
+        raise ValueError(
+            f"task {self.name!r} has no primitive {label!r} (plan: {[s.label for s in self.plan]})"
+        )
 
 
 def load_task_file(path: Path) -> TaskConfig:

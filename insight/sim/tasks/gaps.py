@@ -29,8 +29,9 @@ def rotate_upright(env, object: str, about: str = "dry", axis=(0.0, 0.0, 1.0)) -
     return GapMotion(axis=about, magnitude=angle)
 
 
-def tilt_toward(env, object: str, site: str, angle: float, about: str = "dry",
-                axis=(0.0, 0.0, 1.0)) -> GapMotion:
+def tilt_toward(
+    env, object: str, site: str, angle: float, about: str = "dry", axis=(0.0, 0.0, 1.0)
+) -> GapMotion:
     """Tilt the held object by `angle` about one gripper axis, in the sense that tips its
     `axis` (a bottle's mouth) towards `site` (the bowl).
 
@@ -47,7 +48,9 @@ def tilt_toward(env, object: str, site: str, angle: float, about: str = "dry",
     return GapMotion(axis=about, magnitude=sign * abs(angle))
 
 
-def joint_travel(env, joint: str, to: float, axis: str, scale: float = 1.0, extra: float = 0.0) -> GapMotion:
+def joint_travel(
+    env, joint: str, to: float, axis: str, scale: float = 1.0, extra: float = 0.0
+) -> GapMotion:
     """Move a joint (drawer slide, cap hinge) to `to`; `scale` maps joint units onto the axis."""
     mag = scale * (to - env.joint_q(joint))
     return GapMotion(axis=axis, magnitude=float(mag + np.sign(mag) * extra))

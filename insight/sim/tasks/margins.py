@@ -43,8 +43,9 @@ def near(env, site: str, offset=(0.0, 0.0, 0.0), tol: float = 0.01) -> float:
     return _slack(tol - d, tol)
 
 
-def near_xy(env, site: str, tol: float = 0.02, min_z: float | None = None,
-            offset=(0.0, 0.0)) -> float:
+def near_xy(
+    env, site: str, tol: float = 0.02, min_z: float | None = None, offset=(0.0, 0.0)
+) -> float:
     tcp = env.tcp_pose()[0]
     d = np.linalg.norm(tcp[:2] - env.site_pos(site)[:2] - np.asarray(offset, float)[:2])
     m = _slack(tol - d, tol)
@@ -53,7 +54,9 @@ def near_xy(env, site: str, tol: float = 0.02, min_z: float | None = None,
 
 def gripper_closed(env, min_state: float = 0.2, min_command: float = 0.9) -> float:
     commanded = env.gripper_command >= min_command - 1e-9
-    return min(_sure(commanded and env.finger_speed() < 0.01), (env.gripper_state() - min_state) / CLOSURE)
+    return min(
+        _sure(commanded and env.finger_speed() < 0.01), (env.gripper_state() - min_state) / CLOSURE
+    )
 
 
 def gripper_open(env, max_closure: float = 0.2) -> float:
@@ -73,7 +76,9 @@ def tcp_below(env, z: float) -> float:
 
 
 def object_at(env, object: str, target: str, tol: float = 0.03) -> float:
-    return _slack(tol - np.linalg.norm(env.body_pose(object)[0][:2] - env.site_pos(target)[:2]), tol)
+    return _slack(
+        tol - np.linalg.norm(env.body_pose(object)[0][:2] - env.site_pos(target)[:2]), tol
+    )
 
 
 def resting(env, object: str, tol: float = 0.01) -> float:
@@ -95,17 +100,26 @@ def joint_below(env, joint: str, value: float) -> float:
     return _slack(value - env.joint_q(joint), value)
 
 
-def fraction_in(env, prefix: str, site: str, radius: float, max_z: float, min_fraction: float = 0.6) -> float:
+def fraction_in(
+    env, prefix: str, site: str, radius: float, max_z: float, min_fraction: float = 0.6
+) -> float:
     c = env.site_pos(site)
-    inside = [np.linalg.norm(env.body_pose(b)[0][:2] - c[:2]) <= radius and env.body_pose(b)[0][2] <= max_z
-              for b in P._bodies(env, prefix)]
+    inside = [
+        np.linalg.norm(env.body_pose(b)[0][:2] - c[:2]) <= radius
+        and env.body_pose(b)[0][2] <= max_z
+        for b in P._bodies(env, prefix)
+    ]
     return (float(np.mean(inside)) - min_fraction) / FRACTION
 
 
-def fraction_off(env, prefix: str, site: str, half_x: float, half_y: float, min_fraction: float = 0.8) -> float:
+def fraction_off(
+    env, prefix: str, site: str, half_x: float, half_y: float, min_fraction: float = 0.8
+) -> float:
     c = env.site_pos(site)
-    off = [abs(p[0] - c[0]) > half_x or abs(p[1] - c[1]) > half_y
-           for p in (env.body_pose(b)[0] for b in P._bodies(env, prefix))]
+    off = [
+        abs(p[0] - c[0]) > half_x or abs(p[1] - c[1]) > half_y
+        for p in (env.body_pose(b)[0] for b in P._bodies(env, prefix))
+    ]
     return (float(np.mean(off)) - min_fraction) / FRACTION
 
 
@@ -116,20 +130,41 @@ def count_above(env, prefix: str, z: float, min_count: int = 1) -> float:
 def at_home(env, tol: float = 0.01, max_deg: float = 3.0) -> float:
     pos, quat = env.tcp_pose()
     turn = np.linalg.norm(geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(quat), HOME_QUAT)))
-    return min(_slack(tol - np.linalg.norm(pos - HOME_POS), tol),
-               _slack(max_deg - math.degrees(turn), max_deg), gripper_open(env))
+    return min(
+        _slack(tol - np.linalg.norm(pos - HOME_POS), tol),
+        _slack(max_deg - math.degrees(turn), max_deg),
+        gripper_open(env),
+    )
 
 
 MARGINS: dict[str, Callable[..., float]] = {
-    f.__name__: f for f in (near, near_xy, gripper_closed, gripper_open, lifted, tcp_above, tcp_below,
-                            object_at, resting, axis_up, joint_above, joint_below, fraction_in,
-                            fraction_off, count_above, at_home)
+    f.__name__: f
+    for f in (
+        near,
+        near_xy,
+        gripper_closed,
+        gripper_open,
+        lifted,
+        tcp_above,
+        tcp_below,
+        object_at,
+        resting,
+        axis_up,
+        joint_above,
+        joint_below,
+        fraction_in,
+        fraction_off,
+        count_above,
+        at_home,
+    )
 }
 
 
 def margin(spec: Any, env) -> float:
     """Signed distance of the state from `spec`'s threshold, in perceptual units."""
-    name, params = split_call(spec, {**P.PREDICATES, "all": None, "any": None, "not": None}, "predicate")
+    name, params = split_call(
+        spec, {**P.PREDICATES, "all": None, "any": None, "not": None}, "predicate"
+    )
     if name == "all":
         return min(margin(p, env) for p in params)
     if name == "any":

@@ -19,10 +19,16 @@ def place_objects(env, rng: np.random.Generator) -> None:
         p = cfg.place
         for _ in range(MAX_TRIES):
             xy = np.array([rng.uniform(*p.x), rng.uniform(*p.y)])
-            if all(np.linalg.norm(xy - placed[o][:2]) >= r for o, r in p.min_dist.items() if o in placed):
+            if all(
+                np.linalg.norm(xy - placed[o][:2]) >= r
+                for o, r in p.min_dist.items()
+                if o in placed
+            ):
                 break
         else:
-            raise ValueError(f"task {env.task.name!r}: cannot place {name!r} with min_dist {p.min_dist}")
+            raise ValueError(
+                f"task {env.task.name!r}: cannot place {name!r} with min_dist {p.min_dist}"
+            )
         yaw = rng.uniform(*p.yaw)
         quat = geo.quat_from_rotvec([0.0, 0.0, yaw])
         if p.side:  # local +z onto world +x first, then yaw about world z
@@ -43,5 +49,5 @@ def place_objects(env, rng: np.random.Generator) -> None:
 
 def _set_free(m, d, body: str, pos: np.ndarray, quat: np.ndarray) -> None:
     adr = m.joint(f"{body}_free").qposadr[0]
-    d.qpos[adr:adr + 3] = pos
-    d.qpos[adr + 3:adr + 7] = quat
+    d.qpos[adr : adr + 3] = pos
+    d.qpos[adr + 3 : adr + 7] = quat

@@ -18,11 +18,14 @@ from insight.sim.tasks.config import split_call
 
 def near(env, site: str, offset=(0.0, 0.0, 0.0), tol: float = 0.01) -> bool:
     """The tool centre point is within `tol` of a site (plus a world-frame offset)."""
-    return bool(np.linalg.norm(env.tcp_pose()[0] - (env.site_pos(site) + np.asarray(offset))) <= tol)
+    return bool(
+        np.linalg.norm(env.tcp_pose()[0] - (env.site_pos(site) + np.asarray(offset))) <= tol
+    )
 
 
-def near_xy(env, site: str, tol: float = 0.02, min_z: float | None = None,
-            offset=(0.0, 0.0)) -> bool:
+def near_xy(
+    env, site: str, tol: float = 0.02, min_z: float | None = None, offset=(0.0, 0.0)
+) -> bool:
     """The tcp is over a site in xy, plus a world-frame xy `offset` (beside a bowl, say), and,
     if given, at least `min_z` above the table."""
     tcp = env.tcp_pose()[0]
@@ -109,7 +112,11 @@ def beyond_edge(env, object: str, edge: str, margin: float = 0.0) -> bool:
         raise ValueError(f"edge must be one of {', '.join(EDGES)}, got {edge!r}")
     axis, sign = EDGES[edge]
     lo, hi, _ = _table_top(env)
-    past = (env.body_pose(object)[0][axis] - hi[axis]) if sign > 0 else (lo[axis] - env.body_pose(object)[0][axis])
+    past = (
+        (env.body_pose(object)[0][axis] - hi[axis])
+        if sign > 0
+        else (lo[axis] - env.body_pose(object)[0][axis])
+    )
     return bool(past > margin)
 
 
@@ -126,21 +133,30 @@ def _bodies(env, prefix: str) -> list[str]:
     return found
 
 
-def fraction_in(env, prefix: str, site: str, radius: float, max_z: float, min_fraction: float = 0.6) -> bool:
+def fraction_in(
+    env, prefix: str, site: str, radius: float, max_z: float, min_fraction: float = 0.6
+) -> bool:
     """At least `min_fraction` of the bodies named `prefix*` lie within `radius` (xy) of a site
     and below `max_z` (e.g. beans in the bowl)."""
     c = env.site_pos(site)
-    inside = [np.linalg.norm(env.body_pose(b)[0][:2] - c[:2]) <= radius and env.body_pose(b)[0][2] <= max_z
-              for b in _bodies(env, prefix)]
+    inside = [
+        np.linalg.norm(env.body_pose(b)[0][:2] - c[:2]) <= radius
+        and env.body_pose(b)[0][2] <= max_z
+        for b in _bodies(env, prefix)
+    ]
     return float(np.mean(inside)) >= min_fraction
 
 
-def fraction_off(env, prefix: str, site: str, half_x: float, half_y: float, min_fraction: float = 0.8) -> bool:
+def fraction_off(
+    env, prefix: str, site: str, half_x: float, half_y: float, min_fraction: float = 0.8
+) -> bool:
     """At least `min_fraction` of the bodies `prefix*` are outside a rectangle around a site
     (debris swept off a panel)."""
     c = env.site_pos(site)
-    off = [abs(p[0] - c[0]) > half_x or abs(p[1] - c[1]) > half_y
-           for p in (env.body_pose(b)[0] for b in _bodies(env, prefix))]
+    off = [
+        abs(p[0] - c[0]) > half_x or abs(p[1] - c[1]) > half_y
+        for p in (env.body_pose(b)[0] for b in _bodies(env, prefix))
+    ]
     return float(np.mean(off)) >= min_fraction
 
 
@@ -153,7 +169,9 @@ def at_home(env, tol: float = 0.01, max_deg: float = 3.0) -> bool:
     """The hand is back at the home pose (within `tol` and `max_deg`) with the fingers open."""
     pos, quat = env.tcp_pose()
     turn = np.linalg.norm(geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(quat), HOME_QUAT)))
-    return bool(np.linalg.norm(pos - HOME_POS) <= tol and np.degrees(turn) <= max_deg and gripper_open(env))
+    return bool(
+        np.linalg.norm(pos - HOME_POS) <= tol and np.degrees(turn) <= max_deg and gripper_open(env)
+    )
 
 
 def unlocked(env, equality: str) -> bool:
@@ -162,10 +180,30 @@ def unlocked(env, equality: str) -> bool:
 
 
 PREDICATES: dict[str, Callable[..., bool]] = {
-    f.__name__: f for f in (near, near_xy, gripper_closed, gripper_open, grasped, lifted, tcp_above,
-                            tcp_below, object_at, resting, axis_up, joint_above, joint_below, off_table,
-                            beyond_edge, object_below, fraction_in, fraction_off, count_above, at_home,
-                            unlocked)
+    f.__name__: f
+    for f in (
+        near,
+        near_xy,
+        gripper_closed,
+        gripper_open,
+        grasped,
+        lifted,
+        tcp_above,
+        tcp_below,
+        object_at,
+        resting,
+        axis_up,
+        joint_above,
+        joint_below,
+        off_table,
+        beyond_edge,
+        object_below,
+        fraction_in,
+        fraction_off,
+        count_above,
+        at_home,
+        unlocked,
+    )
 }
 _COMBINATORS = ("all", "any", "not")
 

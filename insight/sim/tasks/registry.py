@@ -31,7 +31,9 @@ def task_path(name: str) -> Path:
 def _load(path: Path, mtime: float) -> TaskConfig:
     cfg = load_task_file(path)
     if cfg.name != path.stem:
-        raise PresetError(f"{path}: field name: {cfg.name!r} must match the file name {path.stem!r}")
+        raise PresetError(
+            f"{path}: field name: {cfg.name!r} must match the file name {path.stem!r}"
+        )
     return cfg
 
 

@@ -37,8 +37,13 @@ class Style:
 
     @classmethod
     def human(cls, rng: np.random.Generator) -> Style:
-        return cls(speed=rng.uniform(0.45, 0.9), jitter_m=0.002, noise_m=0.0006, noise_rad=0.004,
-                   pause_p=0.35)
+        return cls(
+            speed=rng.uniform(0.45, 0.9),
+            jitter_m=0.002,
+            noise_m=0.0006,
+            noise_rad=0.004,
+            pause_p=0.35,
+        )
 
 
 def _jit(rng, style: Style, n: int = 2) -> np.ndarray:
@@ -54,9 +59,19 @@ def _aligned_quat(env, object: str, perpendicular_to) -> np.ndarray:
     return geo.quat_mul(geo.quat_from_rotvec([0, 0, yaw]), HOME_QUAT)
 
 
-def reach(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), approach=(0.0, 0.0, 0.06),
-          align: str | None = None, perpendicular_to=(0.0, 0.0, 1.0), pitch: float = 0.0,
-          clear_z: float | None = None, grip: float = 0.0) -> list[Waypoint]:
+def reach(
+    env,
+    rng,
+    style,
+    site: str,
+    offset=(0.0, 0.0, 0.0),
+    approach=(0.0, 0.0, 0.06),
+    align: str | None = None,
+    perpendicular_to=(0.0, 0.0, 1.0),
+    pitch: float = 0.0,
+    clear_z: float | None = None,
+    grip: float = 0.0,
+) -> list[Waypoint]:
     """To a pre-grasp point `approach` away from the site, then straight in onto it.
 
     `pitch` tips the top-down grasp about world y (-pi/2: gripper horizontal, pointing +x, a
@@ -71,7 +86,12 @@ def reach(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), approach=(0.0, 0.0
     pre = goal + np.asarray(approach, float)
     path = [Waypoint(pre, quat, grip, tol=0.01), Waypoint(goal, quat, grip, tol=0.003)]
     if clear_z is not None:
-        path.insert(0, Waypoint(np.array([pre[0], pre[1], max(clear_z, env.tcp_pose()[0][2])]), quat, grip, tol=0.02))
+        path.insert(
+            0,
+            Waypoint(
+                np.array([pre[0], pre[1], max(clear_z, env.tcp_pose()[0][2])]), quat, grip, tol=0.02
+            ),
+        )
     return path
 
 
@@ -86,8 +106,9 @@ def move(env, rng, style, delta, grip: float = 1.0) -> list[Waypoint]:
     return [Waypoint(pos + np.asarray(delta, float) + _jit(rng, style), quat, grip, tol=0.005)]
 
 
-def move_to(env, rng, style, site: str, offset=(0.0, 0.0, 0.0), z: float | None = None,
-            grip: float = 1.0) -> list[Waypoint]:
+def move_to(
+    env, rng, style, site: str, offset=(0.0, 0.0, 0.0), z: float | None = None, grip: float = 1.0
+) -> list[Waypoint]:
     """Carry to a site in xy; keep the current height unless `z` is given."""
     pos, quat = env.tcp_pose()
     goal = env.site_pos(site) + np.asarray(offset, float) + _jit(rng, style)

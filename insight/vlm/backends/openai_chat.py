@@ -24,8 +24,10 @@ class OpenAIVLM(ChatVLM):
         # A self-hosted server usually needs no key; api.openai.com always does.
         key = api_key(self.key_env, role="config", required=config.base_url is None)
         self.client = openai.OpenAI(
-            api_key=key or "unused", base_url=config.base_url,
-            timeout=config.timeout_s, max_retries=0,  # retries are ours (ChatVLM)
+            api_key=key or "unused",
+            base_url=config.base_url,
+            timeout=config.timeout_s,
+            max_retries=0,  # retries are ours (ChatVLM)
         )
 
     def _messages(self, system: str, turns: list[Turn]) -> list[dict]:
@@ -33,7 +35,8 @@ class OpenAIVLM(ChatVLM):
         for t in turns:
             if t.images:
                 content = [{"type": "text", "text": t.text}] + [
-                    {"type": "image_url", "image_url": {"url": im.data_url()}} for im in t.images]
+                    {"type": "image_url", "image_url": {"url": im.data_url()}} for im in t.images
+                ]
                 msgs.append({"role": t.role, "content": content})
             else:
                 msgs.append({"role": t.role, "content": t.text})
@@ -41,8 +44,10 @@ class OpenAIVLM(ChatVLM):
 
     def _send(self, system: str, turns: list[Turn]) -> Completion:
         kwargs = dict(
-            model=self.model, messages=self._messages(system, turns),
-            temperature=self.config.temperature, max_tokens=self.config.max_output_tokens,
+            model=self.model,
+            messages=self._messages(system, turns),
+            temperature=self.config.temperature,
+            max_tokens=self.config.max_output_tokens,
         )
         if self.config.json_mode:
             kwargs["response_format"] = {"type": "json_object"}
@@ -57,18 +62,26 @@ class OpenAIVLM(ChatVLM):
             raise PermanentFailure(msg) from e
         except openai.APIError as e:  # e.g. a 200 whose body is not a chat completion
             raise PermanentFailure(f"{type(e).__name__}: {e}") from e
-        except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as e:  # cut off, or absurdly deep
+        except (
+            json.JSONDecodeError,
+            UnicodeDecodeError,
+            RecursionError,
+        ) as e:  # cut off, or absurdly deep
             raise TransientFailure(f"response body is not valid JSON ({e})") from e
         return _completion(resp)
 
 
 def _completion(resp: object) -> Completion:
     """The reply text and token counts, checked: the SDK builds responses without validating them."""
-    if isinstance(resp, str):  # a body that is not JSON at all (an HTML page from a proxy) comes back as text
+    if isinstance(
+        resp, str
+    ):  # a body that is not JSON at all (an HTML page from a proxy) comes back as text
         raise TransientFailure(f"response body is not JSON: {resp[:80]!r}")
     choices = getattr(resp, "choices", None)
     if not isinstance(choices, list) or not choices:
-        raise PermanentFailure(f"response is not a chat completion (no choices list): {str(resp)[:80]!r}")
+        raise PermanentFailure(
+            f"response is not a chat completion (no choices list): {str(resp)[:80]!r}"
+        )
     text = getattr(getattr(choices[0], "message", None), "content", None)
     if not isinstance(text, str):
         raise PermanentFailure(f"response has no text message content (got {type(text).__name__})")
@@ -78,7 +91,9 @@ def _completion(resp: object) -> Completion:
         n = getattr(usage, name, None)
         return n if isinstance(n, int) else None
 
-    return Completion(text=text, input_tokens=count("prompt_tokens"), output_tokens=count("completion_tokens"))
+    return Completion(
+        text=text, input_tokens=count("prompt_tokens"), output_tokens=count("completion_tokens")
+    )
 
 
 def _retry_after(response) -> float | None:

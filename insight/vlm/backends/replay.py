@@ -24,8 +24,9 @@ from insight.vlm.validation import ReplyRejected, check_reply
 class ReplayVLM(VLM):
     backend = "replay"
 
-    def __init__(self, config: VLMConfig, *, store_root: Path | None = None,
-                 cassette: Path | None = None) -> None:
+    def __init__(
+        self, config: VLMConfig, *, store_root: Path | None = None, cassette: Path | None = None
+    ) -> None:
         super().__init__(config, store_root=store_root)
         path = cassette or config.replay.cassette
         if path is None or not Path(path).is_file():
@@ -51,8 +52,9 @@ class ReplayVLM(VLM):
         if entry is None:
             raise VLMError(req.role, f"no cassette entry for this request ({key[:12]})")
         try:
-            result = check_reply(req.response_model.model_validate(entry["reply"]), req.fields,
-                                 self.config.bounds)
+            result = check_reply(
+                req.response_model.model_validate(entry["reply"]), req.fields, self.config.bounds
+            )
         except (ValidationError, ReplyRejected) as e:
             raise VLMError(req.role, f"cassette reply is invalid: {e}") from None
         return Answer(result, prompt=entry.get("prompt", "-"))
@@ -78,9 +80,18 @@ class CassetteRecorder(VLM):
         ans = self.inner._answer(req)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         with open(self.path, "a") as f:
-            f.write(json.dumps({
-                "role": req.role, "fingerprint": req.fingerprint(), "backend": self.backend,
-                "prompt": ans.prompt, "fields": req.fields,
-                "reply": ans.result.model_dump(mode="json"),
-            }, default=str) + "\n")
+            f.write(
+                json.dumps(
+                    {
+                        "role": req.role,
+                        "fingerprint": req.fingerprint(),
+                        "backend": self.backend,
+                        "prompt": ans.prompt,
+                        "fields": req.fields,
+                        "reply": ans.result.model_dump(mode="json"),
+                    },
+                    default=str,
+                )
+                + "\n"
+            )
         return ans

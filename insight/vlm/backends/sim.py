@@ -22,8 +22,18 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from insight.robots.base import GroundingSource
-from insight.schemas import AXES, HOME_STEP, GapProposal, GripperEvent, MotionTag, OracleVerdict, Plan
-from insight.schemas import PrimitiveDone, PrimitiveSpec, TaskSpec
+from insight.schemas import (
+    AXES,
+    HOME_STEP,
+    GapProposal,
+    GripperEvent,
+    MotionTag,
+    OracleVerdict,
+    Plan,
+    PrimitiveDone,
+    PrimitiveSpec,
+    TaskSpec,
+)
 from insight.schemas.vlm import BoundaryRefinement, FrameAlignment
 from insight.vlm.base import VLM, Answer, Request
 from insight.vlm.config import VLMConfig
@@ -34,12 +44,31 @@ from insight.vlm.validation import ReplyRejected, check_reply
 TaskLookup = Callable[[str], TaskSpec | None]
 _DOM = re.compile(r"dom=(?P<sign>[+-]?)(?P<axis>rxy|rx|ry|rz|xy|x|y|z|idle|none)\b")
 _GRIP = re.compile(r"grip(?:per)?[_ ]?(?:event)?=(?P<event>open|close)\b")
-_TAGS = {"x": MotionTag.XY, "y": MotionTag.XY, "xy": MotionTag.XY, "z": MotionTag.Z,
-         "rx": MotionTag.RXY, "ry": MotionTag.RXY, "rxy": MotionTag.RXY, "rz": MotionTag.RZ,
-         "idle": MotionTag.IDLE, "none": MotionTag.IDLE}
+_TAGS = {
+    "x": MotionTag.XY,
+    "y": MotionTag.XY,
+    "xy": MotionTag.XY,
+    "z": MotionTag.Z,
+    "rx": MotionTag.RXY,
+    "ry": MotionTag.RXY,
+    "rxy": MotionTag.RXY,
+    "rz": MotionTag.RZ,
+    "idle": MotionTag.IDLE,
+    "none": MotionTag.IDLE,
+}
 #: first-word synonyms a planner substitutes; the result is not a known label (the plan is re-asked)
-_SYNONYMS = {"move": "bring", "close": "shut", "open": "release", "lift": "raise", "lower": "bring down",
-             "push": "shove", "pull": "draw", "rotate": "turn", "tilt": "tip", "twist": "turn"}
+_SYNONYMS = {
+    "move": "bring",
+    "close": "shut",
+    "open": "release",
+    "lift": "raise",
+    "lower": "bring down",
+    "push": "shove",
+    "pull": "draw",
+    "rotate": "turn",
+    "tilt": "tip",
+    "twist": "turn",
+}
 _AS_GIVEN = "as the task structure gives it"  # a plan's reasoning when no planning error was drawn
 
 
@@ -60,8 +89,12 @@ class SimVLM(VLM):
     backend = "sim"
 
     def __init__(
-        self, config: VLMConfig, *, store_root: Path | None = None,
-        grounding: GroundingSource | None = None, task_lookup: TaskLookup | None = None,
+        self,
+        config: VLMConfig,
+        *,
+        store_root: Path | None = None,
+        grounding: GroundingSource | None = None,
+        task_lookup: TaskLookup | None = None,
     ) -> None:
         super().__init__(config, store_root=store_root)
         self.grounding = grounding
@@ -92,8 +125,11 @@ class SimVLM(VLM):
     # ---------------------------------------------------------------- grounding
     def _env(self, role: str) -> GroundingSource:
         if self.grounding is None:
-            raise VLMError(role, "the sim backend needs a GroundingSource: pass grounding= to "
-                                 "make_vlm or call attach(env)")
+            raise VLMError(
+                role,
+                "the sim backend needs a GroundingSource: pass grounding= to "
+                "make_vlm or call attach(env)",
+            )
         return self.grounding
 
     def _spec(self, role: str, instruction: str) -> TaskSpec:
@@ -108,7 +144,9 @@ class SimVLM(VLM):
         try:
             spec = self.task_lookup(instruction)
         except ImportError as e:
-            raise VLMError(role, f"no env attached and the task registry is unavailable ({e})") from None
+            raise VLMError(
+                role, f"no env attached and the task registry is unavailable ({e})"
+            ) from None
         except (KeyError, ValueError) as e:
             raise VLMError(role, f"no known task for instruction {instruction!r}: {e}") from None
         if spec is None:
@@ -134,12 +172,22 @@ class SimVLM(VLM):
             labels, notes, listed, what = self._misplan(labels, notes, listed, vocab, rng)
         gaps = list(dict.fromkeys(lab for lab in listed if lab in labels))
         return Plan(
-            primitive_sequence=labels, step_notes=notes, skill_gaps=gaps, requires_new_primitive=bool(gaps),
-            confidence=1.0, reasoning=f"{len(gaps)} of {len(labels)} steps are outside the vocabulary; "
-                                      f"plan {what}")
+            primitive_sequence=labels,
+            step_notes=notes,
+            skill_gaps=gaps,
+            requires_new_primitive=bool(gaps),
+            confidence=1.0,
+            reasoning=f"{len(gaps)} of {len(labels)} steps are outside the vocabulary; plan {what}",
+        )
 
-    def _misplan(self, labels: list[str], notes: list[str], listed: list[str], vocab: set[str],
-                 rng: random.Random) -> tuple[list[str], list[str], list[str], str]:
+    def _misplan(
+        self,
+        labels: list[str],
+        notes: list[str],
+        listed: list[str],
+        vocab: set[str],
+        rng: random.Random,
+    ) -> tuple[list[str], list[str], list[str], str]:
         """At most one planning error per plan: a reworded known label, a dropped or a merged step."""
         em = self.config.sim
         u, labels, notes = rng.random(), list(labels), list(notes)
@@ -149,7 +197,9 @@ class SimVLM(VLM):
             i = rng.choice(known)
             first, _, rest = labels[i].partition(" ")
             if rng.random() < 0.5:  # cosmetic: case, an article, a full stop; maybe called new
-                labels[i] = f"{first.capitalize()} the {rest}." if rest else f"{first.capitalize()}."
+                labels[i] = (
+                    f"{first.capitalize()} the {rest}." if rest else f"{first.capitalize()}."
+                )
                 if rng.random() < 0.5:
                     listed = [*listed, labels[i]]
                 return labels, notes, listed, f"with step {i + 1} reworded"
@@ -161,8 +211,8 @@ class SimVLM(VLM):
             return labels, notes, listed, f"without step {i + 1}"
         if u < reword + drop + em.rate("plan_merge_rate") and len(labels) > 1:
             i = rng.randrange(len(labels) - 1)
-            labels[i:i + 2] = [f"{labels[i]} and {labels[i + 1]}"]
-            notes[i:i + 2] = [f"{notes[i]}; {notes[i + 1]}".strip("; ")]
+            labels[i : i + 2] = [f"{labels[i]} and {labels[i + 1]}"]
+            notes[i : i + 2] = [f"{notes[i]}; {notes[i + 1]}".strip("; ")]
             return labels, notes, listed, f"with steps {i + 1} and {i + 2} merged"
         return labels, notes, listed, _AS_GIVEN
 
@@ -170,18 +220,33 @@ class SimVLM(VLM):
         return self._plan(f, rng, "segment_plan")
 
     def _propose_gap(self, f: dict, rng: random.Random) -> GapProposal:
-        env, label, em, b = self._env("propose_gap"), f["label"], self.config.sim, self.config.bounds
+        env, label, em, b = (
+            self._env("propose_gap"),
+            f["label"],
+            self.config.sim,
+            self.config.bounds,
+        )
         motion = env.gap_motion(label)
         done = bool(env.is_primitive_done(label))
-        said_done = done != (rng.random() < em.rate(
-            "already_complete_false_negative_rate" if done else "already_complete_false_positive_rate"))
+        said_done = done != (
+            rng.random()
+            < em.rate(
+                "already_complete_false_negative_rate"
+                if done
+                else "already_complete_false_positive_rate"
+            )
+        )
         if said_done:
-            return GapProposal(axis=motion.axis, already_complete=True, reasoning=f"{label!r} looks achieved")
+            return GapProposal(
+                axis=motion.axis, already_complete=True, reasoning=f"{label!r} looks achieved"
+            )
         axis = self._axis(motion.axis, f, rng)
         rotation = axis.startswith("dr")
         true = math.degrees(motion.magnitude) if rotation else motion.magnitude
         noise = "rotation_noise_deg" if rotation else "translation_noise_m"
-        est = (true + rng.gauss(0.0, em.scaled(noise))) * (1.0 + rng.gauss(0.0, em.scaled("magnitude_noise")))
+        est = (true + rng.gauss(0.0, em.scaled(noise))) * (
+            1.0 + rng.gauss(0.0, em.scaled("magnitude_noise"))
+        )
         if rng.random() < em.rate("sign_flip_rate"):
             est = -est
         if (q := em.round_deg if rotation else em.round_m) > 0.0:  # models answer in round numbers
@@ -189,8 +254,13 @@ class SimVLM(VLM):
         bound = b.max_rotation_deg if rotation else b.max_translation_m
         est = max(-bound, min(bound, est))
         m_kw = {"signed_magnitude_deg": est} if rotation else {"signed_magnitude_m": est}
-        return GapProposal(axis=axis, **m_kw, reasoning=f"{label!r} via {axis}",
-                           current_state="read from the simulator state, with noise", target_state=label)
+        return GapProposal(
+            axis=axis,
+            **m_kw,
+            reasoning=f"{label!r} via {axis}",
+            current_state="read from the simulator state, with noise",
+            target_state=label,
+        )
 
     def _axis(self, true_axis: str, f: dict, rng: random.Random) -> str:
         """The axis the erring model picks: the true one, or another of the same kind.
@@ -219,14 +289,20 @@ class SimVLM(VLM):
     def _oracle(self, f: dict, rng: random.Random) -> OracleVerdict:
         env = self._env("oracle")
         said = self._judge(bool(env.is_success()), _margin(env, "success_margin"), "oracle", rng)
-        return OracleVerdict(completed=said, reasoning=f"the task {'looks' if said else 'does not look'} "
-                                                      "achieved in the after image")
+        return OracleVerdict(
+            completed=said,
+            reasoning=f"the task {'looks' if said else 'does not look'} "
+            "achieved in the after image",
+        )
 
     def _primitive_done(self, f: dict, rng: random.Random) -> PrimitiveDone:
         env, label = self._env("primitive_done"), f["label"]
-        said = self._judge(bool(env.is_primitive_done(label)), _margin(env, "primitive_margin", label),
-                           "done", rng)
-        return PrimitiveDone(done=said, reasoning=f"{label!r} {'looks' if said else 'does not look'} done")
+        said = self._judge(
+            bool(env.is_primitive_done(label)), _margin(env, "primitive_margin", label), "done", rng
+        )
+        return PrimitiveDone(
+            done=said, reasoning=f"{label!r} {'looks' if said else 'does not look'} done"
+        )
 
     def _align_frames(self, f: dict, rng: random.Random) -> FrameAlignment:
         """The careful reading of the motion tags (`_align`), then per boundary the error model:
@@ -234,23 +310,29 @@ class SimVLM(VLM):
         captions = f["captions"]
         exact = _align(self._signatures(f["plan_labels"]), captions)
         edges, changes = [0, *exact, len(captions)], _changes(captions)
-        said = [self._misplace(b, edges[j], edges[j + 2], changes, "align", rng)
-                for j, b in enumerate(exact)]
+        said = [
+            self._misplace(b, edges[j], edges[j + 2], changes, "align", rng)
+            for j, b in enumerate(exact)
+        ]
         bounds = _increasing(said, len(captions))
         what = "grounded: motion tags vs plan signatures"
-        return FrameAlignment(boundaries=bounds,
-                              reasoning=what if bounds == exact else f"{what}, misread")
+        return FrameAlignment(
+            boundaries=bounds, reasoning=what if bounds == exact else f"{what}, misread"
+        )
 
     def _refine_boundary(self, f: dict, rng: random.Random) -> BoundaryRefinement:
         captions = f["captions"]
         (exact,) = _align(self._signatures([f["before_label"], f["after_label"]]), captions)
         b = self._misplace(exact, 0, len(captions), _changes(captions), "refine", rng)
         b = min(max(b, 1), len(captions) - 1)
-        return BoundaryRefinement(frame=f["first_index"] + b, reasoning="grounded: tag change point"
-                                  + ("" if b == exact else ", misread"))
+        return BoundaryRefinement(
+            frame=f["first_index"] + b,
+            reasoning="grounded: tag change point" + ("" if b == exact else ", misread"),
+        )
 
-    def _misplace(self, b: int, lo: int, hi: int, changes: list[int], role: str,
-                  rng: random.Random) -> int:
+    def _misplace(
+        self, b: int, lo: int, hi: int, changes: list[int], role: str, rng: random.Random
+    ) -> int:
         """Where the erring model puts boundary `b` (frame lines, (lo, hi) the two steps it
         separates): at another motion change of theirs (`<role>_wrong_change_rate`; left where it
         is when they hold none), a few lines off (`<role>_offset_rate`, std
@@ -272,12 +354,18 @@ class SimVLM(VLM):
 
 
 #: the caption's per-channel motion, and what the grounded reader counts as moving (per frame)
-_MAGNITUDES = re.compile(r"\|dxy\|=(?P<xy>[\d.]+) \|dz\|=(?P<z>[\d.]+) \|drxy\|=(?P<rxy>[\d.]+) "
-                         r"\|drz\|=(?P<rz>[\d.]+)")
+_MAGNITUDES = re.compile(
+    r"\|dxy\|=(?P<xy>[\d.]+) \|dz\|=(?P<z>[\d.]+) \|drxy\|=(?P<rxy>[\d.]+) "
+    r"\|drz\|=(?P<rz>[\d.]+)"
+)
 _DZ = re.compile(r"\bdz=(?P<dz>[+-]?[\d.]+)")
 _MOVING = {MotionTag.XY: 0.002, MotionTag.Z: 0.002, MotionTag.RXY: 0.02, MotionTag.RZ: 0.02}
-_KIN = {MotionTag.XY: (MotionTag.XY, MotionTag.Z), MotionTag.Z: (MotionTag.XY, MotionTag.Z),
-        MotionTag.RXY: (MotionTag.RXY, MotionTag.RZ), MotionTag.RZ: (MotionTag.RXY, MotionTag.RZ)}
+_KIN = {
+    MotionTag.XY: (MotionTag.XY, MotionTag.Z),
+    MotionTag.Z: (MotionTag.XY, MotionTag.Z),
+    MotionTag.RXY: (MotionTag.RXY, MotionTag.RZ),
+    MotionTag.RZ: (MotionTag.RXY, MotionTag.RZ),
+}
 
 
 def _moves(caption: str, axis: MotionTag) -> bool:
