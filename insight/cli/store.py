@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import Annotated
 
 import typer
 from rich.console import Console
@@ -90,6 +91,27 @@ def import_(
 
     done = import_bundle(get_store(store), path)
     console.print(f"imported {', '.join(map(str, done))}")
+
+
+@app.command("export")
+@user_errors
+def export(
+    ref: Annotated[str, typer.Argument(help="A dataset version NAME@vN (NAME alone: the latest).")],
+    repo_id: Annotated[str, typer.Option(help="Hugging Face dataset repo ORG/NAME it is for.")],
+    out: Annotated[Path, typer.Option(help="New (or empty) folder to write the dataset into.")],
+    tag: Annotated[list[str] | None, typer.Option(help="Extra card tag (repeatable).")] = None,
+    store: StoreOpt = None,
+) -> None:
+    """Write a dataset version as a standalone LeRobot dataset (card included), loadable with
+    LeRobotDataset(REPO_ID, root=OUT) and ready for its push_to_hub; the store is not changed."""
+    from insight.storage.export import export_dataset
+
+    done = export_dataset(get_store(store), ref, repo_id, out, tags=tag or [])
+    console.print(f"exported {done} as {repo_id} into {out}")
+    console.print(
+        f"load: LeRobotDataset({repo_id!r}, root={str(out)!r}); push: that dataset's "
+        ".push_to_hub() (needs a Hub token and HF_HUB_OFFLINE unset)"
+    )
 
 
 @user_errors
