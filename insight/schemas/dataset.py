@@ -80,10 +80,14 @@ class LineageRecord(BaseModel):
     extra: dict = Field(default_factory=dict)
 
     def summary(self) -> str:
-        """What the version holds: a checkpoint's steps, final loss and preset; a dataset's counts."""
+        """What the version holds: a checkpoint's steps, final loss and preset; a dataset's
+        counts."""
         x = self.extra
         if self.kind == "checkpoint" and "steps" in x:
-            return f"{x['steps']} steps, final loss {x['final_loss']:.4f}, preset {x.get('preset', '?')}"
+            return (
+                f"{x['steps']} steps, final loss {x['final_loss']:.4f}, "
+                f"preset {x.get('preset', '?')}"
+            )
         if self.kind == "report":
             return "report.md, summary.json, plots"
         return f"{self.num_episodes} episodes, {self.num_frames} frames"

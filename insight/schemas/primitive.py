@@ -8,14 +8,14 @@ from typing import Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 Axis = Literal["dx", "dy", "dz", "drx", "dry", "drz"]
-AXES: tuple[str, ...] = ("dx", "dy", "dz", "drx", "dry", "drz")
+AXES: tuple[Axis, ...] = ("dx", "dy", "dz", "drx", "dry", "drz")
 
 #: The reserved plan step every robot runs with its own homing routine (`RobotEnv.home()`): always
 #: offered to the planner, never a skill gap, never sent to the policy and never trained on.
 HOME_STEP = "return to home"
 
 
-class MotionTag(str, Enum):
+class MotionTag(str, Enum):  # noqa: UP042 - a StrEnum would change str() and format()
     """Dominant end-effector motion of a frame (the paper's dominant-axis tag)."""
 
     XY = "xy"
@@ -25,7 +25,7 @@ class MotionTag(str, Enum):
     IDLE = "idle"
 
 
-class GripperEvent(str, Enum):
+class GripperEvent(str, Enum):  # noqa: UP042 - a StrEnum would change str() and format()
     OPEN = "open"
     CLOSE = "close"
     NONE = "none"

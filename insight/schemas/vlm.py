@@ -13,14 +13,14 @@ class FrameAlignment(BaseModel):
 
     @model_validator(mode="after")
     def _increasing(self) -> FrameAlignment:
-        if any(a >= b for a, b in zip(self.boundaries, self.boundaries[1:])):
+        if any(a >= b for a, b in zip(self.boundaries, self.boundaries[1:], strict=False)):
             raise ValueError(f"boundaries must be strictly increasing, got {self.boundaries}")
         return self
 
     def segments(self, n_frames: int) -> list[tuple[int, int]]:
         """[start, end) frame ranges, one per plan step."""
         edges = [0, *self.boundaries, n_frames]
-        return list(zip(edges, edges[1:]))
+        return list(zip(edges, edges[1:], strict=False))
 
 
 class BoundaryRefinement(BaseModel):

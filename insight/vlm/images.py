@@ -6,12 +6,11 @@ import base64
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Union
 
 import numpy as np
 
 #: what callers may pass: an HxWx3 uint8 RGB array, encoded PNG/JPEG bytes, or a file path
-ImageInput = Union[np.ndarray, bytes, Path, str]
+ImageInput = np.ndarray | bytes | Path | str
 
 
 @dataclass(frozen=True)

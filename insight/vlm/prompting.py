@@ -51,7 +51,7 @@ def load_prompt(role: str, version: str | None = None) -> Prompt:
         raise FileNotFoundError(f"prompt {role}.{version} not found (have: {', '.join(versions)})")
     raw = (PROMPT_DIR / f"{role}.{version}.txt").read_text()
     parts = re.split(r"^\[(system|user)\]\s*$", raw, flags=re.M)
-    sections = dict(zip(parts[1::2], (p.strip() for p in parts[2::2])))
+    sections = dict(zip(parts[1::2], (p.strip() for p in parts[2::2]), strict=True))
     if set(sections) != {"system", "user"}:
         raise ValueError(f"{role}.{version}: expected [system] and [user] sections")
     return Prompt(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from typing import Any, TypeVar
+from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
@@ -13,7 +13,6 @@ from insight.schemas import HOME_STEP, GapProposal, Plan
 from insight.schemas.vlm import BoundaryRefinement, FrameAlignment
 from insight.vlm.config import BoundsConfig
 
-M = TypeVar("M", bound=BaseModel)
 _FENCE = re.compile(r"^```(?:json)?\s*\n(?P<body>.*)\n```$", re.S)
 
 
@@ -29,7 +28,7 @@ def _describe(err: ValidationError) -> str:
     return "; ".join(parts)
 
 
-def parse_reply(text: str, model: type[M]) -> M:
+def parse_reply[M: BaseModel](text: str, model: type[M]) -> M:
     """One JSON object (a surrounding ``` fence is tolerated, prose is not) validated as `model`."""
     body = text.strip()
     if m := _FENCE.match(body):
@@ -48,7 +47,7 @@ def parse_reply(text: str, model: type[M]) -> M:
         raise ReplyRejected(f"schema violation: {_describe(e)}") from e
 
 
-def check_reply(result: M, fields: dict[str, Any], bounds: BoundsConfig) -> M:
+def check_reply[M: BaseModel](result: M, fields: dict[str, Any], bounds: BoundsConfig) -> M:
     """Reject replies that are well-formed but unusable for this request; return the reply,
     a plan with its near-miss rewordings of known labels mapped back (`canonical_plan`)."""
     if isinstance(result, Plan):
@@ -59,7 +58,8 @@ def check_reply(result: M, fields: dict[str, Any], bounds: BoundsConfig) -> M:
         n_steps, n_frames = len(fields["plan_labels"]), len(fields["captions"])
         if len(result.boundaries) != n_steps - 1:
             raise ReplyRejected(
-                f"expected {n_steps - 1} boundaries for {n_steps} steps, got {len(result.boundaries)}"
+                f"expected {n_steps - 1} boundaries for {n_steps} steps, "
+                f"got {len(result.boundaries)}"
             )
         bad = [b for b in result.boundaries if not 0 < b < n_frames]
         if bad:

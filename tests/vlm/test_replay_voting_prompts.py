@@ -82,9 +82,13 @@ def test_voter_with_the_sim_backend_filters_false_positives():
         ended = 0
         for episode in range(200):  # each check sees a new frame: the backend draws per request
             voter.reset()
-            frame = lambda s: np.full((2, 2, 3), [episode % 256, episode // 256, s], np.uint8)  # noqa: E731
+            frame = lambda s, episode=episode: np.full(  # noqa: E731
+                (2, 2, 3), [episode % 256, episode // 256, s], np.uint8
+            )
             ended += any(
-                voter.step(s, lambda: vlm.primitive_done("lower gripper", frame(s), None))
+                voter.step(
+                    s, lambda s=s, frame=frame: vlm.primitive_done("lower gripper", frame(s), None)
+                )
                 for s in range(20)
             )
         return ended / 200

@@ -147,7 +147,8 @@ def test_flip_against_the_real_sim_env():
 
 
 def _frame(i: int) -> np.ndarray:
-    """A distinct tiny image per call: the sim backend draws its errors per request (images included)."""
+    """A distinct tiny image per call: the sim backend draws its errors per request (images
+    included)."""
     return np.frombuffer(i.to_bytes(12, "little"), np.uint8).reshape(2, 2, 3)
 
 
@@ -320,7 +321,8 @@ def test_plan_errors_are_mapped_back_or_re_asked_never_a_known_step_as_a_gap():
         ):  # rejected and re-asked: about half the repairs are merged again
             assert 0.3 * 200 < len(plans) and failures > 0.1 * 200
             assert all(p.primitive_sequence == POUR.labels() for p in plans)
-        else:  # half are cosmetic (mapped back, also when listed as a gap), half synonyms (re-asked)
+        else:
+            # half are cosmetic (mapped back, also when listed as a gap), half synonyms (re-asked)
             assert len(plans) > 0.6 * 200 and failures > 0
             assert all(len(p.primitive_sequence) == len(POUR.plan) for p in plans)
 

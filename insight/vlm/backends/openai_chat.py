@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import openai
 
@@ -43,7 +44,7 @@ class OpenAIVLM(ChatVLM):
         return msgs
 
     def _send(self, system: str, turns: list[Turn]) -> Completion:
-        kwargs = dict(
+        kwargs: dict[str, Any] = dict(
             model=self.model,
             messages=self._messages(system, turns),
             temperature=self.config.temperature,
@@ -72,7 +73,8 @@ class OpenAIVLM(ChatVLM):
 
 
 def _completion(resp: object) -> Completion:
-    """The reply text and token counts, checked: the SDK builds responses without validating them."""
+    """The reply text and token counts, checked: the SDK builds responses without validating
+    them."""
     if isinstance(
         resp, str
     ):  # a body that is not JSON at all (an HTML page from a proxy) comes back as text

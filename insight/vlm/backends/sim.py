@@ -20,11 +20,13 @@ import re
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from insight.robots.base import GroundingSource
 from insight.schemas import (
     AXES,
     HOME_STEP,
+    Axis,
     GapProposal,
     GripperEvent,
     MotionTag,
@@ -188,7 +190,8 @@ class SimVLM(VLM):
         vocab: set[str],
         rng: random.Random,
     ) -> tuple[list[str], list[str], list[str], str]:
-        """At most one planning error per plan: a reworded known label, a dropped or a merged step."""
+        """At most one planning error per plan: a reworded known label, a dropped or a merged
+        step."""
         em = self.config.sim
         u, labels, notes = rng.random(), list(labels), list(notes)
         known = [i for i, lab in enumerate(labels) if lab in vocab]
@@ -253,7 +256,9 @@ class SimVLM(VLM):
             est = round(est / q) * q or math.copysign(q, est or true or 1.0)
         bound = b.max_rotation_deg if rotation else b.max_translation_m
         est = max(-bound, min(bound, est))
-        m_kw = {"signed_magnitude_deg": est} if rotation else {"signed_magnitude_m": est}
+        m_kw: dict[str, Any] = (
+            {"signed_magnitude_deg": est} if rotation else {"signed_magnitude_m": est}
+        )
         return GapProposal(
             axis=axis,
             **m_kw,
@@ -262,7 +267,7 @@ class SimVLM(VLM):
             target_state=label,
         )
 
-    def _axis(self, true_axis: str, f: dict, rng: random.Random) -> str:
+    def _axis(self, true_axis: Axis, f: dict, rng: random.Random) -> Axis:
         """The axis the erring model picks: the true one, or another of the same kind.
 
         A chained gap (`previous` given, same kind) keeps the previous gap's axis, so one axis
@@ -377,6 +382,7 @@ def _own_axis_moves(caption: str, spec: PrimitiveSpec) -> bool:
     """The step's own axis moves in this frame (the right way for a signed z step), whichever
     axis leads: a diagonal approach is tagged -z, and wrist jitter tags a descent rxy."""
     axis = spec.dominant_axis
+    assert axis is not None  # `_frame_cost` returns before for a step without one
     if not _moves(caption, axis):
         return False
     if spec.direction and axis is MotionTag.Z:
