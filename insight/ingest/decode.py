@@ -79,7 +79,7 @@ class _Decoder:
         samples = self.rec.samples[topic]
         if not samples:
             raise self.fail("channel has no messages", topic)
-        stamps = np.empty(len(samples), dtype=np.int64)
+        stamps: np.ndarray = np.empty(len(samples), dtype=np.int64)
         rows = []
         for i, s in enumerate(samples):
             try:
@@ -146,7 +146,8 @@ class _Decoder:
         if spec.orientation_format == "rpy":
             if v.shape[1] != 7:
                 raise self.fail(
-                    f"orientation {spec.orientation!r} has {v.shape[1] - 4} values, expected 3 (rpy)",
+                    f"orientation {spec.orientation!r} has {v.shape[1] - 4} values, "
+                    "expected 3 (rpy)",
                     spec.topic,
                 )
             rpy = v[:, 3:6] * ANGLE_TO_RAD[spec.units.angle]
@@ -247,7 +248,7 @@ class _Decoder:
                     if spec.format == "compressed"
                     else _raw(msg)
                 )
-        except (*MESSAGE_ERRORS, cv2.error) as e:
+        except MESSAGE_ERRORS + (cv2.error,) as e:
             raise self.fail(
                 f"image decode failed ({type(e).__name__}: {e})", spec.topic, sample.log_time
             ) from e
@@ -296,8 +297,10 @@ class _Decoder:
         elif p.state.gripper is None:
             raise self.fail("no gripper source", p.gripper.topic if p.gripper else None)
         if p.action.source == "command":
+            assert p.action.command is not None  # ActionSpec._has_channel
             streams["command"] = self.command(p.action.command)
         elif p.action.source == "target_pose":
+            assert p.action.target is not None  # ActionSpec._has_channel
             streams["target"] = self.pose(p.action.target)
         cams = {n: c for n, c in p.cameras.streams.items() if c.topic in self.rec.topics}
         for n, c in cams.items():
@@ -375,7 +378,8 @@ class _Decoder:
         )
 
     def sidecar(self, side: Path, key: str) -> Any:
-        """A sidecar's text, or for `.json` its `key` (None when absent); a broken one fails the file."""
+        """A sidecar's text, or for `.json` its `key` (None when absent); a broken one fails the
+        file."""
         try:
             text = side.read_text(encoding="utf-8")
             if side.suffix != ".json":

@@ -25,7 +25,8 @@ class IngestError(ValueError):
 
 
 class IngestFailed(ValueError):
-    """The run as a whole failed (no good file, or --strict with a bad one); nothing was published."""
+    """The run as a whole failed (no good file, or --strict with a bad one); nothing was
+    published."""
 
     def __init__(self, message: str, report=None) -> None:
         super().__init__(message)

@@ -73,10 +73,13 @@ def _identity(data: bytes) -> bytes:
     return data
 
 
-def read_mcap(path: Path, topics: set[str], untimed: set[str] = frozenset()) -> Recording:
+def read_mcap(
+    path: Path, topics: set[str], untimed: set[str] | frozenset[str] = frozenset()
+) -> Recording:
     """Messages of `topics` (still encoded; decode on demand), all metadata, all channel names.
 
-    `start_ns` is the first log time among `topics` other than `untimed` (e.g. an instruction topic).
+    `start_ns` is the first log time among `topics` other than `untimed` (e.g. an instruction
+    topic).
     """
     rec = Recording(path=path, samples={t: [] for t in topics})
     schemas: dict[int, Schema] = {}
@@ -175,7 +178,7 @@ def stamp_ns(sample: Sample, stamp: str, msg: Any | None = None) -> int:
     names = sorted(v) if isinstance(v, dict) else type(v).__name__
     raise ValueError(
         f"stamp field {stamp!r} is not a time: expected integer ns or "
-        f"{' / '.join('{%s, %s}' % f for f in STAMP_FIELDS)}, got {names}"
+        f"{' / '.join('{' + sec + ', ' + nsec + '}' for sec, nsec in STAMP_FIELDS)}, got {names}"
     )
 
 

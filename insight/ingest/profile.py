@@ -16,7 +16,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from insight.config import first_error, load_preset, load_yaml
 
 #: where a sample's time comes from: the MCAP log/publish time, or a stamp field in the message
-Stamp = str  # "log_time" | "publish_time" | field path to {sec,nanosec} / {seconds,nanos} / {sec,nsec} / ns int
+#: "log_time" | "publish_time" | field path to {sec,nanosec} / {seconds,nanos} / {sec,nsec} / ns int
+Stamp = str
 LENGTH_TO_M = {"m": 1.0, "cm": 1e-2, "mm": 1e-3}
 ANGLE_TO_RAD = {"rad": 1.0, "deg": 3.141592653589793 / 180.0}
 
@@ -137,7 +138,8 @@ class Profile(_Spec):
     fps: int = 20
     stamp: Stamp = "log_time"
     #: samples of one channel with the same stamp: reject the file, drop the repeats, or drop only
-    #: repeats whose payload is byte-identical (a re-sent message; a different one is still an error)
+    #: repeats whose payload is byte-identical (a re-sent message; a different one is still an
+    #: error)
     duplicate_stamps: Literal["error", "drop", "dedupe"] = "error"
     state: PoseSpec
     gripper: GripperSpec | None = None
@@ -157,7 +159,8 @@ class Profile(_Spec):
 
 
 def load_profile(name_or_path: str | Path) -> Profile:
-    """A preset name (`ingest/<name>.yaml` on the config search path) or a path to a YAML profile."""
+    """A preset name (`ingest/<name>.yaml` on the config search path) or a path to a YAML
+    profile."""
     p = Path(name_or_path)
     data = (
         load_yaml(p) if p.suffix in (".yaml", ".yml") else load_preset("ingest", str(name_or_path))

@@ -1,4 +1,5 @@
-"""Which source recording each episode of an ingested version came from (for ground-truth scoring)."""
+"""Which source recording each episode of an ingested version came from (for ground-truth
+scoring)."""
 
 from __future__ import annotations
 

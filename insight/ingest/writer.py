@@ -1,4 +1,5 @@
-"""Write cached episodes as a LeRobot v3 dataset: episodes encoded in parallel, each file written once.
+"""Write cached episodes as a LeRobot v3 dataset: episodes encoded in parallel, each file written
+once.
 
 lerobot's own recording writer (`add_frame`/`save_episode`) is built for live capture: per frame it
 validates and queues, per episode it runs a per-row `datasets.map`, and it re-muxes the growing
@@ -48,7 +49,8 @@ def dataset_features(cameras: dict[str, list[int]]) -> dict:
 
 @dataclass
 class _Encoded:
-    """One episode after its worker: frame columns, per-feature stats, one temporary mp4 per camera."""
+    """One episode after its worker: frame columns, per-feature stats, one temporary mp4 per
+    camera."""
 
     columns: dict[str, np.ndarray]
     task: str
@@ -57,7 +59,8 @@ class _Encoded:
 
 
 def _encode_video(frames: np.ndarray, path: Path, fps: int, encoder) -> None:
-    """Encode (N, H, W, 3) uint8 frames as lerobot's streaming encoder does (same codec options, pts)."""
+    """Encode (N, H, W, 3) uint8 frames as lerobot's streaming encoder does (same codec options,
+    pts)."""
     import av
 
     with av.open(str(path), "w") as out:
@@ -75,7 +78,8 @@ def _encode_video(frames: np.ndarray, path: Path, fps: int, encoder) -> None:
 
 
 def _image_stats(frames: np.ndarray) -> dict:
-    """Per-channel stats in [0, 1] over sampled frames, as lerobot's `compute_episode_stats` for videos."""
+    """Per-channel stats in [0, 1] over sampled frames, as lerobot's `compute_episode_stats` for
+    videos."""
     from lerobot.datasets.compute_stats import (
         auto_downsample_height_width,
         get_feature_stats,
@@ -98,7 +102,8 @@ def _encode_episode(
     tmp: Path,
     encoder,
 ) -> _Encoded:
-    """Episode `index`, whose first frame is dataset frame `start`: its columns, stats and videos."""
+    """Episode `index`, whose first frame is dataset frame `start`: its columns, stats and
+    videos."""
     from lerobot.datasets.compute_stats import compute_episode_stats
 
     ep = load_episode(m, fps)
@@ -123,8 +128,8 @@ def _encode_episode(
 
 
 def _files(sizes: list[float], limit_mb: float, chunks_size: int) -> list[tuple[int, int]]:
-    """(chunk, file) of each episode in order: a new file once the next episode would reach the limit,
-    lerobot's rule for both its data and its video files."""
+    """(chunk, file) of each episode in order: a new file once the next episode would reach the
+    limit, lerobot's rule for both its data and its video files."""
     from lerobot.datasets.utils import update_chunk_file_indices
 
     out, at, used = [], (0, 0), 0.0
@@ -137,13 +142,15 @@ def _files(sizes: list[float], limit_mb: float, chunks_size: int) -> list[tuple[
 
 
 def _write_videos(meta, key: str, paths: list[Path]) -> list[dict]:
-    """Concatenate the episodes' mp4s into the dataset's video files; each episode's video metadata."""
+    """Concatenate the episodes' mp4s into the dataset's video files; each episode's video
+    metadata."""
     from lerobot.datasets.video_utils import concatenate_video_files, get_video_duration_in_s
 
     sizes = [p.stat().st_size / 2**20 for p in paths]
     where = _files(sizes, meta.video_files_size_in_mb, meta.chunks_size)
-    rows, offset = [], {}
-    for p, (chunk, file) in zip(paths, where):
+    rows: list[dict] = []
+    offset: dict[tuple[int, int], float] = {}
+    for p, (chunk, file) in zip(paths, where, strict=True):
         start = offset.get((chunk, file), 0.0)
         offset[(chunk, file)] = start + get_video_duration_in_s(p)
         rows.append(
@@ -157,7 +164,7 @@ def _write_videos(meta, key: str, paths: list[Path]) -> list[dict]:
     for chunk, file in dict.fromkeys(where):
         dst = meta.root / meta.video_path.format(video_key=key, chunk_index=chunk, file_index=file)
         dst.parent.mkdir(parents=True, exist_ok=True)
-        group = [p for p, w in zip(paths, where) if w == (chunk, file)]
+        group = [p for p, w in zip(paths, where, strict=True) if w == (chunk, file)]
         if len(group) == 1:
             shutil.move(group[0], dst)
         else:
@@ -183,7 +190,9 @@ def _write_data(meta, episodes: list[_Encoded]) -> list[dict]:
     for chunk, file in dict.fromkeys(where):
         path = meta.root / meta.data_path.format(chunk_index=chunk, file_index=file)
         path.parent.mkdir(parents=True, exist_ok=True)
-        group = pa.concat_tables([t for t, w in zip(tables, where) if w == (chunk, file)])
+        group = pa.concat_tables(
+            [t for t, w in zip(tables, where, strict=True) if w == (chunk, file)]
+        )
         pq.write_table(group, path, compression="snappy", use_dictionary=True)
     return [
         {
@@ -192,7 +201,7 @@ def _write_data(meta, episodes: list[_Encoded]) -> list[dict]:
             "dataset_from_index": int(e.columns["index"][0]),
             "dataset_to_index": int(e.columns["index"][-1]) + 1,
         }
-        for (c, f), e in zip(where, episodes)
+        for (c, f), e in zip(where, episodes, strict=True)
     ]
 
 
@@ -242,10 +251,12 @@ def write_dataset(
                     on_episode(i)
         rows = _write_data(meta, episodes)
         for key in meta.video_keys:
-            for row, r in zip(rows, _write_videos(meta, key, [e.videos[key] for e in episodes])):
+            for row, r in zip(
+                rows, _write_videos(meta, key, [e.videos[key] for e in episodes]), strict=True
+            ):
                 row.update(r)
             meta.update_video_info(key, video_encoder=encoder)
-        for i, (e, row) in enumerate(zip(episodes, rows)):
+        for i, (e, row) in enumerate(zip(episodes, rows, strict=True)):
             meta.save_episode(i, len(e.columns["index"]), [e.task], e.stats, row)
         meta.finalize()
     finally:

@@ -182,13 +182,14 @@ def _align_chunk(
         segments = _dp_chunk(_Chunk(chunk.start, chunk.end, prims), captions, cfg)
         empty = [
             k
-            for k, (p, seg) in enumerate(zip(prims, segments))
+            for k, (p, seg) in enumerate(zip(prims, segments, strict=True))
             if not _has_motion(p, seg, captions, cfg)
         ]
         if not empty or len(prims) == 1:  # a lone primitive owns its chunk whatever the motion
             return segments, merged
         p, seg = prims[empty[0]], segments[empty[0]]
         if cfg.missing_primitive == "error":
+            assert p.dominant_axis is not None  # _has_motion is True for a primitive without one
             raise SegmentationError(
                 f"plan has more primitives than motion segments: {p.label!r} has no "
                 f"{p.dominant_axis.value} motion in frames {seg.start}-{seg.end}"

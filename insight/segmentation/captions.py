@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,7 +68,7 @@ def compute_captions(state: np.ndarray, cfg: CaptionConfig) -> Captions:
     scores = mags / thresholds
     best = scores.argmax(axis=1)
     moving = scores.max(axis=1) >= 1.0
-    tags = tuple(CHANNELS[b] if m else MotionTag.IDLE for b, m in zip(best, moving))
+    tags = tuple(CHANNELS[b] if m else MotionTag.IDLE for b, m in zip(best, moving, strict=True))
     signs = np.zeros(len(pose), dtype=int)
     for t, tag in enumerate(tags):
         if tag is MotionTag.Z:
@@ -104,7 +105,7 @@ def gripper_transitions(command: np.ndarray, cfg: CaptionConfig) -> list[Gripper
     return out
 
 
-def format_caption(c: Captions, t: int, events: list[GripperTransition] = ()) -> str:
+def format_caption(c: Captions, t: int, events: Sequence[GripperTransition] = ()) -> str:
     """The paper's caption line for frame t (VLM input), plus the gripper transition if any."""
     x, y, z, rx, ry, rz = c.pose[t]
     grip = "".join(f" | gripper={e.event.value}" for e in events if e.frame == t)
@@ -118,7 +119,7 @@ def format_caption(c: Captions, t: int, events: list[GripperTransition] = ()) ->
 
 
 def format_captions(
-    c: Captions, events: list[GripperTransition] = (), frames: list[int] | None = None
+    c: Captions, events: Sequence[GripperTransition] = (), frames: list[int] | None = None
 ) -> str:
     """Caption lines for `frames` (all frames by default), one per line."""
     ts = range(len(c)) if frames is None else frames

@@ -14,35 +14,36 @@ class _Frozen(BaseModel):
 
 
 class CaptionConfig(_Frozen):
-    smoothing_window: int = Field(3, ge=1)
-    xy_threshold: float = Field(0.002, gt=0)
-    z_threshold: float = Field(0.002, gt=0)
-    rxy_threshold: float = Field(0.02, gt=0)
-    rz_threshold: float = Field(0.02, gt=0)
-    gripper_velocity_threshold: float = Field(0.05, gt=0)
-    gripper_min_change: float = Field(0.5, gt=0)
+    smoothing_window: int = Field(default=3, ge=1)
+    xy_threshold: float = Field(default=0.002, gt=0)
+    z_threshold: float = Field(default=0.002, gt=0)
+    rxy_threshold: float = Field(default=0.02, gt=0)
+    rz_threshold: float = Field(default=0.02, gt=0)
+    gripper_velocity_threshold: float = Field(default=0.05, gt=0)
+    gripper_min_change: float = Field(default=0.5, gt=0)
 
 
 class AlignerConfig(_Frozen):
-    min_segment_frames: int = Field(2, ge=1)
-    max_segment_frames: int = Field(2000, ge=1)
-    idle_cost: float = Field(0.3, ge=0)
-    mismatch_cost: float = Field(1.0, ge=0)
+    min_segment_frames: int = Field(default=2, ge=1)
+    max_segment_frames: int = Field(default=2000, ge=1)
+    idle_cost: float = Field(default=0.3, ge=0)
+    mismatch_cost: float = Field(default=1.0, ge=0)
     missing_primitive: Literal["merge", "error"] = "merge"
 
 
 class VLMAlignConfig(_Frozen):
-    subsample: int = Field(2, ge=1)
-    refine_window: int = Field(6, ge=0)
+    subsample: int = Field(default=2, ge=1)
+    refine_window: int = Field(default=6, ge=0)
     refine: Literal["vlm", "motion"] = "vlm"  # who places each boundary inside its window
-    recenter: int = Field(3, ge=0)  # times an answer at its window's edge moves it on, asked again
+    # times an answer at its window's edge moves it on, asked again
+    recenter: int = Field(default=3, ge=0)
     camera: str = "observation.images.scene"  # frames sent with the captions
 
 
 class LintConfig(_Frozen):
-    max_similarity: float = Field(0.85, ge=0, le=1)
-    max_jaccard: float = Field(0.8, ge=0, le=1)
-    tail_words: int = Field(1, ge=0)
+    max_similarity: float = Field(default=0.85, ge=0, le=1)
+    max_jaccard: float = Field(default=0.8, ge=0, le=1)
+    tail_words: int = Field(default=1, ge=0)
     fail: bool = False
 
 

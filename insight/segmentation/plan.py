@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Protocol
 
@@ -24,7 +25,8 @@ class Planner(Protocol):
 
 
 def task_specs() -> list[TaskSpec]:
-    """TaskSpecs of the tasks on the config search path (only name, instruction and plan signatures read)."""
+    """TaskSpecs of the tasks on the config search path (only name, instruction and plan signatures
+    read)."""
     fields = set(PrimitiveSpec.model_fields)
     specs = []
     for path in preset_files("tasks").values():
@@ -46,7 +48,9 @@ def task_specs() -> list[TaskSpec]:
 class Vocabulary:
     """Known primitives with signatures; persisted as JSON when given a path."""
 
-    def __init__(self, examples: list[str], specs: list[TaskSpec] = (), path: Path | None = None):
+    def __init__(
+        self, examples: list[str], specs: Sequence[TaskSpec] = (), path: Path | None = None
+    ):
         self.path = Path(path) if path else None
         self.entries: dict[str, Primitive] = {}
         self.added: list[str] = []
@@ -113,7 +117,7 @@ class PlanCache:
 
 
 def plan_primitives(
-    plan: Plan, instruction: str, vocabulary: Vocabulary, specs: list[TaskSpec] = ()
+    plan: Plan, instruction: str, vocabulary: Vocabulary, specs: Sequence[TaskSpec] = ()
 ) -> list[Primitive]:
     """Signatures for a plan: the task's own spec, then the vocabulary, then word rules.
 

@@ -76,7 +76,7 @@ def _gripper_anchors(plan: list[Primitive], events: list[GripperTransition]) -> 
     first_is_gripper = bool(plan) and plan[0].gripper_event is not GripperEvent.NONE
     if first_is_gripper or [e.event for e in events] != wanted:
         return {}
-    return {j - 1: e.frame for j, e in zip(steps, events)}
+    return {j - 1: e.frame for j, e in zip(steps, events, strict=True)}
 
 
 def _fit(bounds: list[int], anchors: dict[int, int], n: int) -> list[int]:
@@ -87,7 +87,7 @@ def _fit(bounds: list[int], anchors: dict[int, int], n: int) -> list[int]:
         out[j] = f
     fixed = {-1: 0, len(out): n, **anchors}
     keys = sorted(fixed)
-    for a, b in zip(keys, keys[1:]):  # the free boundaries between two fixed ones
+    for a, b in zip(keys, keys[1:], strict=False):  # the free boundaries between two fixed ones
         free = range(a + 1, b)
         for k, j in enumerate(free):
             low = (out[j - 1] if j - 1 in free else fixed[a]) + 1
@@ -192,7 +192,10 @@ def align_with_vlm(
     if refined and refined[-1] >= n:
         raise SegmentationError(f"boundaries {refined} do not fit {n} frames")
     edges = [0, *refined, n]
-    segments = [Segment(label=lab, start=a, end=b) for lab, a, b in zip(labels, edges, edges[1:])]
+    segments = [
+        Segment(label=lab, start=a, end=b)
+        for lab, a, b in zip(labels, edges, edges[1:], strict=False)
+    ]
     return EpisodeSegmentation(
         episode_index=episode_index,
         instruction=instruction,

@@ -48,10 +48,12 @@ def output_features(ds) -> dict:
 
 def _pieces(
     res: EpisodeSegmentation, ep: SourceEpisode, keep_whole: bool
-) -> list[tuple[str, int, int, str]]:
+) -> list[tuple[str, int, int, Literal["segment", "whole"]]]:
     """A demo's segments as output episodes; a `HOME_STEP` segment is none (the robot's homing
     routine runs it, the policy never learns it), though its frames stay in a whole episode."""
-    pieces = [(s.label, s.start, s.end, "segment") for s in res.segments if s.label != HOME_STEP]
+    pieces: list[tuple[str, int, int, Literal["segment", "whole"]]] = [
+        (s.label, s.start, s.end, "segment") for s in res.segments if s.label != HOME_STEP
+    ]
     if keep_whole:
         pieces.append((ep.instruction, 0, len(ep), "whole"))
     return pieces

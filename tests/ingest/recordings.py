@@ -253,8 +253,8 @@ def write_ros2(
                 {
                     "header": hdr(t),
                     "pose": {
-                        "position": dict(zip("xyz", pos.tolist())),
-                        "orientation": dict(zip("xyzw", q.tolist())),
+                        "position": dict(zip("xyz", pos.tolist(), strict=True)),
+                        "orientation": dict(zip("xyzw", q.tolist(), strict=True)),
                     },
                 },
                 log_time=t + 1_000_000,
@@ -308,7 +308,8 @@ def write_foxglove(
     shift_ns: int = 120_000_000,
     repeat_at: int | None = None,
 ) -> np.ndarray:
-    """protobuf PoseInFrame + CompressedImage, JSON gripper; `repeat_at`: that pose is sent twice."""
+    """protobuf PoseInFrame + CompressedImage, JSON gripper; `repeat_at`: that pose is sent
+    twice."""
     s = trajectory(n)
     with open(path, "wb") as f:
         w = ProtobufWriter(f)

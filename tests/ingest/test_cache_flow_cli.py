@@ -1,4 +1,5 @@
-"""Re-runs reuse decoded files; the Prefect flow caches per file and reports per-file outcomes; CLI errors."""
+"""Re-runs reuse decoded files; the Prefect flow caches per file and reports per-file outcomes; CLI
+errors."""
 
 from __future__ import annotations
 

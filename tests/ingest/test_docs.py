@@ -15,7 +15,8 @@ DOC = (Path(__file__).resolve().parents[2] / "docs" / "INGEST.md").read_text()
 
 
 def _models(model: type[BaseModel], seen: set) -> None:
-    """`model` and every profile model reachable through its fields (lists, dicts and optionals too)."""
+    """`model` and every profile model reachable through its fields (lists, dicts and optionals
+    too)."""
     if model in seen:
         return
     seen.add(model)

@@ -74,11 +74,13 @@ def test_state_only_recording(tmp_path, tmp_store, load):
 
 
 def test_user_profile_converts_mm(tmp_path, tmp_store, load):
-    """A profile written as plain YAML (no code) declares mm; the droid preset (m) rejects the file."""
+    """A profile written as plain YAML (no code) declares mm; the droid preset (m) rejects the
+    file."""
     truth = rec.write_droid(tmp_path / "mm.mcap", mm=True)
     with pytest.raises(
         ValueError,
-        match=r"mm.mcap: /robot_state at t=0.000s: position 400 m exceeds 3.0 m.*wrong units.*units.position: mm",
+        match=r"mm.mcap: /robot_state at t=0.000s: position 400 m exceeds 3.0 m"
+        r".*wrong units.*units.position: mm",
     ):
         ingest_files([tmp_path / "mm.mcap"], "mm", store=tmp_store, profile="droid")
     spec = yaml.safe_load((Path(__file__).parents[2] / "configs/ingest/droid.yaml").read_text())

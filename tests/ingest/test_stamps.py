@@ -1,4 +1,5 @@
-"""Stamp fields, the duplicate-stamp policy, and error times counted from the first stream sample."""
+"""Stamp fields, the duplicate-stamp policy, and error times counted from the first stream
+sample."""
 
 from __future__ import annotations
 
@@ -43,7 +44,8 @@ def test_stamp_field_protobuf_and_not_a_time():
 
 
 def test_sec_nsec_camera_stamps_decode(tmp_path):
-    """DROID-style JSON cameras carry {sec, nsec}: the frames are stamped from it, not the log time."""
+    """DROID-style JSON cameras carry {sec, nsec}: the frames are stamped from it, not the log
+    time."""
     rec.write_droid(tmp_path / "d.mcap")
     streams = {
         n: {**c, "stamp": "timestamp"}

@@ -1,4 +1,5 @@
-"""Broken recordings are reported with file, channel and time, skipped, and lose the batch nothing."""
+"""Broken recordings are reported with file, channel and time, skipped, and lose the batch
+nothing."""
 
 from __future__ import annotations
 
@@ -46,7 +47,8 @@ def test_bad_files_skipped_good_ones_land(tmp_path, tmp_store, load):
     ]
     assert "b_truncated.mcap: truncated or corrupt MCAP" in outcome["b_truncated.mcap"].error
     assert outcome["c_no_wrist.mcap"].error.startswith(
-        "c_no_wrist.mcap: /camera/wrist/compressed: missing required channel /camera/wrist/compressed"
+        "c_no_wrist.mcap: /camera/wrist/compressed: "
+        "missing required channel /camera/wrist/compressed"
     )
     assert outcome["d_nan.mcap"].error.startswith(
         "d_nan.mcap: /robot/state at t=0.500s: non-finite value [nan"

@@ -1,4 +1,5 @@
-"""The batch writer's dataset is the one lerobot's own recording writer makes of the same episodes."""
+"""The batch writer's dataset is the one lerobot's own recording writer makes of the same
+episodes."""
 
 from __future__ import annotations
 
