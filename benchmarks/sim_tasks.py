@@ -1,6 +1,7 @@
 """Scripted success over many seeds: base demos (target >= 95%) and acquisition oracles (>= 90%).
 
 .venv/bin/python benchmarks/sim_tasks.py [--seeds 50] [--tasks flip drawer_close]
+    [--robot gripper|panda]
 """
 
 from __future__ import annotations
@@ -18,12 +19,15 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=50)
     ap.add_argument("--tasks", nargs="*", default=None)
+    ap.add_argument("--robot", default="gripper", choices=("gripper", "panda"))
     args = ap.parse_args()
+    print(f"robot: {args.robot}")
     print(
-        f"{'task':<24}{'kind':<13}{'scripted':<9}{'success':>12}{'target':>8}{'s/ep':>7}  failed seeds"
+        f"{'task':<24}{'kind':<13}{'scripted':<9}{'success':>12}{'target':>8}{'s/ep':>7}"
+        "  failed seeds"
     )
     for name in args.tasks or list_tasks():
-        env = make_env(name, cameras=())
+        env = make_env(name, cameras=(), robot=args.robot)
         t0 = time.perf_counter()
         failed = [s for s in range(args.seeds) if not run_scripted(env, s).success]
         dt = (time.perf_counter() - t0) / args.seeds

@@ -38,7 +38,15 @@ RISE_MIN_M = 0.005  # a rise that climbs less than this over the window is held 
 
 
 class SimEnv:
-    """One task's scene. `privileged()` and the GroundingSource methods are for scoring only."""
+    """One task's scene. `privileged()` and the GroundingSource methods are for scoring only.
+
+    The robot is the floating mocap gripper; a subclass swaps it (`insight.sim.panda_env.PandaEnv`)
+    by overriding `_make_model`, `_bind_robot`, `tcp_pose`, `_set_hand_pose`, `_command_pose` and
+    `_drive` (where the interpolated, leashed pose goes each 10 ms).
+    """
+
+    ROBOT_JOINT_PREFIXES: tuple[str, ...] = ("finger",)  # robot joints: not in privileged()
+    LEASH_M, LEASH_RAD = MOCAP_LEASH_M, MOCAP_LEASH_RAD  # how far the drive may lead the hand
 
     def __init__(
         self,
@@ -66,11 +74,9 @@ class SimEnv:
         self.parts: dict[str, ObjectPart] = {
             name: BUILDERS[o.builder](name, **o.params) for name, o in task.objects.items()
         }
-        self.model = mujoco.MjModel.from_xml_string(build_mjcf(self.parts, self.width, self.height))
+        self.model = self._make_model()
         self.data = mujoco.MjData(self.model)
-        self._hand = self.model.body("hand").id
-        self._mocap = self.model.body("mocap").mocapid[0]
-        self._finger_qadr = self.model.joint("finger_l").qposadr[0]
+        self._bind_robot()
         self._renderer: mujoco.Renderer | None = None
         self._target_pos = HOME_POS.copy()
         self._target_quat = HOME_QUAT.copy()
@@ -221,7 +227,7 @@ class SimEnv:
             for j in range(m.njnt)
             if int(m.jnt_type[j])
             in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
-            and not m.joint(j).name.startswith("finger")
+            and not m.joint(j).name.startswith(self.ROBOT_JOINT_PREFIXES)
         }
         pos, quat = self.tcp_pose()
         return {
@@ -284,6 +290,23 @@ class SimEnv:
         return False
 
     # ------------------------------------------------------------------ internals
+    def _make_model(self) -> mujoco.MjModel:
+        return mujoco.MjModel.from_xml_string(build_mjcf(self.parts, self.width, self.height))
+
+    def _bind_robot(self) -> None:
+        self._hand = self.model.body("hand").id
+        self._mocap = self.model.body("mocap").mocapid[0]
+        self._finger_qadr = self.model.joint("finger_l").qposadr[0]
+
+    def _command_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The pose the robot is being driven to now (where each step's interpolation starts)."""
+        return self.data.mocap_pos[self._mocap].copy(), self.data.mocap_quat[self._mocap].copy()
+
+    def _drive(self, pos: np.ndarray, quat: np.ndarray) -> None:
+        """Drive the hand towards this pose over the next substeps."""
+        self.data.mocap_pos[self._mocap] = pos
+        self.data.mocap_quat[self._mocap] = quat
+
     def _set_hand_pose(self, pos: np.ndarray, quat: np.ndarray) -> None:
         adr = self.model.joint("hand_free").qposadr[0]
         self.data.qpos[adr : adr + 3] = pos
@@ -300,8 +323,7 @@ class SimEnv:
 
     def _physics_step(self) -> None:
         m, d = self.model, self.data
-        start_pos = d.mocap_pos[self._mocap].copy()
-        start_quat = d.mocap_quat[self._mocap].copy()
+        start_pos, start_quat = self._command_pose()
         dpos = self._target_pos - start_pos
         drot = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(start_quat), self._target_quat))
         chunks = [MOCAP_CHUNK] * (self.substeps // MOCAP_CHUNK) + [self.substeps % MOCAP_CHUNK]
@@ -309,33 +331,32 @@ class SimEnv:
         for n_sub in filter(None, chunks):
             done += n_sub
             frac = done / self.substeps
-            hand_pos, hand_quat = d.xpos[self._hand], d.xquat[self._hand]
+            hand_pos, hand_quat = self.tcp_pose()
             want = start_pos + frac * dpos
             off = want - hand_pos
             n = float(np.linalg.norm(off))
-            if n > MOCAP_LEASH_M:
-                want = hand_pos + off * (MOCAP_LEASH_M / n)
+            if n > self.LEASH_M:
+                want = hand_pos + off * (self.LEASH_M / n)
             qwant = geo.quat_mul(start_quat, geo.quat_from_rotvec(frac * drot))
             rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(hand_quat), qwant))
             ang = float(np.linalg.norm(rel))
-            if ang > MOCAP_LEASH_RAD:
-                qwant = geo.quat_mul(hand_quat, geo.quat_from_rotvec(rel * (MOCAP_LEASH_RAD / ang)))
-            d.mocap_pos[self._mocap] = want
-            d.mocap_quat[self._mocap] = qwant
+            if ang > self.LEASH_RAD:
+                qwant = geo.quat_mul(hand_quat, geo.quat_from_rotvec(rel * (self.LEASH_RAD / ang)))
+            self._drive(want, qwant)
             max_dq = FINGER_SPEED * TIMESTEP * n_sub
             d.ctrl[0] += float(np.clip(self._finger_goal - d.ctrl[0], -max_dq, max_dq))
             mujoco.mj_step(m, d, nstep=n_sub)
         # anti wind-up: the commanded target never runs away from a blocked hand
-        hand_pos, hand_quat = d.xpos[self._hand], d.xquat[self._hand]
+        hand_pos, hand_quat = self.tcp_pose()
         off = self._target_pos - hand_pos
         n = float(np.linalg.norm(off))
-        if n > MOCAP_LEASH_M:
-            self._target_pos = hand_pos + off * (MOCAP_LEASH_M / n)
+        if n > self.LEASH_M:
+            self._target_pos = hand_pos + off * (self.LEASH_M / n)
         rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(hand_quat), self._target_quat))
         ang = float(np.linalg.norm(rel))
-        if ang > MOCAP_LEASH_RAD:
+        if ang > self.LEASH_RAD:
             self._target_quat = geo.quat_mul(
-                hand_quat, geo.quat_from_rotvec(rel * (MOCAP_LEASH_RAD / ang))
+                hand_quat, geo.quat_from_rotvec(rel * (self.LEASH_RAD / ang))
             )
 
     def _apply_unlocks(self) -> None:

@@ -1,4 +1,5 @@
-"""Assemble the tabletop MJCF: table, lights, cameras, the mocap-welded gripper and task objects.
+"""Assemble the tabletop MJCF: table, lights, cameras, a robot (by default the mocap-welded
+gripper; the Panda arm is insight/sim/panda_model.py) and task objects.
 
 Physics settings follow what was measured to grasp reliably here (docs: shared/notes/platform.md):
 elliptic cones with impratio 10, implicitfast, a soft weld from a mocap body to a free hand,
@@ -7,6 +8,8 @@ multisampling are off because the CPU renderer is otherwise far too slow.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -53,9 +56,43 @@ def gripper_xml() -> str:
 </body>"""
 
 
-def build_mjcf(parts: dict[str, ObjectPart], width: int, height: int) -> str:
+@dataclass(frozen=True)
+class RobotXml:
+    """The robot's share of the scene MJCF: top-level sections (`<asset>`, `<default>`), worldbody
+    bodies, equalities, actuators and contact excludes. Fingers are bodies and slide joints named
+    `finger_l` / `finger_r` (0 = closed, FINGER_TRAVEL = open) whatever the robot."""
+
+    top: str
+    body: str
+    equality: str
+    actuator: str
+    excludes: tuple[tuple[str, str], ...] = ()
+
+
+def gripper_robot() -> RobotXml:
+    """The floating mocap gripper (`robot.type: sim` / `sim-gripper`)."""
+    return RobotXml(
+        top="",
+        body=gripper_xml(),
+        equality=(
+            '<weld name="hand_weld" body1="mocap" body2="hand" solref="0.02 1" '
+            'relpose="0 0 0 1 0 0 0"/>\n'
+            '<joint name="finger_couple" joint1="finger_r" joint2="finger_l" polycoef="0 1 0 0 0"/>'
+        ),
+        actuator=(
+            f'<position name="fingers" joint="finger_l" kp="1000" ctrlrange="0 {FINGER_TRAVEL}" '
+            'forcerange="-12 12"/>'
+        ),
+        excludes=(("finger_l", "finger_r"),),
+    )
+
+
+def build_mjcf(
+    parts: dict[str, ObjectPart], width: int, height: int, robot: RobotXml | None = None
+) -> str:
+    robot = robot or gripper_robot()
     objects = "\n".join(p.xml for p in parts.values())
-    excludes = [("finger_l", "finger_r")] + [e for p in parts.values() for e in p.excludes]
+    excludes = list(robot.excludes) + [e for p in parts.values() for e in p.excludes]
     exclude_xml = "\n".join(f'<exclude body1="{a}" body2="{b}"/>' for a, b in excludes)
     pairs = "\n".join(p.pairs for p in parts.values() if p.pairs)
     equalities = "\n".join(p.equalities for p in parts.values() if p.equalities)
@@ -75,11 +112,12 @@ def build_mjcf(parts: dict[str, ObjectPart], width: int, height: int) -> str:
     <texture name="grid" type="2d" builtin="checker" rgb1="0.62 0.6 0.56" rgb2="0.58 0.56 0.52" width="64" height="64"/>
     <material name="table" texture="grid" texrepeat="6 6"/>
   </asset>
+  {robot.top}
   <worldbody>
     <light name="sun" pos="0 0 1.5" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.5 0.5 0.5"/>
     <geom name="table" type="box" size="0.5 0.5 0.02" pos="0 0 -0.02" material="table"/>
     <camera name="scene" pos="{_f(SCENE_CAM_POS)}" xyaxes="{look_at_xyaxes(SCENE_CAM_POS, SCENE_CAM_TARGET)}" fovy="50"/>
-    {gripper_xml()}
+    {robot.body}
     {objects}
   </worldbody>
   <contact>
@@ -87,11 +125,10 @@ def build_mjcf(parts: dict[str, ObjectPart], width: int, height: int) -> str:
     {pairs}
   </contact>
   <equality>
-    <weld name="hand_weld" body1="mocap" body2="hand" solref="0.02 1" relpose="0 0 0 1 0 0 0"/>
-    <joint name="finger_couple" joint1="finger_r" joint2="finger_l" polycoef="0 1 0 0 0"/>
+    {robot.equality}
     {equalities}
   </equality>
   <actuator>
-    <position name="fingers" joint="finger_l" kp="1000" ctrlrange="0 {FINGER_TRAVEL}" forcerange="-12 12"/>
+    {robot.actuator}
   </actuator>
 </mujoco>"""

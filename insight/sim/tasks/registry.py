@@ -1,4 +1,5 @@
-"""Task registry over `tasks/*.yaml` on the config search path: names, specs, instruction lookup, env factory."""
+"""Task registry over `tasks/*.yaml` on the config search path: names, specs, instruction lookup,
+env factory."""
 
 from __future__ import annotations
 
@@ -71,8 +72,18 @@ def spec_for_instruction(text: str) -> TaskSpec | None:
 DEFAULT_TASK = "pick_place"
 
 
-def make_env(task_name: str | Path | None = None, *, task: str | Path | None = None, **opts):
-    """`SimEnv` for a task name or YAML path (`task=` is an alias, for robot configs).
+SIM_ROBOTS = ("gripper", "panda")  # the floating mocap gripper; the Franka Panda arm
+
+
+def make_env(
+    task_name: str | Path | None = None,
+    *,
+    task: str | Path | None = None,
+    robot: str = "gripper",
+    **opts,
+):
+    """`SimEnv` for a task name or YAML path (`task=` is an alias, for robot configs), with the
+    floating gripper (`robot="gripper"`) or the Panda arm (`robot="panda"`, a `PandaEnv`).
 
     opts go to SimEnv: width, height, cameras, limits, control_hz.
     """
@@ -80,4 +91,9 @@ def make_env(task_name: str | Path | None = None, *, task: str | Path | None = N
 
     if task_name is not None and task is not None and str(task_name) != str(task):
         raise ValueError(f"make_env got two tasks: {task_name!r} and task={task!r}")
-    return SimEnv(load_task_config(task_name or task or DEFAULT_TASK), **opts)
+    if robot not in SIM_ROBOTS:
+        raise ValueError(f"sim robot must be one of {', '.join(SIM_ROBOTS)}, got {robot!r}")
+    cls = SimEnv
+    if robot == "panda":
+        from insight.sim.panda_env import PandaEnv as cls  # noqa: N813
+    return cls(load_task_config(task_name or task or DEFAULT_TASK), **opts)
