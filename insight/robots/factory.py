@@ -9,7 +9,39 @@ from typing import Any
 from insight.config import load_preset, load_yaml
 from insight.robots.base import RobotEnv
 
-ROBOT_TYPES = ("sim", "xarm")
+# sim: the floating mocap gripper (what shipped checkpoints and the README figures used), also
+# named sim-gripper; sim-panda: the Franka Panda arm in the same scene (insight/sim/panda_env.py).
+SIM_TYPES = {"sim": "gripper", "sim-gripper": "gripper", "sim-panda": "panda"}
+ROBOT_TYPES = (*SIM_TYPES, "xarm")
+CAMERA_PRESETS = {"64x64": (64, 64), "224x224": (224, 224)}  # (width, height); 64x64 the default
+
+
+def is_sim(config: Mapping[str, Any]) -> bool:
+    """A simulated robot (its scene is built from a task, so it takes `task=`)."""
+    return config.get("type") in SIM_TYPES
+
+
+def camera_size(cfg: Mapping[str, Any]) -> tuple[int, int]:
+    """(width, height) from `camera: 64x64 | 224x224` or from `width`/`height` naming a preset."""
+    if "camera" in cfg:
+        name = str(cfg["camera"])
+        if name not in CAMERA_PRESETS:
+            raise ValueError(
+                f"robot camera must be one of {', '.join(CAMERA_PRESETS)}, got {name!r}"
+            )
+        if ("width" in cfg or "height" in cfg) and (
+            cfg.get("width"),
+            cfg.get("height"),
+        ) != CAMERA_PRESETS[name]:
+            raise ValueError(f"robot camera {name} contradicts width/height in the same config")
+        return CAMERA_PRESETS[name]
+    size = (cfg.get("width", 64), cfg.get("height", 64))
+    if size not in CAMERA_PRESETS.values():
+        raise ValueError(
+            f"robot camera size {size[0]}x{size[1]} is not a preset: use camera: "
+            f"{' or '.join(CAMERA_PRESETS)}"
+        )
+    return size
 
 
 def load_robot_config(name_or_path: str | Path) -> dict[str, Any]:
@@ -34,9 +66,11 @@ def make_robot(config: Mapping[str, Any] | str, **backend_kwargs: Any) -> RobotE
         from insight.robots.xarm import XArmEnv
 
         return XArmEnv(cfg, **backend_kwargs)
-    if kind == "sim":
+    if kind in SIM_TYPES:
         from insight.sim import make_env  # written by the sim stage; imported only when used
 
-        cfg.pop("type")
-        return make_env(**cfg, **backend_kwargs)
+        width, height = camera_size(cfg)
+        for k in ("type", "camera", "width", "height"):
+            cfg.pop(k, None)
+        return make_env(**cfg, width=width, height=height, robot=SIM_TYPES[kind], **backend_kwargs)
     raise ValueError(f"robot.type must be one of {', '.join(ROBOT_TYPES)}, got {kind!r}")
