@@ -1,0 +1,145 @@
+"""The Franka Panda arm (`robot.type: sim-panda`): the floating gripper's RobotEnv contract."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from insight.robots.base import GroundingSource, HomeBlocked, RobotEnv
+from insight.robots.factory import make_robot
+from insight.sim import geometry as geo
+from insight.sim import make_env
+from insight.sim.panda_env import PandaEnv
+from insight.sim.scene import HOME_POS
+from insight.sim.scripted import run_scripted
+
+
+@pytest.fixture(scope="module")
+def env():
+    e = make_env("pick_place", robot="panda", width=32, height=32)
+    yield e
+    e.close()
+
+
+def _settle(env, n=10):
+    for _ in range(n):
+        env.step(np.zeros(7))
+
+
+def test_builds_with_the_contract(env):
+    assert isinstance(env, PandaEnv)
+    assert isinstance(env, RobotEnv) and isinstance(env, GroundingSource)
+    obs = env.reset(0)
+    assert obs.state.shape == (7,) and obs.state.dtype == np.float32
+    assert np.linalg.norm(obs.state[:3] - HOME_POS) < 1e-3
+    assert obs.state[3] == pytest.approx(np.pi, abs=0.01) and obs.state[6] < 0.05
+    assert set(obs.images) == {"scene", "wrist"}
+    assert all(img.shape == (32, 32, 3) for img in obs.images.values())
+    assert not env.privileged()["joints"]  # the arm's joints are robot state, not task state
+
+
+def test_ik_tracks_a_commanded_delta(env):
+    env.reset(0)
+    p0, q0 = env.tcp_pose()
+    for _ in range(5):
+        env.step(np.array([0.01, -0.005, -0.008, 0, 0, 0, 0]))
+    _settle(env)
+    p1, q1 = env.tcp_pose()
+    assert np.allclose(p1 - p0, [0.05, -0.025, -0.04], atol=0.003)
+    assert np.linalg.norm(geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(q0), q1))) < 0.02
+    for _ in range(5):  # a yaw in the gripper frame turns the hand about its approach axis
+        env.step(np.array([0, 0, 0, 0, 0, 0.06, 0]))
+    _settle(env)
+    p2, q2 = env.tcp_pose()
+    assert np.linalg.norm(p2 - p1) < 0.004
+    rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(q1), q2))
+    assert np.allclose(rel, [0, 0, 0.3], atol=0.02)
+
+
+def test_speed_cap_and_box(env):
+    env.reset(0)
+    before = env.tcp_pose()[0]
+    res = env.step(np.array([0.0, 0.0, 1.0, 0, 0, 0, 0]))
+    assert res.clipped
+    _settle(env, 3)
+    cap = env.limits.max_speed_m_s / env.control_hz
+    assert np.linalg.norm(env.tcp_pose()[0] - before) <= cap + 1e-3
+    lo, hi = np.array(env.limits.box_min), np.array(env.limits.box_max)
+    for _ in range(40):
+        env.step(np.array([0, 0, 2.0, 0, 0, 0, 0]))
+    pos = env.tcp_pose()[0]
+    assert np.all(pos >= lo - 0.005) and np.all(pos <= hi + 0.005)
+    assert pos[2] == pytest.approx(hi[2], abs=0.01)
+
+
+def test_joint_limits_hold(env):
+    """Spinning the hand about its axis for two turns and reaching past the arm's span both run
+    into joint limits: the joints stop inside them."""
+    lo, hi = env.joint_limits()
+    env.reset(0)
+    for _ in range(120):
+        env.step(np.array([0, 0, 0, 0, 0, 0.12, 0]))
+        q = env.joint_positions()
+        assert np.all(q >= lo - 0.01) and np.all(q <= hi + 0.01)
+    env.reset(0)
+    for _ in range(80):
+        env.step(np.array([0.015, -0.015, -0.01, 0, 0, 0, 0]))
+        q = env.joint_positions()
+        assert np.all(q >= lo - 0.01) and np.all(q <= hi + 0.01)
+
+
+def test_scripted_pick_and_place_and_home(env):
+    roll = run_scripted(env, 1)
+    assert roll.success
+    obs = env.home()
+    assert np.linalg.norm(obs.state[:3] - HOME_POS) < 0.005 and obs.state[6] < 0.05
+    assert env.is_success()  # the retreat left the block where it was placed
+
+
+def test_home_raises_when_the_rise_is_held_back(env):
+    """The floating gripper's hook under a drawer bar cannot happen here (the Panda's fingers
+    reach 9 cm above the tcp, the bar is 5 cm up); a rise held back by a lowered box ceiling
+    takes the same path and must stop the same way."""
+    env.reset(0)
+    for _ in range(30):
+        env.step(np.array([0.0, 0.0, -0.01, 0, 0, 0, 0]))
+    keep = env.limits
+    env.limits = dataclasses.replace(keep, box_max=(*keep.box_max[:2], 0.12))
+    try:
+        with pytest.raises(HomeBlocked, match="held back"):
+            env.home()
+        assert env.tcp_pose()[0][2] < 0.125
+    finally:
+        env.limits = keep
+
+
+def test_camera_preset_224():
+    e = make_robot({"type": "sim-panda", "camera": "224x224"}, task="pick_place")
+    try:
+        assert {k: v.shape for k, v in e.observe().images.items()} == {
+            "scene": (224, 224, 3),
+            "wrist": (224, 224, 3),
+        }
+    finally:
+        e.close()
+
+
+@pytest.mark.parametrize(
+    "cfg, match",
+    [
+        ({"type": "sim-pandas"}, "robot.type must be one of sim, sim-gripper, sim-panda, xarm"),
+        ({"type": "sim-panda", "camera": "100x100"}, "robot camera must be one of 64x64, 224x224"),
+        ({"type": "sim", "width": 96, "height": 96}, "camera size 96x96 is not a preset"),
+    ],
+)
+def test_bad_config_is_one_line(cfg, match):
+    with pytest.raises(ValueError, match=match) as err:
+        make_robot(cfg)
+    assert "\n" not in str(err.value)
+
+
+def test_unknown_sim_robot():
+    with pytest.raises(ValueError, match="sim robot must be one of gripper, panda"):
+        make_env("pick_place", robot="ur5")
