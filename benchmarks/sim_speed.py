@@ -4,6 +4,10 @@ The raw loop does exactly the physics substeps and camera renders an env step ne
 controller, safety clip or observation assembly: the ratio is the env's own overhead.
 
     .venv/bin/python benchmarks/sim_speed.py [--task pick_place] [--size 64] [--steps 300]
+        [--robot gripper|panda]
+
+With `--robot panda` the env step also runs the arm's differential IK (5 solves per step) and
+its servos; the raw loop steps and renders the same arm scene with the servo targets held.
 """
 
 from __future__ import annotations
@@ -22,8 +26,9 @@ def main() -> None:
     ap.add_argument("--task", default="pick_place")
     ap.add_argument("--size", type=int, default=64)
     ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--robot", default="gripper", choices=("gripper", "panda"))
     args = ap.parse_args()
-    env = make_env(args.task, width=args.size, height=args.size)
+    env = make_env(args.task, width=args.size, height=args.size, robot=args.robot)
     rng = np.random.default_rng(0)
     env.reset(0)
     actions = (
@@ -55,7 +60,8 @@ def main() -> None:
     renderer.close()
     env.close()
     print(
-        f"task {args.task}, cameras {list(env.cameras)} at {args.size}x{args.size}, "
+        f"robot {args.robot}, task {args.task}, "
+        f"cameras {list(env.cameras)} at {args.size}x{args.size}, "
         f"{env.substeps} substeps x {m.opt.timestep * 1000:g} ms per step"
     )
     print(
