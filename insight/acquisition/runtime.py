@@ -81,10 +81,10 @@ def completion_checks(
 @lru_cache(maxsize=4)
 def _env(task: str, robot: str) -> RobotEnv:
     """The skill's robot: the sim builds the task's scene; a real robot's scene is physical."""
-    from insight.robots.factory import load_robot_config, make_robot
+    from insight.robots.factory import is_sim, load_robot_config, make_robot
 
     cfg = load_robot_config(robot)
-    return make_robot(cfg, task=task) if cfg.get("type") == "sim" else make_robot(cfg)
+    return make_robot(cfg, task=task) if is_sim(cfg) else make_robot(cfg)
 
 
 @lru_cache(maxsize=4)
