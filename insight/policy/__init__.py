@@ -1,1 +1,2 @@
-"""The steerable policy: train on primitive-labelled data, run primitives with learned termination."""
+"""The steerable policy: train on primitive-labelled data, run primitives with learned
+termination."""

@@ -61,7 +61,7 @@ def _write(path: Path, dims: dict) -> None:
     )
     tok.add_special_tokens({"additional_special_tokens": list(SPECIAL_TOKENS)})
     hidden, img = dims["hidden_size"], dims["image_size"]
-    cfg = SmolVLMConfig(
+    cfg = SmolVLMConfig(  # type: ignore[call-arg]  # a @strict dataclass: opaque to mypy
         text_config=dict(
             model_type="llama",
             vocab_size=len(tok),

@@ -1,4 +1,5 @@
-"""Build LeRobot policy configs and policies from a preset (fresh, from a base, or from a checkpoint)."""
+"""Build LeRobot policy configs and policies from a preset (fresh, from a base, or from a
+checkpoint)."""
 
 from __future__ import annotations
 
@@ -60,7 +61,8 @@ def _fields_of(cfg: PreTrainedConfig) -> dict:
 
 
 def build_policy(preset: PolicyPreset, cfg: PreTrainedConfig) -> PreTrainedPolicy:
-    """A fresh policy (random init), or the preset's base weights; LoRA-wrapped if the preset says so."""
+    """A fresh policy (random init), or the preset's base weights; LoRA-wrapped if the preset says
+    so."""
     cls = get_policy_class(cfg.type)
     if preset.pretrained:
         policy = cls.from_pretrained(preset.pretrained, config=cfg)

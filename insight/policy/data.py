@@ -130,7 +130,10 @@ class ProgressChunks(torch.utils.data.Dataset):
             dim=-1,
         )
         task_index = arrow_column(cols, "task_index")
-        tasks = {int(i): str(t) for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"])}
+        tasks = {
+            int(i): str(t)
+            for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"], strict=True)
+        }
         self._task = [tasks[int(i)] for i in task_index]
         self._seg_end = torch.as_tensor(
             segment_ends(arrow_column(cols, "episode_index"), task_index, progress)
@@ -147,7 +150,8 @@ class ProgressChunks(torch.utils.data.Dataset):
             )  # (N, 3, H, W) uint8
             if len(frames) != len(self._task):
                 raise ValueError(
-                    f"{root}: {key} decodes to {len(frames)} frames, the tables have {len(self._task)}"
+                    f"{root}: {key} decodes to {len(frames)} frames, "
+                    f"the tables have {len(self._task)}"
                 )
             if image_size is not None and frames.shape[-2:] != (image_size, image_size):
                 frames = (

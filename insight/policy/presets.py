@@ -14,9 +14,9 @@ KIND = "policy"
 class TrainSettings(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
-    steps: int = Field(2000, ge=1)
-    batch_size: int = Field(8, ge=1)
-    save_freq: int = Field(500, ge=1)  # a resumable checkpoint every N steps
+    steps: int = Field(default=2000, ge=1)
+    batch_size: int = Field(default=8, ge=1)
+    save_freq: int = Field(default=500, ge=1)  # a resumable checkpoint every N steps
     seed: int = 0
     image_size: int | None = 64  # frames are resized to image_size x image_size (None: as stored)
     device: str = "cpu"

@@ -1,4 +1,5 @@
-"""Run primitives with a trained policy: act until progress, stall, a completion check or a limit."""
+"""Run primitives with a trained policy: act until progress, stall, a completion check or a
+limit."""
 
 from __future__ import annotations
 
@@ -89,7 +90,8 @@ class LoadedPolicy:
 
     @torch.no_grad()
     def act(self, obs: Observation, label: str) -> tuple[np.ndarray, float]:
-        """One control step: the 7-D action for `obs` under prompt `label`, and predicted progress."""
+        """One control step: the 7-D action for `obs` under prompt `label`, and predicted
+        progress."""
         batch: dict = {
             "observation.state": torch.as_tensor(obs.state, dtype=torch.float32),
             "task": label,

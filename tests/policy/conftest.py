@@ -45,7 +45,7 @@ def build_dataset(root, episodes: int = 3):
     rng = np.random.default_rng(0)
     for _ in range(episodes):
         x = float(rng.uniform(-0.02, 0.02))
-        for label, sign in zip(LABELS, (-1.0, 1.0)):
+        for label, sign in zip(LABELS, (-1.0, 1.0), strict=True):
             for t in range(SEG_LEN):
                 state = np.array([x, 0, 0.2, 0, 0, 0, 0], dtype=np.float32)
                 action = np.array([sign * STEP, 0, 0, 0, 0, 0, 0], dtype=np.float32)

@@ -95,7 +95,8 @@ def test_lerobot_builds_film_cnn_from_its_type():
 
 
 def test_state_far_outside_the_training_range_reads_as_its_edge():
-    """A normalized state 150 std out (a flip's pitch in pick-and-place units) acts like one 5 std out."""
+    """A normalized state 150 std out (a flip's pitch in pick-and-place units) acts like one 5 std
+    out."""
     torch.manual_seed(0)
     features = dict(
         input_features={

@@ -1,4 +1,5 @@
-"""The Prefect flow `train`: one gpu-tagged task, a published checkpoint with its lineage artifact."""
+"""The Prefect flow `train`: one gpu-tagged task, a published checkpoint with its lineage
+artifact."""
 
 from __future__ import annotations
 

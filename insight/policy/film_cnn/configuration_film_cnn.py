@@ -39,8 +39,9 @@ class FilmCnnConfig(PreTrainedConfig):
     label_buckets: int = 4096  # hashed word / word-pair vocabulary
     label_dim: int = 64
     state_dim: int = 64
-    # normalized state is clamped to +-N std: after a flip's rotation the gripper pitch is 90 deg, ~150 std
-    # out in pick-and-place data, and unclamped the "lower gripper" it never saw that way drifted 22 cm
+    # normalized state is clamped to +-N std: after a flip's rotation the gripper pitch is 90 deg,
+    # ~150 std out in pick-and-place data, and unclamped the "lower gripper" it never saw that way
+    # drifted 22 cm
     state_clip: float | None = 5.0
     hidden_dim: int = 256
     num_hidden: int = 2

@@ -24,7 +24,7 @@ from insight.policy.film_cnn.configuration_film_cnn import FilmCnnConfig
 def label_tokens(text: str, buckets: int) -> list[int]:
     """Hashed ids of the label's words and adjacent word pairs (crc32: stable across processes)."""
     words = re.findall(r"[a-z0-9]+", text.lower())
-    grams = words + [f"{a} {b}" for a, b in zip(words, words[1:])]
+    grams = words + [f"{a} {b}" for a, b in zip(words, words[1:], strict=False)]
     return [zlib.crc32(g.encode()) % buckets for g in grams] or [0]
 
 
@@ -37,7 +37,8 @@ class LabelEncoder(nn.Module):
         self._ids: dict[str, list[int]] = {}
 
     def forward(self, labels: list[str]) -> Tensor:
-        ids, offsets = [], []
+        ids: list[int] = []
+        offsets: list[int] = []
         for text in labels:
             if text not in self._ids:
                 self._ids[text] = label_tokens(text, self.buckets)
@@ -53,8 +54,9 @@ class SpatialSoftmax(nn.Module):
 
     With `moments`, also each attention's shape: spread sqrt(var_x + var_y) and orientation
     ((var_x - var_y), 2 cov_xy) / (var_x + var_y), (B, 5K). Why: a mean says where the block is, not
-    which way it lies; the orientation pair is the double angle (cos 2t, sin 2t) scaled by elongation,
-    so it is continuous and symmetric under a half turn, exactly like a parallel-jaw grasp's yaw.
+    which way it lies; the orientation pair is the double angle (cos 2t, sin 2t) scaled by
+    elongation, so it is continuous and symmetric under a half turn, exactly like a parallel-jaw
+    grasp's yaw.
     """
 
     def __init__(self, moments: bool = False) -> None:
@@ -103,7 +105,7 @@ class FilmEncoder(nn.Module):
 
     def forward(self, img: Tensor, label: Tensor) -> Tensor:
         x = img * 2.0 - 1.0
-        for conv, norm, film in zip(self.convs, self.norms, self.films):
+        for conv, norm, film in zip(self.convs, self.norms, self.films, strict=True):
             gamma, beta = film(label).chunk(2, dim=-1)
             x = F.relu(norm(conv(x)) * (1.0 + gamma[..., None, None]) + beta[..., None, None])
         return torch.cat([self.softmax(self.keypoints(x)), x.mean(dim=(-2, -1))], dim=-1)
@@ -143,7 +145,8 @@ class FilmCnnPolicy(PreTrainedPolicy):
         )
         state = config.robot_state_feature
         self.state = nn.Linear(state.shape[0], config.state_dim) if state is not None else None
-        width = sum(e.out_dim for e in self.encoders) + config.label_dim
+        # nn.ModuleList yields `Module` (attributes typed Tensor | Module): these are FilmEncoders
+        width = sum(e.out_dim for e in self.encoders) + config.label_dim  # type: ignore[misc]
         width += config.state_dim if self.state is not None else 0
         self.action_dim = config.action_feature.shape[0]
         layers: list[nn.Module] = []
@@ -165,7 +168,7 @@ class FilmCnnPolicy(PreTrainedPolicy):
         labels = [labels] if isinstance(labels, str) else list(labels)
         label = self.label(labels)
         feats = [label]
-        for key, encoder in zip(self.camera_keys, self.encoders):
+        for key, encoder in zip(self.camera_keys, self.encoders, strict=True):
             img = batch[key]
             if self.training and self.config.shift_augment > 0:
                 img = random_shift(img, self.config.shift_augment)
