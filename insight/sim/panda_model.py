@@ -147,6 +147,8 @@ def customize(spec: mujoco.MjSpec) -> None:
                 g.friction = [1.5, 0.03, 0.001]
                 g.condim = 4
                 g.margin = 0.0
+    _coarse_visuals(spec)
+    spec.delete(spec.site("end_effector"))  # the package's marker sphere (drawn in the wrist view)
     hand = spec.body("hand")
     quat = np.zeros(4)
     mujoco.mju_axisAngle2Quat(quat, np.array([0.0, 0.0, 1.0]), HAND_YAW)
@@ -156,6 +158,25 @@ def customize(spec: mujoco.MjSpec) -> None:
     cam = np.zeros(4)
     mujoco.mju_mulQuat(cam, quat, np.array([0.0, 1.0, 0.0, 0.0]))
     hand.add_camera(name="wrist", pos=_in_hand([0.06, 0.0, TCP_Z - 0.13]), quat=cam, fovy=75)
+
+
+def _coarse_visuals(spec: mujoco.MjSpec) -> None:
+    """Draw the arm with its collision meshes (a few hundred triangles a link) instead of the visual
+    ones (~20k): the CPU renderer drew 48 steps/s of the arm scene with them, 357 without the arm.
+    At 64x64 (and at 224x224) the links look the same to a policy."""
+    for g in list(spec.geoms):
+        if g.type == mujoco.mjtGeom.mjGEOM_MESH and not g.contype and not g.conaffinity:
+            spec.delete(g)  # the visual-only meshes (class panda_viz)
+    for m in list(spec.meshes):
+        if m.name.endswith("_viz"):
+            spec.delete(m)
+    for g in spec.geoms:
+        if g.type == mujoco.mjtGeom.mjGEOM_MESH and g.name == "" and g.group == 3:
+            g.group = 0
+            g.rgba = [0.92, 0.92, 0.9, 1.0]  # Franka white
+        elif g.group == 3:  # the finger pads (capsules, box)
+            g.group = 0
+            g.rgba = [0.25, 0.25, 0.28, 1.0]
 
 
 def _set_damping(joint, value: float) -> None:
