@@ -9,14 +9,15 @@
 Prints, next to the paper's figures: the VLM preset, trials, acquired primitives, acquisition
 yield, the oracle's precision and recall against sim truth, end-to-end success over held-out seeds
 (>= 25 by default from FIRST = 900000, disjoint from demo and trial seeds) and retention on the
-base skill. `--no-oracle` is the ablation that accepts every trial that ran without error. Runs the same `demo` flow as `insight demo`, with the sizes given here; with
-`--base` and `--checkpoint` (a segmented base dataset and a policy trained on it, e.g. from
-benchmarks/policy_pickplace.py) it skips recording, ingest, segmentation and base training and
-runs the `flywheel` flow from them. `--curve N1,N2,...` runs the flywheel once per accepted count
-from the same base (trials already run come back from the cache, so each count's data is the
-first N accepted of one sequence of trials), retrains from the base at each and evaluates: the
-report's success_curve.png then plots success against total trials with the acquired count at
-each point, the base policy at 0 and the paper's figures.
+base skill. `--no-oracle` is the ablation that accepts every trial that ran without error. Runs the
+same `demo` flow as `insight demo`, with the sizes given here; with `--base` and `--checkpoint` (a
+segmented base dataset and a policy trained on it, e.g. from benchmarks/policy_pickplace.py) it
+skips recording, ingest, segmentation and base training and runs the `flywheel` flow from them.
+`--curve N1,N2,...` runs the flywheel once per accepted count from the same base (trials already run
+come back from the cache, so each count's data is the first N accepted of one sequence of trials),
+retrains from the base at each and evaluates: the report's success_curve.png then plots success
+against total trials with the acquired count at each point, the base policy at 0 and the paper's
+figures.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from insight.acquisition.report import pct
 from insight.cli.demo import PAPER, show_summary
 from insight.flows import demo as demo_flows
 from insight.flows.flywheel import flywheel
-from insight.storage import Store
+from insight.storage import open_store
 
 
 def _counts(text: str) -> list[int]:
@@ -97,7 +98,7 @@ def main() -> None:
         eval_episodes=a.eval,
         retention_episodes=a.retention,
     )
-    st = Store(a.store)
+    st = open_store(a.store)
     t0 = time.perf_counter()
     if a.base:
         for target in a.curve or [a.target]:
@@ -116,7 +117,8 @@ def main() -> None:
             if a.curve:
                 p = summary.curve[-1]
                 print(
-                    f"curve point: target {target}: {p.acquired_episodes} acquired in {p.trials} trials, "
+                    f"curve point: target {target}: {p.acquired_episodes} acquired in "
+                    f"{p.trials} trials, "
                     f"end-to-end {100 * p.success_rate:.0f}%, retention "
                     + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention),
                     flush=True,
@@ -140,8 +142,10 @@ def main() -> None:
         f"\n{a.skill} [vlm {summary.vlm}{'' if summary.oracle_used else ', no oracle'}"
         f"{', failure-aware' if summary.failure_aware else ''}]: trials {summary.trials}, accepted "
         f"{summary.accepted} (yield {100 * summary.yield_rate:.0f}%), {pr}, acquired episodes "
-        f"{summary.acquired_episodes}, end-to-end {e.successes}/{e.episodes} ({100 * e.success_rate:.0f}%, "
-        f"seeds {e.seeds[0]}-{e.seeds[-1]}, judged by {e.judged_by}; oracle said {e.oracle_successes}; "
+        f"{summary.acquired_episodes}, end-to-end {e.successes}/{e.episodes} "
+        f"({100 * e.success_rate:.0f}%, "
+        f"seeds {e.seeds[0]}-{e.seeds[-1]}, judged by {e.judged_by}; "
+        f"oracle said {e.oracle_successes}; "
         f"{e.undone_by_home} failed only on the retreat home), retention "
         + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention)
         + f", wall {wall / 60:.1f} min"

@@ -59,14 +59,14 @@ def main() -> None:
 
     from insight.ingest import ingest_files
     from insight.ingest.cache import FileManifest, cache_dir, load_episode
-    from insight.storage import Store
+    from insight.storage import open_store
 
     t_import = time.perf_counter() - t
 
     work = Path(tempfile.mkdtemp(prefix="insight-bench-"))
     for i in range(args.files):
         _recording(work / "mcap" / f"demo_{i:03d}.mcap", args.frames, args.size, i)
-    store = Store(work / "store")
+    store = open_store(work / "store")
 
     t = time.perf_counter()
     cold = ingest_files([work / "mcap"], "bench", store=store)

@@ -21,7 +21,7 @@ from insight.acquisition.task_plan import run_task_plan
 from insight.ingest.sources import episode_sources
 from insight.policy.runner import load_policy
 from insight.policy.training import train
-from insight.storage import Store
+from insight.storage import Store, open_store
 
 
 def demo_seeds(store: Store, dataset: str) -> list[int] | None:
@@ -56,7 +56,7 @@ def main() -> None:
     ap.add_argument("--n-action-steps", type=int, default=None, help="override the checkpoint's")
     args = ap.parse_args()
 
-    store = Store()
+    store = open_store()
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     known = demo_seeds(store, args.dataset)
     if known is None:

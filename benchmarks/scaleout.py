@@ -32,10 +32,10 @@ def base_store(root: Path):
     from insight.policy.training import train
     from insight.segmentation import segment_dataset
     from insight.sim.recording import record_demos
-    from insight.storage import Store
+    from insight.storage import open_store
     from insight.vlm import load_vlm_preset, make_vlm
 
-    st = Store(root / "store")
+    st = open_store(root / "store")
     record_demos("pick_place", 2, root / "demos")
     ingest_files([root / "demos"], "pick_place-demos", store=st)
     segment_dataset(
@@ -69,10 +69,11 @@ def skill_yaml(root: Path, skill: str, name: str, trials: int, offset: int, step
 def measure(
     st, root: Path, skill: str, workers: int, trials: int, steps: int
 ) -> tuple[float, float, float]:
-    """(warm trials/min, cold trials/min incl. cluster start and warm-up, mean seconds a trial ran)."""
+    """(warm trials/min, cold trials/min incl. cluster start and warm-up, mean seconds a trial
+    ran)."""
     from distributed import LocalCluster
 
-    from insight.flows.flywheel import acquire
+    from insight.flows.acquire import acquire
 
     t0 = time.perf_counter()
     with LocalCluster(
@@ -105,12 +106,13 @@ def main() -> None:
         st = base_store(root)
         rates = {n: measure(st, root, a.skill, n, a.trials, a.steps) for n in (1, 2)}
     print(
-        f"\n{a.trials} trials of {a.skill} per run, {os.cpu_count()} CPU(s), load {os.getloadavg()[0]:.1f}"
+        f"\n{a.trials} trials of {a.skill} per run, {os.cpu_count()} CPU(s), "
+        f"load {os.getloadavg()[0]:.1f}"
     )
     for n, (warm, cold, per_trial) in rates.items():
         print(
-            f"{n} worker(s): {warm:6.1f} trials/min warm   {cold:6.1f} trials/min cold (cluster start + "
-            f"warm-up)   {per_trial:5.2f} s in a trial"
+            f"{n} worker(s): {warm:6.1f} trials/min warm   {cold:6.1f} trials/min cold "
+            f"(cluster start + warm-up)   {per_trial:5.2f} s in a trial"
         )
     print(f"ratio 2/1: {rates[2][0] / rates[1][0]:.2f} warm, {rates[2][1] / rates[1][1]:.2f} cold")
 

@@ -5,10 +5,11 @@
 Records `--episodes` scripted sim demos per base task with `insight sim record` and ingests them
 with `insight ingest` (both skipped when already there), then segments every demo with each
 method exactly as `insight segment` does. `--vlm` names the VLM preset (default `sim`, the
-fallible one): it plans for every method and places the `vlm` method's boundaries. Ground truth (`/insight/ground_truth` in the source
-MCAP, via `insight.ingest.read_ground_truth`) is read only in `score`, after segmentation. A
-second table puts the methods side by side per true label: the share of its frames labeled right,
-and the boundaries where it starts found within the tolerance (hits/boundaries).
+fallible one): it plans for every method and places the `vlm` method's boundaries. Ground truth
+(`/insight/ground_truth` in the source MCAP, via `insight.ingest.read_ground_truth`) is read only in
+`score`, after segmentation. A second table puts the methods side by side per true label: the share
+of its frames labeled right, and the boundaries where it starts found within the tolerance
+(hits/boundaries).
 """
 
 from __future__ import annotations
@@ -211,9 +212,9 @@ def main() -> None:
         help="configs/vlm preset: sim (default, fallible), sim_exact, sim_doubled",
     )
     args = ap.parse_args()
-    from insight.storage import Store
+    from insight.storage import open_store
 
-    store = Store(args.store or args.work / "store")
+    store = open_store(args.store or args.work / "store")
     print(f"VLM preset {args.vlm}, boundaries scored at +-{TOLERANCE} frames")
     cols = ["P", "R", "F1", "label_acc", "vlm/demo", "demos", "failed", "s/demo"]
     print(f"{'task':24s} {'method':14s} " + " ".join(f"{c:>9s}" for c in cols))

@@ -1,4 +1,5 @@
-"""Training throughput: steps/s of `insight train` against a bare loop over the same model and batches.
+"""Training throughput: steps/s of `insight train` against a bare loop over the same model and \
+batches.
 
     .venv/bin/python benchmarks/train_speed.py --work /tmp/insight-segbench --steps 200
 
@@ -62,9 +63,9 @@ def main() -> None:
     from lerobot.utils.utils import cycle
 
     from insight.policy.training import prepare, train, update
-    from insight.storage import Store
+    from insight.storage import open_store
 
-    store = Store(args.work / "store")
+    store = open_store(args.work / "store")
     data = ensure_primitives(store, args.work, args.episodes)
     n = args.steps - args.warmup - 1  # timed steps: from the end of the warm-up to the last but one
 
@@ -104,11 +105,13 @@ def main() -> None:
 
     batch = s.tcfg.batch_size
     print(
-        f"{args.preset} on {data}: batch {batch}, {n} timed steps, torch threads {torch.get_num_threads()}"
+        f"{args.preset} on {data}: batch {batch}, {n} timed steps, "
+        f"torch threads {torch.get_num_threads()}"
     )
     print(
         f"insight train          : {1 / ours[0]:7.2f} steps/s  {1000 * ours[0]:7.1f} ms/step wall, "
-        f"{1000 * ours[1]:7.1f} ms CPU (whole run {t_run:.1f} s: set-up, steps, checkpoint, publish)"
+        f"{1000 * ours[1]:7.1f} ms CPU "
+        f"(whole run {t_run:.1f} s: set-up, steps, checkpoint, publish)"
     )
     print(
         f"bare loop, in memory   : {1 / base[0]:7.2f} steps/s  {1000 * base[0]:7.1f} ms/step wall, "

@@ -10,7 +10,6 @@ from __future__ import annotations
 import difflib
 import hashlib
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -19,9 +18,9 @@ import yaml
 from pydantic import ValidationError
 
 from insight import PROJECT_ROOT
+from insight.settings import prepend_config_path, settings
 
 CONFIG_ROOT = PROJECT_ROOT / "configs"
-CONFIG_PATH_ENV = "INSIGHT_CONFIG_PATH"
 
 
 class PresetError(ValueError):
@@ -29,13 +28,8 @@ class PresetError(ValueError):
 
 
 def config_dirs() -> list[Path]:
-    """The search path: `$INSIGHT_CONFIG_PATH` entries, then the packaged configs/."""
-    extra = [
-        Path(d).expanduser().resolve()
-        for d in os.environ.get(CONFIG_PATH_ENV, "").split(os.pathsep)
-        if d
-    ]
-    return list(dict.fromkeys([*extra, CONFIG_ROOT]))
+    """The search path: `INSIGHT_CONFIG_PATH` entries, then the packaged configs/."""
+    return list(dict.fromkeys([*settings().config_dirs, CONFIG_ROOT]))
 
 
 def prepend_config_dirs(dirs: Sequence[Path]) -> None:
@@ -43,8 +37,7 @@ def prepend_config_dirs(dirs: Sequence[Path]) -> None:
     for d in dirs:
         if not Path(d).is_dir():
             raise PresetError(f"config dir {d} is not a directory")
-    old = [d for d in os.environ.get(CONFIG_PATH_ENV, "").split(os.pathsep) if d]
-    os.environ[CONFIG_PATH_ENV] = os.pathsep.join([*(str(Path(d).resolve()) for d in dirs), *old])
+    prepend_config_path([str(Path(d).resolve()) for d in dirs])
 
 
 def preset_files(kind: str) -> dict[str, Path]:

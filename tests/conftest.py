@@ -13,11 +13,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 @pytest.fixture
 def tmp_store(tmp_path, monkeypatch):
     """An empty store in a temp dir, also exported as INSIGHT_HOME for CLI calls."""
-    from insight.storage import Store
+    from insight.storage import open_store
 
     root = tmp_path / "store"
     monkeypatch.setenv("INSIGHT_HOME", str(root))
-    return Store(root)
+    return open_store(root)
 
 
 @pytest.fixture(scope="session")

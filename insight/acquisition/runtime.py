@@ -10,18 +10,22 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from insight.acquisition.skill import CompletionCheckConfig, SkillConfig
 from insight.acquisition.trial import KnownOutcome
 from insight.robots.base import Observation, RobotEnv
 from insight.vlm import CompletionVoter
 
+if TYPE_CHECKING:
+    from insight.policy.runner import LoadedPolicy
+
 
 @dataclass
 class PolicyRunner:
     """Runs vocabulary primitives with the steerable policy (learned termination)."""
 
-    policy: object
+    policy: LoadedPolicy
     max_steps: int = 120
     progress_threshold: float = 0.95
     on_rollout: Callable | None = None  # gets each Rollout with its observations (e.g. a recorder)
@@ -94,11 +98,20 @@ def _policy(checkpoint_dir: str):
     return load_policy(Path(checkpoint_dir))
 
 
-def runtime(skill: SkillConfig, task: str, checkpoint_dir: str, store_root: str):
-    """(env, vlm, known-runner) for this worker; env and policy are built once per process."""
+def runtime(
+    skill: SkillConfig,
+    task: str,
+    checkpoint_dir: str,
+    store_root: str,
+    flow_run_id: str | None = None,
+):
+    """(env, vlm, known-runner) for this worker; env and policy are built once per process.
+    The VLM's calls are filed under `flow_run_id` (the flow run the caller works for)."""
     from insight.vlm import load_vlm_preset, make_vlm
 
     env = _env(task, skill.robot)
-    vlm = make_vlm(load_vlm_preset(skill.vlm), store=Path(store_root), grounding=env)
+    vlm = make_vlm(
+        load_vlm_preset(skill.vlm), store=Path(store_root), flow_run_id=flow_run_id, grounding=env
+    )
     known = PolicyRunner(_policy(checkpoint_dir), max_steps=skill.max_primitive_steps)
     return env, vlm, known

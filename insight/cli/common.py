@@ -10,7 +10,7 @@ import typer
 from pydantic import ValidationError
 
 from insight.config import first_error
-from insight.storage import Store
+from insight.storage import Store, open_store
 
 StoreOpt = Annotated[
     Path | None,
@@ -24,7 +24,7 @@ USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, FileNotFoundError, P
 
 
 def get_store(store: Path | None) -> Store:
-    return Store(store)
+    return open_store(store)
 
 
 def user_errors(fn):

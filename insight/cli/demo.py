@@ -22,7 +22,7 @@ PAPER = {  # figures reported in the paper, for context next to what this run me
 
 def show_summary(summary, store_root) -> None:
     from insight.acquisition.report import pct
-    from insight.storage import Store
+    from insight.storage import open_store
 
     table = Table(
         "metric", "this run", title=f"flywheel: {summary.skill} (VLM preset {summary.vlm})"
@@ -60,7 +60,7 @@ def show_summary(summary, store_root) -> None:
     if summary.skill in PAPER:
         table.add_row("paper", PAPER[summary.skill])
     console.print(table)
-    report = Store(store_root).path(f"{summary.skill}-report")
+    report = open_store(store_root).path(f"{summary.skill}-report")
     console.print(f"report and plots: {report}/report.md, {report}/*.png")
 
 
@@ -101,16 +101,16 @@ def flywheel(
     from insight.cli.server import prefect_api
     from insight.flows.bootstrap import require_base
     from insight.flows.flywheel import flywheel as flywheel_flow
+    from insight.orchestration.task_runners import load_runner
     from insight.robots.operator import make_operator
-    from insight.storage import Store
-    from insight.tasks.runners import load_runner
+    from insight.storage import open_store
     from insight.vlm.config import load_vlm_preset
 
     cfg = load_skill(skill, vlm=vlm)  # inputs checked before Prefect starts
     load_vlm_preset(cfg.vlm)
     load_runner(runner)
     make_operator(operator)
-    st = Store(store)
+    st = open_store(store)
     require_base(st, cfg, checkpoint, base)
     with prefect_api():
         summary = flywheel_flow(
@@ -152,10 +152,10 @@ def demo(
     from insight.cli.server import prefect_api
     from insight.flows.bootstrap import shipped_base
     from insight.flows.demo import demo as demo_flow
-    from insight.storage import Store
+    from insight.storage import open_store
 
     load_skill(skill)  # before Prefect starts
-    st = Store(store)
+    st = open_store(store)
     base = (
         "built here"
         if from_scratch or shipped_base(skill) is None

@@ -13,6 +13,7 @@ from pathlib import Path
 import typer
 
 from insight.cli.up import AUTH_FILE, URL_FILE
+from insight.settings import settings
 
 
 def running_server() -> tuple[str, str] | None:
@@ -22,7 +23,8 @@ def running_server() -> tuple[str, str] | None:
     home = Path(PREFECT_HOME.value())
     try:
         url = (home / URL_FILE).read_text().strip()
-        auth = os.environ.get("INSIGHT_API_AUTH_STRING") or (home / AUTH_FILE).read_text().strip()
+        given = settings().api_auth_string
+        auth = given.get_secret_value() if given else (home / AUTH_FILE).read_text().strip()
         with urllib.request.urlopen(f"{url}/health", timeout=2) as r:
             return (url, auth) if r.status == 200 else None
     except OSError:  # no file, or a stale one from a killed `insight up`

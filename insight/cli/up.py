@@ -179,7 +179,7 @@ def up(
         with temporary_settings(
             {PREFECT_API_URL: api, PREFECT_API_AUTH_STRING: auth}
         ):  # read at import
-            from insight.tasks.runners import ensure_gpu_limit
+            from insight.orchestration.task_runners import ensure_gpu_limit
 
             ensure_gpu_limit(api)  # one GPU task (training, GPU policy server) at a time
             ensure_crash_automation()

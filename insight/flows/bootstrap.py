@@ -16,9 +16,11 @@ from pydantic import BaseModel
 
 from insight import PROJECT_ROOT
 from insight.acquisition.skill import SkillConfig, load_skill
+from insight.orchestration.artifacts import current_flow_run_id
+from insight.orchestration.options import task_options
 from insight.sim.recording import RecordingSummary, record_demos
-from insight.storage import Store, StoreError
-from insight.tasks.options import cache_version, task_options
+from insight.storage import Store, StoreError, open_store
+from insight.storage.hashing import cache_version
 
 
 class BaseManifest(BaseModel):
@@ -108,7 +110,7 @@ def bootstrap(
     from insight.flows.train import train_flow
 
     log = get_run_logger()
-    st = Store(store)
+    st = open_store(store, flow_run_id=current_flow_run_id())
     cfg = load_skill(skill)
     if not cfg.base_dataset_name.endswith("-primitives"):
         raise ValueError(

@@ -16,7 +16,8 @@ from pydantic import BaseModel
 from insight.acquisition.report import FlywheelSummary
 from insight.flows.bootstrap import bootstrap, import_shipped_base, shipped_base
 from insight.flows.flywheel import flywheel
-from insight.storage import Store
+from insight.orchestration.artifacts import current_flow_run_id
+from insight.storage import open_store
 
 
 class DemoSize(BaseModel):
@@ -90,7 +91,7 @@ def demo(
         workdir: Directory for the recorded MCAP demos (default: a new temporary one).
         size: DemoSize fields (demos, train_steps, max_trials, ...) overriding the preset sizes.
     """
-    st = Store(store)
+    st = open_store(store, flow_run_id=current_flow_run_id())
     scratch = from_scratch or shipped_base(skill) is None
     preset = {
         (True, False): SCRATCH,

@@ -73,7 +73,7 @@ def deployment_specs() -> list[DeploymentSpec]:
     for stage in ("acquire", "merge", "evaluate"):
         specs.append(
             DeploymentSpec(
-                f"insight.flows.flywheel:{stage}",
+                f"insight.flows.{stage}:{stage}",
                 "default",
                 description=f"flywheel stage '{stage}' on its own",
             )

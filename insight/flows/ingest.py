@@ -31,12 +31,16 @@ from insight.ingest.pipeline import (
     refusal,
 )
 from insight.ingest.profile import Profile, load_profile
+from insight.orchestration.artifacts import (
+    artifact_key,
+    current_flow_run_id,
+    publish_lineage_artifact,
+)
+from insight.orchestration.options import task_options
+from insight.orchestration.task_runners import task_runner_scope
 from insight.schemas import SourceFile
 from insight.schemas.dataset import check_name
-from insight.storage import Store
-from insight.tasks.artifacts import artifact_key
-from insight.tasks.options import task_options
-from insight.tasks.runners import task_runner_scope
+from insight.storage import open_store
 
 
 @task(name="decode-mcap", task_run_name="decode {path.name}")
@@ -58,7 +62,11 @@ def decode_task(
 def publish_task(
     store_root: Path, report: IngestReport, profile: Profile, keep: list[FileManifest]
 ) -> IngestReport:
-    return publish(Store(store_root), report, profile, keep)
+    st = open_store(store_root, flow_run_id=current_flow_run_id())
+    published = publish(st, report, profile, keep)
+    if published.ref:
+        publish_lineage_artifact(st.lineage(published.ref))
+    return published
 
 
 def _manifest(
@@ -103,7 +111,7 @@ def ingest(
         runner: Task runner preset for the per-file decode tasks (configs/runner, e.g. dask-2).
     """
     log = get_run_logger()
-    st = Store(store)
+    st = open_store(store, flow_run_id=current_flow_run_id())
     check_name(dataset)
     st.ensure_writable()  # before the decode cache is written under it
     prof = load_profile(profile)

@@ -13,16 +13,21 @@ from prefect import flow, get_run_logger, task
 from prefect.artifacts import create_markdown_artifact
 from prefect.cache_policies import INPUTS, TASK_SOURCE
 
+from insight.orchestration.artifacts import (
+    artifact_key,
+    current_flow_run_id,
+    publish_lineage_artifact,
+)
+from insight.orchestration.options import task_options
+from insight.orchestration.task_runners import task_runner_scope
 from insight.schemas import Primitive
 from insight.schemas.dataset import check_name
 from insight.segmentation.api import Planning, publish_segmented, segment_episode
 from insight.segmentation.config import SegmentConfig, load_config
 from insight.segmentation.episodes import decode_episode, episode_hash, read_episodes
 from insight.segmentation.models import EpisodeSegmentation
-from insight.storage import Store
-from insight.tasks.artifacts import artifact_key, publish_lineage_artifact
-from insight.tasks.options import cache_version, task_options
-from insight.tasks.runners import task_runner_scope
+from insight.storage import open_store
+from insight.storage.hashing import cache_version
 
 
 def _open(path: str):
@@ -34,7 +39,7 @@ def _open(path: str):
 def _vlm(vlm_config: dict, store_root: str):
     from insight.vlm import make_vlm
 
-    return make_vlm(vlm_config, store=Path(store_root))
+    return make_vlm(vlm_config, store=Path(store_root), flow_run_id=current_flow_run_id())
 
 
 @task(name="segment-episode", task_run_name="segment episode {episode_index}")
@@ -87,7 +92,7 @@ def segment(
 
     log = get_run_logger()
     check_name(out)
-    st = Store(store)
+    st = open_store(store, flow_run_id=current_flow_run_id())
     cfg = load_config(preset)
     vlm_config = load_vlm_preset(vlm).model_dump(mode="json")
     ref = st.resolve(source)

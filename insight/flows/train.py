@@ -7,9 +7,10 @@ from typing import TYPE_CHECKING
 from prefect import flow, get_run_logger, task
 from pydantic import BaseModel
 
-from insight.storage import Store
-from insight.tasks.artifacts import publish_lineage_artifact
-from insight.tasks.options import cache_version, task_options
+from insight.orchestration.artifacts import current_flow_run_id, publish_lineage_artifact
+from insight.orchestration.options import task_options
+from insight.storage import open_store
+from insight.storage.hashing import cache_version
 
 if TYPE_CHECKING:  # the training stack loads only when a run starts
     from insight.policy.training import StepStatus
@@ -41,7 +42,7 @@ def train_task(
     """Train and publish (`version` only keys the cache)."""
     from insight.policy.training import train
 
-    st = Store(store_root)
+    st = open_store(store_root, flow_run_id=current_flow_run_id())
     path = train(
         dataset,
         preset,
@@ -85,7 +86,7 @@ def train_flow(
     """
     from insight.policy.presets import load_policy_preset
 
-    st = Store(store)
+    st = open_store(store, flow_run_id=current_flow_run_id())
     ref = str(st.resolve(dataset)) if "/" not in dataset else dataset
     cfg = load_policy_preset(preset)
     run = train_task.with_options(**task_options(st.root, retries=1))

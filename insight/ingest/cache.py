@@ -18,9 +18,9 @@ from pydantic import BaseModel, ValidationError
 from insight.ingest.decode import Episode, decode_file
 from insight.ingest.profile import Profile
 from insight.schemas import SourceFile
-from insight.storage.hashing import file_sha256
+from insight.storage.hashing import cache_version, file_sha256
+from insight.storage.layout import StoreLayout
 from insight.storage.store import pid_alive
-from insight.tasks.options import cache_version
 
 log = logging.getLogger(__name__)
 
@@ -40,7 +40,7 @@ class FileManifest(BaseModel):
 
 
 def cache_dir(store_root: Path) -> Path:
-    return Path(store_root) / "cache" / "ingest"
+    return StoreLayout(Path(store_root)).ingest_cache
 
 
 def source_files(path: Path, profile: Profile) -> list[SourceFile]:

@@ -23,8 +23,7 @@ from insight.ingest.errors import IngestError, IngestFailed
 from insight.ingest.profile import Profile, load_profile
 from insight.ingest.writer import write_dataset
 from insight.schemas.dataset import check_name
-from insight.storage import Store
-from insight.tasks.artifacts import publish_lineage_artifact
+from insight.storage import Store, open_store
 
 STAGE = "ingest"
 
@@ -181,7 +180,6 @@ def publish(
         }
     index = {m.path: i for i, m in enumerate(keep)}
     files = [o.model_copy(update={"episode_index": index.get(o.path)}) for o in report.files]
-    publish_lineage_artifact(store.lineage(pub.ref))
     return report.model_copy(update={"ref": str(pub.ref), "files": files})
 
 
@@ -212,7 +210,7 @@ def ingest_files(
     show_progress: bool = False,
 ) -> IngestReport:
     """Ingest MCAP files (or directories of them) into a new version of `dataset`."""
-    store = store if isinstance(store, Store) else Store(store)
+    store = store if isinstance(store, Store) else open_store(store)
     check_name(dataset)
     store.ensure_writable()  # before the decode cache is written under it
     prof = load_profile(profile)

@@ -45,7 +45,7 @@ from insight.policy.data import (
 from insight.policy.presets import PolicyPreset, load_policy_preset
 from insight.schemas import DatasetRef
 from insight.schemas.dataset import check_name
-from insight.storage import Store
+from insight.storage import Store, open_store
 
 log = logging.getLogger(__name__)
 
@@ -63,7 +63,8 @@ class StepStatus:
     elapsed_s: float  # since this process started stepping
 
     def line(self) -> str:
-        """'step 350/2000: loss 0.3466, 0.27 s/step, ETA 7 min' (the pace of this process so far)."""
+        """'step 350/2000: loss 0.3466, 0.27 s/step, ETA 7 min' (the pace of this process so
+        far)."""
         per = self.elapsed_s / max(self.step - self.start_step, 1)
         left = (self.steps - self.step) * per
         eta = f"{left / 60:.0f} min" if left >= 90 else f"{left:.0f} s"
@@ -75,7 +76,8 @@ StepHook = Callable[[StepStatus], None]
 
 @dataclasses.dataclass
 class Session:
-    """A run set up and ready to step: what `train` loops over (and benchmarks/train_speed.py times)."""
+    """A run set up and ready to step: what `train` loops over (and benchmarks/train_speed.py
+    times)."""
 
     preset: PolicyPreset
     steps: int
@@ -107,7 +109,7 @@ def prepare(
     store: Store | None = None,
 ) -> Session:
     """Build the policy, processors, optimizer and data loader of a run (see `train`)."""
-    store = store or Store()
+    store = store or open_store()
     preset = load_policy_preset(preset) if isinstance(preset, str) else preset
     steps = steps or preset.train.steps
     root, parents, data_name = _resolve_dataset(store, dataset)
@@ -121,7 +123,7 @@ def prepare(
             "init": str(init_dir),
         }
     )
-    run_dir = store.root / "runs" / f"{out}-{run_key}"
+    run_dir = store.layout.runs / f"{out}-{run_key}"
     last = run_dir / CHECKPOINTS_DIR / LAST_CHECKPOINT_LINK
     if not resume and run_dir.exists():
         shutil.rmtree(run_dir)
@@ -141,7 +143,7 @@ def prepare(
             cfg.pretrained_path = str(start_dir)
             policy = policy.wrap_with_peft(peft_cli_overrides=dict(preset.peft))
     else:
-        cfg = build.policy_config(preset, inputs, outputs, store.root / "cache")
+        cfg = build.policy_config(preset, inputs, outputs, store.layout.cache)
         policy = build.build_policy(preset, cfg)
     pre, post = make_pre_post_processors(cfg, dataset_stats=stats)
     data = ProgressChunks(root, int(getattr(cfg, "chunk_size", 1)), preset.train.image_size)
@@ -219,7 +221,7 @@ def train(
     presets) instead of the preset's init; `resume` continues this run's last checkpoint.
     `on_step(StepStatus)` is called after every update. Returns the published checkpoint dir.
     """
-    store = store or Store()
+    store = store or open_store()
     s = prepare(
         dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out, store=store
     )

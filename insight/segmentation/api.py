@@ -18,6 +18,7 @@ from insight.segmentation.models import EpisodeSegmentation, check_contiguous
 from insight.segmentation.plan import PlanCache, Planner, Vocabulary, plan_primitives, task_specs
 from insight.segmentation.vlm_align import align_with_vlm
 from insight.segmentation.writer import write_segmented
+from insight.storage.layout import StoreLayout
 
 log = logging.getLogger(__name__)
 
@@ -75,7 +76,7 @@ class Planning:
     def __post_init__(self) -> None:
         if self.cfg.use_task_specs and not self.specs:
             self.specs = task_specs()
-        base = self.store_root / "segmentation" if self.store_root else None
+        base = StoreLayout(self.store_root).segmentation if self.store_root else None
         self.vocabulary = Vocabulary(
             self.cfg.example_primitives, self.specs, base / "vocabulary.json" if base else None
         )

@@ -12,7 +12,8 @@ import shutil
 from pathlib import Path
 
 from insight.schemas import DatasetRef, LineageRecord
-from insight.storage.store import KINDS, Store, StoreError
+from insight.storage.layout import KINDS, StoreLayout
+from insight.storage.store import Store, StoreError
 
 
 def bundle_versions(root: Path) -> list[Path]:
@@ -20,7 +21,7 @@ def bundle_versions(root: Path) -> list[Path]:
     dirs = [
         d
         for kind in KINDS
-        for d in sorted((root / f"{kind}s").glob("*/v*"))
+        for d in sorted(StoreLayout(root).kind_dir(kind).glob("*/v*"))
         if (d / "lineage.json").is_file()
     ]
     if not dirs:
@@ -36,7 +37,7 @@ def export_bundle(store: Store, refs: list[str], out: Path) -> list[DatasetRef]:
     try:
         for rec in recs:
             shutil.copytree(
-                store.path(rec.ref), out / f"{rec.kind}s" / rec.ref.name / f"v{rec.ref.version}"
+                store.path(rec.ref), StoreLayout(out).version_dir(rec.kind, rec.ref.name, rec.ref.version)
             )
         (out / "README.md").write_text(_readme(store, recs))
     except BaseException:

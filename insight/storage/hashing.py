@@ -1,4 +1,4 @@
-"""Content hashes for files and directory trees."""
+"""Content hashes for files and directory trees, and the code/config version that keys caches."""
 
 from __future__ import annotations
 
@@ -6,8 +6,10 @@ import hashlib
 import subprocess
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from insight import PROJECT_ROOT, __version__
+from insight.config import config_hash
 
 
 def file_sha256(path: Path, chunk: int = 1 << 20) -> str:
@@ -49,3 +51,8 @@ def code_version() -> str:
         return f"git:{sha}{'+dirty' if dirty else ''}"
     except (OSError, subprocess.SubprocessError):
         return f"insight-{__version__}"
+
+
+def cache_version(*configs: Any) -> str:
+    """A cache-key input that changes with the code and the configs a step depends on."""
+    return f"{code_version()}|{'|'.join(config_hash(c) for c in configs)}"

@@ -8,7 +8,7 @@ alignment behind one interface, with strict JSON replies, a response cache and a
 from insight.vlm.base import ROLES, VLM, VLMInfo
 from insight.vlm.config import CompletionConfig, VLMConfig, load_vlm_preset
 from insight.vlm.errors import VLMError, VLMUnavailable
-from insight.vlm.ledger import CallRecord, Ledger, publish_ledger_artifact, summarize
+from insight.vlm.ledger import CallRecord, Ledger, summarize
 from insight.vlm.registry import backend_names, make_vlm, register_backend
 from insight.vlm.voting import CompletionVoter
 
@@ -26,7 +26,6 @@ __all__ = [
     "backend_names",
     "load_vlm_preset",
     "make_vlm",
-    "publish_ledger_artifact",
     "register_backend",
     "summarize",
 ]

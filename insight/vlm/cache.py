@@ -14,6 +14,8 @@ import uuid
 from pathlib import Path
 from typing import Any
 
+from insight.storage.layout import StoreLayout
+
 
 def cache_key(parts: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(parts, sort_keys=True, default=str).encode()).hexdigest()
@@ -25,7 +27,7 @@ class ResponseCache:
 
     @classmethod
     def in_store(cls, store_root: Path) -> ResponseCache:
-        return cls(Path(store_root) / "vlm-cache")
+        return cls(StoreLayout(Path(store_root)).vlm_cache)
 
     def _path(self, key: str) -> Path:
         return self.root / key[:2] / f"{key}.json"

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from insight.tasks.options import TransientError
+from insight.errors import TransientError
 
 
 class VLMError(RuntimeError):

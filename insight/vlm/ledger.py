@@ -1,7 +1,8 @@
 """Per-flow-run accounting of VLM calls: how many, how many cached, latency, tokens, cost.
 
 Records go to memory and, when the VLM has a store, to `<store root>/vlm-ledger/<run>.jsonl`
-(one line per call), so every task of a flow run adds to the same ledger.
+(one line per call), so every task of a flow run adds to the same ledger. The run id is passed
+in by the orchestration layer (`make_vlm(..., flow_run_id=...)`); this module knows no Prefect.
 """
 
 from __future__ import annotations
@@ -10,6 +11,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from pydantic import BaseModel, Field
+
+from insight.storage.layout import StoreLayout
 
 
 class CallRecord(BaseModel):
@@ -29,30 +32,23 @@ class CallRecord(BaseModel):
     time: datetime = Field(default_factory=lambda: datetime.now(UTC))
 
 
-def current_flow_run_id() -> str | None:
-    try:
-        from prefect.runtime import flow_run
-
-        rid = flow_run.get_id()
-        return str(rid) if rid else None
-    except Exception:  # noqa: BLE001 - outside Prefect there is no run id
-        return None
-
-
 class Ledger:
-    def __init__(self, root: Path | None = None) -> None:
+    """Calls of one VLM; `flow_run_id` (set by whoever runs it in a flow) files them by run."""
+
+    def __init__(self, root: Path | None = None, flow_run_id: str | None = None) -> None:
         self.root = Path(root) if root else None
+        self.flow_run_id = flow_run_id
         self.records: list[CallRecord] = []
 
     @classmethod
-    def in_store(cls, store_root: Path) -> Ledger:
-        return cls(Path(store_root) / "vlm-ledger")
+    def in_store(cls, store_root: Path, flow_run_id: str | None = None) -> Ledger:
+        return cls(StoreLayout(Path(store_root)).vlm_ledger, flow_run_id)
 
     def _file(self, flow_run_id: str | None) -> Path | None:
         return self.root / f"{flow_run_id or 'local'}.jsonl" if self.root else None
 
     def add(self, record: CallRecord) -> None:
-        record.flow_run_id = record.flow_run_id or current_flow_run_id()
+        record.flow_run_id = record.flow_run_id or self.flow_run_id
         self.records.append(record)
         if path := self._file(record.flow_run_id):
             path.parent.mkdir(parents=True, exist_ok=True)
@@ -96,23 +92,3 @@ def summarize(records: list[CallRecord]) -> list[dict[str, str]]:
     return [row(role, [r for r in records if r.role == role]) for role in roles] + (
         [row("total", records)] if records else []
     )
-
-
-def publish_ledger_artifact(ledger: Ledger, flow_run_id: str | None = None) -> str | None:
-    """Publish the current flow run's ledger as a table artifact; a no-op outside a run."""
-    from prefect.artifacts import create_table_artifact
-
-    from insight.tasks.artifacts import artifact_key
-
-    run_id = flow_run_id or current_flow_run_id()
-    if run_id is None:
-        return None
-    records = ledger.for_run(run_id)
-    key = artifact_key("vlm-ledger", run_id[:8])
-    create_table_artifact(
-        key=key,
-        table=summarize(records),
-        description=f"VLM calls of flow run {run_id}: {len(records)} calls, "
-        f"{sum(r.cached for r in records)} from cache",
-    )
-    return key

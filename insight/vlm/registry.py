@@ -33,9 +33,16 @@ def backend_names() -> list[str]:
     return sorted(set(_MODULES) | set(_BACKENDS))
 
 
-def make_vlm(config: VLMConfig | dict[str, Any] | None, *, store=None, **backend_kwargs: Any):
+def make_vlm(
+    config: VLMConfig | dict[str, Any] | None,
+    *,
+    store=None,
+    flow_run_id: str | None = None,
+    **backend_kwargs: Any,
+):
     """Build the configured VLM. `store` (a Store or a root path) enables the response cache
-    and the persisted ledger; backend_kwargs go to the backend (e.g. `grounding=` for sim)."""
+    and the persisted ledger, `flow_run_id` files its calls under that run; backend_kwargs go
+    to the backend (e.g. `grounding=` for sim)."""
     cfg = VLMConfig.coerce(config)
     if cfg.type not in _BACKENDS and cfg.type in _MODULES:
         importlib.import_module(_MODULES[cfg.type])
@@ -48,4 +55,6 @@ def make_vlm(config: VLMConfig | dict[str, Any] | None, *, store=None, **backend
     from insight.storage import Store
 
     root = store.root if isinstance(store, Store) else store  # (a Path's own .root is "/")
-    return _BACKENDS[cfg.type](cfg, store_root=Path(root) if root else None, **backend_kwargs)
+    vlm = _BACKENDS[cfg.type](cfg, store_root=Path(root) if root else None, **backend_kwargs)
+    vlm.ledger.flow_run_id = flow_run_id
+    return vlm

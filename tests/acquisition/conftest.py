@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from insight.storage import Store
+from insight.storage import Store, open_store
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -23,7 +23,7 @@ def base_store(tmp_path_factory) -> Store:
     from insight.vlm import load_vlm_preset, make_vlm
 
     root = tmp_path_factory.mktemp("acq")
-    store = Store(root / "store")
+    store = open_store(root / "store")
     record_demos("pick_place", 2, root / "demos")
     ingest_files([root / "demos"], "pick_place-demos", store=store)
     vlm = make_vlm(load_vlm_preset("sim"), store=store)

@@ -7,7 +7,7 @@ import numpy as np
 from insight.acquisition.evaluate import evaluate
 from insight.acquisition.skill import load_skill
 from insight.acquisition.trial import KnownOutcome
-from insight.flows.flywheel import evaluation_checks
+from insight.flows.evaluate import evaluation_checks
 from insight.sim import make_env
 from insight.vlm import load_vlm_preset, make_vlm
 

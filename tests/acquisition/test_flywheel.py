@@ -16,7 +16,7 @@ def _labels(store, ref):
 
 
 def test_rejected_trial_leaves_training_data_unchanged(base_store, prefect_harness, tmp_path):
-    from insight.flows.flywheel import acquire
+    from insight.flows.acquire import acquire
 
     before = base_store.versions("pick_place-primitives")
     skill = skill_file(tmp_path, vlm=vlm_file(tmp_path))  # grounded oracle, no errors
@@ -34,7 +34,8 @@ def test_rejected_trial_leaves_training_data_unchanged(base_store, prefect_harne
 
 
 def test_accepted_trial_commits_and_merges(base_store, prefect_harness, tmp_path):
-    from insight.flows.flywheel import acquire, merge
+    from insight.flows.acquire import acquire
+    from insight.flows.merge import merge
 
     skill = skill_file(
         tmp_path, vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0), trial_seed_offset=20_000
@@ -59,7 +60,7 @@ def test_accepted_trial_commits_and_merges(base_store, prefect_harness, tmp_path
 
 
 def test_no_oracle_ablation_accepts_a_trial_that_ran(base_store, prefect_harness, tmp_path):
-    from insight.flows.flywheel import acquire
+    from insight.flows.acquire import acquire
 
     skill = skill_file(
         tmp_path, vlm=vlm_file(tmp_path), trial_seed_offset=25_000, name="flipnooracle"

@@ -18,9 +18,9 @@ STEERING_STEPS = 150
 
 @pytest.fixture(scope="module")
 def store(tmp_path_factory):
-    from insight.storage import Store
+    from insight.storage import open_store
 
-    return Store(tmp_path_factory.mktemp("store"))
+    return open_store(tmp_path_factory.mktemp("store"))
 
 
 @pytest.fixture(scope="module")

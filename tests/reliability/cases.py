@@ -1,5 +1,6 @@
 """Case families for the reliability suite (fast, in-process) and `benchmarks/reliability.py` (more
-of each, plus kill -9). Every family draws from a seeded `numpy` generator, so a run is repeatable."""
+of each, plus kill -9). Every family draws from a seeded `numpy` generator, so a run is
+repeatable."""
 
 from __future__ import annotations
 
@@ -166,18 +167,19 @@ def _mcap_case(src: Path, out: Path, profile: str, kind: str, seed: int, muts: d
 
 
 def batch_case(recs: Recordings, work: Path, seed: int) -> Case:
-    """A good file and a damaged one in one ingest: the good one must land, the store stay intact."""
+    """A good file and a damaged one in one ingest: the good one must land, the store stay
+    intact."""
 
     def run() -> tuple[str, str]:
         from insight.ingest import IngestFailed, ingest_files
-        from insight.storage import Store
+        from insight.storage import open_store
 
         rng = np.random.default_rng(seed)
         d = mkdir(work / f"batch{seed}")
         shutil.copy(recs.insight, d / "good.mcap")
         data = recs.insight.read_bytes()
         (d / "bad.mcap").write_bytes(data[: int(rng.integers(len(data)))])
-        store = Store(work / f"batch{seed}-store")
+        store = open_store(work / f"batch{seed}-store")
         before = snapshot(store)
         try:
             report = ingest_files([d], "batch", store=store)

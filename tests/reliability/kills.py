@@ -15,6 +15,7 @@ import sys
 import time
 from pathlib import Path
 
+from insight.storage import open_store
 from tests.reliability.harness import Case, mkdir, snapshot, store_problems
 
 REPO = Path(__file__).resolve().parents[2]
@@ -23,8 +24,8 @@ FILES, FILE_BYTES = 24, 200_000  # a publish writes ~5 MB: kills land inside it
 PREFIX = "import sys; from pathlib import Path; root, work = Path(sys.argv[1]), Path(sys.argv[2])\n"
 CHILD = {
     "publish": """
-from insight.storage import Store
-st = Store(root)
+from insight.storage import open_store
+st = open_store(root)
 print("ready", flush=True)
 for v in range(3):
     with st.publish("k", stage="test") as pub:
@@ -39,25 +40,25 @@ ingest_files([work / "in"], "k", store=root)
 """,
     "segment": """
 from insight.segmentation import segment_dataset
-from insight.storage import Store
+from insight.storage import open_store
 from insight.vlm import load_vlm_preset, make_vlm
-st = Store(root)
+st = open_store(root)
 vlm = make_vlm(load_vlm_preset("sim"), store=st)
 print("ready", flush=True)
 segment_dataset(st, "demos", "k", vlm=vlm)
 """,
     "merge": """
-from insight.flows.flywheel import merge_into
-from insight.storage import Store
-st = Store(root)
+from insight.acquisition.merge import merge_into
+from insight.storage import open_store
+st = open_store(root)
 print("ready", flush=True)
 merge_into(st, "demos", ["demos"], "k")
 """,
     "train": """
 from insight.policy.training import train
-from insight.storage import Store
+from insight.storage import open_store
 print("ready", flush=True)
-train(work / "tiny", "cpu-small", steps=6, resume=True, out="k", store=Store(root))
+train(work / "tiny", "cpu-small", steps=6, resume=True, out="k", store=open_store(root))
 """,
 }
 
@@ -122,9 +123,8 @@ def prepare(stage: str, work: Path) -> Path:
 def verify(stage: str, root: Path, work: Path, before: dict[str, str]) -> tuple[str, str]:
     """After the kill: clean up, compare the store, run the stage again to the end."""
     from insight.ingest.cache import prune_cache
-    from insight.storage import Store
 
-    st = Store(root)
+    st = open_store(root)
     st.gc()
     prune_cache(root)
     if problems := store_problems(st, before):
@@ -148,9 +148,8 @@ def kill_case(stage: str, seed: int, work: Path, max_delay_s: float) -> Case:
 
         d = mkdir(work / f"{stage}-{seed}")
         root = prepare(stage, d)
-        from insight.storage import Store
 
-        before = snapshot(Store(root))
+        before = snapshot(open_store(root))
         how = run_child(stage, root, d, float(np.random.default_rng(seed).uniform(0, max_delay_s)))
         kind, detail = verify(stage, root, d, before)
         return kind, f"{how}; {detail}"
@@ -162,7 +161,6 @@ def concurrent_case(seed: int, work: Path, writers: int = 4) -> Case:
     """Several processes publish one name at once: successive versions, none lost or mixed."""
 
     def run() -> tuple[str, str]:
-        from insight.storage import Store
 
         root = mkdir(work / f"concurrent-{seed}") / "store"
         procs = [
@@ -179,9 +177,9 @@ def concurrent_case(seed: int, work: Path, writers: int = 4) -> Case:
         errors = [p.communicate(timeout=300)[1] for p in procs]
         if any(p.returncode for p in procs):
             return "traceback", next(
-                e for e, p in zip(errors, procs) if p.returncode
+                e for e, p in zip(errors, procs, strict=True) if p.returncode
             ).strip().splitlines()[-1]
-        st = Store(root)
+        st = open_store(root)
         if st.versions("k") != list(range(1, 3 * writers + 1)):
             return "data loss", f"versions {st.versions('k')}"
         if problems := store_problems(st):

@@ -1,4 +1,5 @@
-"""Trials fanned out on a 2-worker Dask LocalCluster commit exactly what the default runner commits."""
+"""Trials fanned out on a 2-worker Dask LocalCluster commit exactly what the default runner
+commits."""
 
 from __future__ import annotations
 
@@ -50,14 +51,15 @@ def _same_episodes(a: list[tuple], b: list[tuple]) -> bool:
         and np.allclose(x[2], y[2], atol=1e-5)
         and x[3].keys() == y[3].keys()
         and all(np.abs(x[3][k].astype(int) - y[3][k].astype(int)).mean() < 0.5 for k in x[3])
-        for x, y in zip(a, b)
+        for x, y in zip(a, b, strict=True)
     )
 
 
 @pytest.mark.parametrize(
     "case",
     [
-        # every trial accepted, target 1 of 2: the second trial runs in the first wave and is discarded
+        # every trial accepted, target 1 of 2: the second trial runs in the first wave and is
+        # discarded
         dict(fp=1.0, max_trials=2, target_successes=1, offset=50_000),
         # grounded oracle, 3 trials in waves of 2 + 1: rejected trials roll back into `failed`
         dict(fp=0.0, max_trials=3, target_successes=3, offset=51_000),
@@ -66,7 +68,7 @@ def _same_episodes(a: list[tuple], b: list[tuple]) -> bool:
 def test_dask_commits_the_same_trials_as_the_default_runner(
     case, base_store, prefect_harness, tmp_path, cluster_address
 ):
-    from insight.flows.flywheel import acquire
+    from insight.flows.acquire import acquire
 
     (tmp_path / "vlm").mkdir()
     vlm = vlm_file(tmp_path / "vlm", oracle_false_positive_rate=case["fp"])

@@ -5,7 +5,12 @@ from __future__ import annotations
 import pytest
 
 from insight.config import PresetError
-from insight.tasks.runners import RunnerConfig, ensure_gpu_limit, load_runner, make_task_runner
+from insight.orchestration.task_runners import (
+    RunnerConfig,
+    ensure_gpu_limit,
+    load_runner,
+    make_task_runner,
+)
 
 
 def test_presets_build_the_configured_runners():

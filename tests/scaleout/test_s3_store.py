@@ -8,12 +8,11 @@ import boto3
 import pytest
 
 from insight.sim.recording import record_demos
-from insight.storage import Store, StoreError
-from insight.storage.remote import RemoteStore
+from insight.storage import S3Store, StoreError, open_store
 
 
 def _publish(url: str, name: str, text: str, barrier: threading.Barrier | None = None) -> str:
-    st = Store(url)
+    st = open_store(url)
     with st.publish(name, kind="report", stage="test", config={"text": text}) as pub:
         (pub.path / "report.md").write_text(text)
         if barrier:
@@ -22,8 +21,8 @@ def _publish(url: str, name: str, text: str, barrier: threading.Barrier | None =
 
 
 def test_conditional_put_refuses_an_existing_version(bucket):
-    st = Store(f"s3://{bucket}/lab")
-    assert isinstance(st, RemoteStore)
+    st = open_store(f"s3://{bucket}/lab")
+    assert isinstance(st, S3Store)
     assert st.claim("x", 1, {"first": True})
     assert not st.claim("x", 1, {"first": False})
     body = boto3.client("s3").get_object(Bucket=bucket, Key="lab/catalog/x/v1.json")["Body"].read()
@@ -45,7 +44,7 @@ def test_concurrent_publishers_get_successive_versions(bucket):
         t.start()
     for t in threads:
         t.join()
-    st = Store(url)
+    st = open_store(url)
     assert st.versions("race") == [1, 2, 3, 4]
     assert sorted(refs.values()) == [f"race@v{v}" for v in (1, 2, 3, 4)]
     for i, ref in refs.items():  # each version holds its own publisher's content
@@ -58,17 +57,17 @@ def test_reads_are_cached_locally_and_versions_are_invisible_until_claimed(
 ):
     url = f"s3://{bucket}/lab"
     ref = _publish(url, "notes", "hello")
-    st = Store(url)
+    st = open_store(url)
     assert (st.path(ref) / "report.md").read_text() == "hello"
     s3 = boto3.client("s3")
     for obj in s3.list_objects_v2(Bucket=bucket, Prefix="lab/objects/")["Contents"]:
         s3.delete_object(Bucket=bucket, Key=obj["Key"])
-    assert (Store(url).path(ref) / "report.md").read_text() == "hello"  # from the local cache
+    assert (open_store(url).path(ref) / "report.md").read_text() == "hello"  # from the local cache
     monkeypatch.setenv("INSIGHT_CACHE", str(tmp_path / "fresh-cache"))
     with pytest.raises(StoreError, match="cannot download report.md of notes@v1"):
-        Store(url).path(ref)
+        open_store(url).path(ref)
     s3.put_object(Bucket=bucket, Key="lab/objects/orphan/report.md", Body=b"half a publish")
-    assert Store(url).versions("notes") == [1]
+    assert open_store(url).versions("notes") == [1]
 
 
 def test_ingest_publishes_to_s3_from_dask_workers(bucket, prefect_harness, tmp_path, monkeypatch):
@@ -86,12 +85,12 @@ def test_ingest_publishes_to_s3_from_dask_workers(bucket, prefect_harness, tmp_p
     ]
     assert {"lab/catalog/demos/v1.json", "lab/catalog/demos/v2.json"} <= set(keys)
     assert any(k.startswith("lab/objects/") and k.endswith("meta/info.json") for k in keys)
-    local = Store(url)
+    local = open_store(url)
     assert any(
         (local.root / "prefect-results").iterdir()
     )  # Prefect results sit in the store's cache
     monkeypatch.setenv("INSIGHT_CACHE", str(tmp_path / "reader-cache"))  # another machine's reader
-    reader = Store(url)
+    reader = open_store(url)
     ds = reader.open_dataset("demos")
     assert ds.meta.total_episodes == 2 and reader.path("demos").is_relative_to(
         tmp_path / "reader-cache"

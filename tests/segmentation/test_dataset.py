@@ -11,11 +11,11 @@ from tests.segmentation.factory import INSTRUCTION, publish_demos, read_barcode
 
 @pytest.fixture(scope="module")
 def segmented(tmp_path_factory):
-    from insight.storage import Store
+    from insight.storage import open_store
     from insight.vlm import load_vlm_preset, make_vlm
     from tests.segmentation.factory import pick_place_spec
 
-    store = Store(tmp_path_factory.mktemp("store"))
+    store = open_store(tmp_path_factory.mktemp("store"))
     spec = pick_place_spec()
     vlm = make_vlm(load_vlm_preset("sim"), task_lookup=lambda _: spec)
     src_demos = demos(2, seed=11, pause=True)
@@ -39,7 +39,7 @@ def test_one_episode_per_segment_with_provenance_and_lineage(segmented):
     for ep in (0, 1):  # segments tile each source episode
         mine = [p for p in segs if p.source_episode == ep]
         assert mine[0].start_frame == 0 and mine[-1].end_frame == len(src_demos[ep].state)
-        assert all(a.end_frame == b.start_frame for a, b in zip(mine, mine[1:]))
+        assert all(a.end_frame == b.start_frame for a, b in zip(mine, mine[1:], strict=False))
     assert rec.extra["vlm_calls"] == {"plan": 1, "per_demo": 0}
 
 

@@ -1,4 +1,5 @@
-"""The Prefect flow `segment` (cached per episode) and `insight segment`, on the sim task's labels."""
+"""The Prefect flow `segment` (cached per episode) and `insight segment`, on the sim task's
+labels."""
 
 import numpy as np
 import pytest
@@ -16,9 +17,9 @@ from tests.segmentation.factory import (
 
 @pytest.fixture(scope="module")
 def sim_store(tmp_path_factory):
-    from insight.storage import Store
+    from insight.storage import open_store
 
-    store = Store(tmp_path_factory.mktemp("store"))
+    store = open_store(tmp_path_factory.mktemp("store"))
     rng = np.random.default_rng(4)
     demos = [synth_demo(relabel(pick_place_phases(rng), SIM_LABELS), rng) for _ in range(2)]
     return store, publish_demos(store, "demos", demos, SIM_PICK_PLACE), demos

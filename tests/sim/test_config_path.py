@@ -8,7 +8,8 @@ import pytest
 from typer.testing import CliRunner
 
 from insight.cli.main import app
-from insight.config import CONFIG_PATH_ENV, PresetError, config_dirs, load_preset
+from insight.config import PresetError, config_dirs, load_preset
+from insight.settings import CONFIG_PATH_ENV
 
 LIFT = """
 name: lift_block

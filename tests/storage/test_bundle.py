@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from insight.storage import Store, StoreError
+from insight.storage import Store, StoreError, open_store
 from insight.storage.bundle import export_bundle, import_bundle
 
 
@@ -26,7 +26,7 @@ def _publish(store: Store, name: str, payload: str, kind: str = "dataset", paren
 
 @pytest.fixture
 def source(tmp_path: Path) -> Store:
-    st = Store(tmp_path / "a")
+    st = open_store(tmp_path / "a")
     demos = _publish(st, "demos", "raw")
     prims = _publish(st, "prims", "segmented", parents=[demos])
     _publish(st, "prims-policy", "weights", kind="checkpoint", parents=[prims])
@@ -41,7 +41,7 @@ def test_bundle_round_trip_keeps_records_and_skips_the_ancestor(source: Store, t
     ]
     readme = (out / "README.md").read_text()
     assert "demos@v1 (ancestor, not in the bundle)" in readme and "| prims@v1 | dataset" in readme
-    dest = Store(tmp_path / "b")
+    dest = open_store(tmp_path / "b")
     assert [str(r) for r in import_bundle(dest, out)] == ["prims@v1", "prims-policy@v1"]
     for ref in ("prims@v1", "prims-policy@v1"):
         assert dest.lineage(ref) == source.lineage(
@@ -60,7 +60,7 @@ def test_bundle_round_trip_keeps_records_and_skips_the_ancestor(source: Store, t
 def test_import_refuses_other_content_under_the_same_version(source: Store, tmp_path: Path):
     out = tmp_path / "bundle"
     export_bundle(source, ["prims@v1"], out)
-    dest = Store(tmp_path / "b")
+    dest = open_store(tmp_path / "b")
     _publish(dest, "prims", "something else")
     with pytest.raises(StoreError, match="prims@v1 is already in store .* with other content"):
         import_bundle(dest, out)
@@ -71,7 +71,7 @@ def test_import_refuses_a_tampered_version(source: Store, tmp_path: Path):
     out = tmp_path / "bundle"
     export_bundle(source, ["prims@v1"], out)
     (out / "datasets" / "prims" / "v1" / "data.txt").write_text("edited")
-    dest = Store(tmp_path / "b")
+    dest = open_store(tmp_path / "b")
     with pytest.raises(StoreError, match="content does not match the content hash"):
         import_bundle(dest, out)
     assert dest.list() == []
@@ -79,14 +79,14 @@ def test_import_refuses_a_tampered_version(source: Store, tmp_path: Path):
 
 def test_bad_bundles_are_one_line_errors(source: Store, tmp_path: Path):
     with pytest.raises(StoreError, match="no versions"):
-        import_bundle(Store(tmp_path / "b"), tmp_path)
+        import_bundle(open_store(tmp_path / "b"), tmp_path)
     out = tmp_path / "bundle"
     export_bundle(source, ["prims@v1"], out)
     with pytest.raises(StoreError, match="exists"):
         export_bundle(source, ["prims@v1"], out)
     (out / "datasets" / "prims" / "v1" / "lineage.json").write_text("{")
     with pytest.raises(StoreError, match="not a store version directory"):
-        import_bundle(Store(tmp_path / "c"), out)
+        import_bundle(open_store(tmp_path / "c"), out)
 
 
 def test_the_shipped_flip_base_imports(tmp_path: Path):
@@ -94,7 +94,7 @@ def test_the_shipped_flip_base_imports(tmp_path: Path):
 
     path = shipped_base("flip")
     assert path is not None, "assets/bases/flip is missing"
-    dest = Store(tmp_path / "s")
+    dest = open_store(tmp_path / "s")
     base = import_shipped_base(dest, "flip")
     rec = dest.lineage(base.checkpoint)
     assert (

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from insight.schemas import DatasetRef, SourceFile
-from insight.storage import Store, StoreError
+from insight.storage import Store, StoreError, open_store
 
 
 def _write(pub, payload: str = "x") -> None:
@@ -73,8 +73,8 @@ def test_failure_inside_publish_leaves_nothing(tmp_store: Store):
 
 _KILL_SCRIPT = """
 import sys, time, json
-from insight.storage import Store
-s = Store(sys.argv[1])
+from insight.storage import open_store
+s = open_store(sys.argv[1])
 with s.publish("demos", stage="ingest") as pub:
     (pub.path / "half.bin").write_bytes(b"x" * 1000)
     print("STAGED", flush=True)
@@ -100,7 +100,7 @@ def test_killed_mid_publish_keeps_catalog_and_gc_cleans(tmp_store: Store):
 
 
 def _publisher(root: str, tag: str, q) -> None:
-    s = Store(root)
+    s = open_store(root)
     try:
         with s.publish("shared", stage="ingest") as pub:
             (pub.path / "who").write_text(tag)
@@ -158,5 +158,5 @@ def test_unwritable_root(tmp_path: Path):
     blocker = tmp_path / "file"
     blocker.write_text("not a dir")
     with pytest.raises(StoreError, match="not writable"):
-        with Store(blocker / "store").publish("demos", stage="ingest"):
+        with open_store(blocker / "store").publish("demos", stage="ingest"):
             pass

@@ -9,8 +9,8 @@ import time
 
 import pytest
 
+from insight.errors import TransientError
 from insight.schemas import GapProposal
-from insight.tasks.options import TransientError
 from insight.vlm import VLMError, VLMUnavailable, make_vlm
 from tests.vlm.server import Reply
 

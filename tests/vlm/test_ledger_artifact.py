@@ -1,4 +1,4 @@
-"""The per-flow-run ledger, published as a Prefect table artifact."""
+"""The per-flow-run VLM ledger, published as a Prefect table artifact by the orchestration layer."""
 
 from __future__ import annotations
 
@@ -6,7 +6,8 @@ import json
 
 from prefect import flow, task
 
-from insight.vlm import make_vlm, publish_ledger_artifact, summarize
+from insight.orchestration.artifacts import current_flow_run_id, publish_ledger_artifact
+from insight.vlm import make_vlm, summarize
 
 PLAN = {
     "primitive_sequence": ["close gripper", "tip the cup"],
@@ -32,15 +33,15 @@ def test_ledger_artifact_counts_calls_hits_and_tokens(
 
     @task
     def ask() -> None:  # each task builds its own VLM; the ledger file is shared per run
-        make_vlm(cfg, store=tmp_store).plan("tip the cup", ["close gripper"])
+        vlm = make_vlm(cfg, store=tmp_store, flow_run_id=current_flow_run_id())
+        vlm.plan("tip the cup", ["close gripper"])
 
     @flow(name="vlm-ledger-test")
     def run() -> tuple[str | None, str]:
         ask()
         ask()
-        from prefect.runtime import flow_run
-
-        return publish_ledger_artifact(make_vlm(cfg, store=tmp_store).ledger), flow_run.get_id()
+        run_id = current_flow_run_id()
+        return publish_ledger_artifact(make_vlm(cfg, store=tmp_store).ledger, run_id), run_id
 
     key, run_id = run()
     assert server.count == 1  # the second task hit the cache
@@ -65,5 +66,6 @@ def test_ledger_artifact_counts_calls_hits_and_tokens(
 
 def test_summary_and_publish_outside_a_run(tmp_store):
     vlm = make_vlm({"type": "sim"}, store=tmp_store)
-    assert publish_ledger_artifact(vlm.ledger) is None
+    assert current_flow_run_id() is None
+    assert publish_ledger_artifact(vlm.ledger, None) is None
     assert summarize([]) == []

@@ -12,7 +12,7 @@ vN+1. No lock object is needed, and readers see a version only once its manifest
 are already complete by then). Objects under `objects/` that no manifest names are left by crashed
 publishers and never read.
 
-Everything local lives in a cache dir (`$INSIGHT_CACHE`, default ~/.cache/insight, then
+Everything local lives in a cache dir (`INSIGHT_CACHE`, insight.settings; default ~/.cache/insight, then
 `s3/<bucket>/<prefix>`): downloaded versions (immutable, so cached for good), staging, trial
 buffers, decode caches, VLM ledgers and Prefect results. A `remote.json` marker in it records the
 URL, so tasks that are handed the cache dir as their store root reopen the same remote store.
@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from insight.schemas import DatasetRef, LineageRecord
+from insight.settings import settings
 from insight.storage.hashing import tree_sha256
 from insight.storage.store import Publication, Store, StoreError
 
@@ -50,13 +51,13 @@ def is_remote(root: str | Path | None) -> bool:
 
 
 def cache_root(url: str) -> Path:
-    base = Path(os.environ.get("INSIGHT_CACHE") or "~/.cache/insight").expanduser()
+    base = Path(settings().cache_dir).expanduser()
     return (base / "s3" / url[len(SCHEME) :].strip("/")).resolve()
 
 
-class RemoteStore(Store):
-    def __init__(self, root: str | Path | None = None) -> None:
-        root = str(root or os.environ.get("INSIGHT_HOME"))
+class S3Store(Store):
+    def __init__(self, root: str | Path, *, flow_run_id: str | None = None) -> None:
+        root = str(root)
         url = (
             root
             if root.startswith(SCHEME)
@@ -65,7 +66,7 @@ class RemoteStore(Store):
         self.url = url.rstrip("/")
         self.bucket, _, prefix = self.url[len(SCHEME) :].partition("/")
         self.prefix = f"{prefix.strip('/')}/" if prefix.strip("/") else ""
-        self.root = cache_root(self.url)
+        super().__init__(cache_root(self.url), flow_run_id=flow_run_id)
         self.root.mkdir(parents=True, exist_ok=True)
         (self.root / MARKER).write_text(json.dumps({"url": self.url}))
 
@@ -131,13 +132,14 @@ class RemoteStore(Store):
     def path(self, ref: str | DatasetRef) -> Path:
         """The version's files in the local cache, downloaded on first use (atomically)."""
         rec = self.lineage(ref)
-        final = self._version_dir(rec.kind, rec.ref.name, rec.ref.version)
+        assert rec.ref.version is not None
+        final = self.layout.version_dir(rec.kind, rec.ref.name, rec.ref.version)
         if final.is_dir():
             return final
         from botocore.exceptions import ClientError
 
         manifest = self._manifest(rec.ref.name, rec.ref.version)
-        tmp = self.root / "staging" / f"download-{uuid.uuid4().hex[:12]}"
+        tmp = self.layout.staging / f"download-{uuid.uuid4().hex[:12]}"
         try:
             for rel in manifest["files"]:
                 dst = tmp / rel
@@ -161,8 +163,12 @@ class RemoteStore(Store):
         return final
 
     # ---------------------------------------------------------------- writes
-    def _ensure(self) -> None:
-        (self.root / "staging").mkdir(parents=True, exist_ok=True)
+    def ensure_writable(self) -> None:
+        """Uploads are staged in the local cache; the bucket's own errors surface on upload."""
+        try:
+            self.layout.staging.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise StoreError(f"cache dir {self.root} is not writable: {e.strerror or e}") from e
 
     def claim(self, name: str, version: int, manifest: dict[str, Any]) -> bool:
         """Create `catalog/<name>/v<version>.json` unless it exists; False when another publisher has it."""
@@ -201,11 +207,8 @@ class RemoteStore(Store):
         for rel in files:
             self._s3.upload_file(str(pub.path / rel), self.bucket, f"{objects}/{rel}")
         for _ in range(MAX_PUBLISH_ATTEMPTS):
+            self._check_kind(pub.name, pub.kind)
             existing = self.versions(pub.name)
-            if existing:
-                other = self.lineage(DatasetRef(name=pub.name, version=existing[-1])).kind
-                if other != pub.kind:
-                    raise StoreError(f"name {pub.name!r} already holds {other}s, not {pub.kind}s")
             ref = DatasetRef(name=pub.name, version=(existing[-1] if existing else 0) + 1)
             record = self._record(pub, ref, stage, parents, config, flow_run_id, content_hash)
             if self.claim(

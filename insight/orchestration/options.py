@@ -14,34 +14,22 @@ from typing import Any
 from prefect.cache_policies import INPUTS, TASK_SOURCE
 from prefect.tasks import exponential_backoff
 
-from insight.config import config_hash
-from insight.storage.hashing import code_version
+from insight.errors import is_transient
+from insight.storage.layout import StoreLayout
 
 log = logging.getLogger(__name__)
-
-#: errors worth retrying: I/O hiccups, timeouts, dropped connections, rate limits
-TRANSIENT = (TimeoutError, ConnectionError, BrokenPipeError)
-
-
-class TransientError(RuntimeError):
-    """Raise (or wrap) an error as this to make a task retry it."""
-
-
-def _is_transient(exc: BaseException | None) -> bool:
-    return isinstance(exc, (*TRANSIENT, TransientError))
-
 
 def retry_transient(task, task_run, state) -> bool:
     """Prefect retry_condition_fn: retry only transient failures, never bad input."""
     try:
         state.result()
     except Exception as e:  # noqa: BLE001 - the state's own exception, inspected here
-        return _is_transient(e)
+        return is_transient(e)
     return False
 
 
 def result_storage(store_root: Path) -> Path:
-    path = Path(store_root) / "prefect-results"
+    path = StoreLayout(Path(store_root)).prefect_results
     path.mkdir(parents=True, exist_ok=True)
     return path
 
@@ -63,8 +51,3 @@ def task_options(store_root: Path, *, retries: int = 3, cache: bool = True, **ex
         opts["cache_policy"] = None
     opts.update(extra)
     return opts
-
-
-def cache_version(*configs: Any) -> str:
-    """A cache-key input that changes with the code and the configs a task depends on."""
-    return f"{code_version()}|{'|'.join(config_hash(c) for c in configs)}"

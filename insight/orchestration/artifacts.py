@@ -1,11 +1,25 @@
-"""Lineage as Prefect artifacts: one key per dataset, checkpoint or report name (`<kind>-<name>`),
-so the UI shows each one's history."""
+"""Prefect artifacts: lineage (one key per dataset, checkpoint or report name, `<kind>-<name>`, so
+the UI shows each one's history) and a flow run's VLM ledger; and the current flow run's id."""
 
 from __future__ import annotations
 
 import re
 
+from prefect.artifacts import create_table_artifact
+from prefect.context import get_run_context
+from prefect.runtime import flow_run
+
 from insight.schemas import LineageRecord
+from insight.vlm.ledger import Ledger, summarize
+
+
+def current_flow_run_id() -> str | None:
+    """The flow run this code runs in (from a task: its flow's run); None outside Prefect."""
+    try:
+        rid = flow_run.get_id()
+        return str(rid) if rid else None
+    except Exception:  # noqa: BLE001 - outside Prefect there is no run id
+        return None
 
 
 def artifact_key(prefix: str, name: str) -> str:
@@ -34,9 +48,6 @@ def publish_lineage_artifact(rec: LineageRecord) -> str | None:
 
     Outside a Prefect run this is a no-op that returns None.
     """
-    from prefect.artifacts import create_table_artifact
-    from prefect.context import get_run_context
-
     try:
         get_run_context()
     except Exception:  # noqa: BLE001 - no active flow/task run
@@ -46,5 +57,20 @@ def publish_lineage_artifact(rec: LineageRecord) -> str | None:
         key=key,
         table=[lineage_row(rec)],
         description=f"Lineage of {rec.kind} {rec.ref}",
+    )
+    return key
+
+
+def publish_ledger_artifact(ledger: Ledger, flow_run_id: str | None) -> str | None:
+    """Publish a flow run's VLM calls as a table artifact; a no-op without a run."""
+    if flow_run_id is None:
+        return None
+    records = ledger.for_run(flow_run_id)
+    key = artifact_key("vlm-ledger", flow_run_id[:8])
+    create_table_artifact(
+        key=key,
+        table=summarize(records),
+        description=f"VLM calls of flow run {flow_run_id}: {len(records)} calls, "
+        f"{sum(r.cached for r in records)} from cache",
     )
     return key

@@ -1,0 +1,59 @@
+"""What the flywheel's flows share: the policy checkpoint they run, a task's instruction, and
+the cache-key rule for tasks that take a skill config."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from prefect.cache_policies import INPUTS
+
+from insight.acquisition.skill import SkillConfig
+from insight.schemas import DatasetRef
+from insight.sim.tasks.registry import load_task_spec
+from insight.storage import Store, StoreError
+from insight.storage.hashing import cache_version
+from insight.vlm.config import load_vlm_preset
+
+#: SkillConfig fields that change what a trial does; budgets and evaluation settings do not, so
+#: changing those keeps completed trials cached
+TRIAL_FIELDS = {
+    "task",
+    "vlm",
+    "robot",
+    "completion_check",
+    "step_m",
+    "step_rad",
+    "max_primitive_steps",
+    "trial_seed_offset",
+    "oracle",
+    "failure_aware",
+}
+
+#: the skill config rides along for the runtime; its relevant fields key the cache via `version`
+NOT_KEYS = INPUTS - "cfg" - "store_root"
+
+
+def trial_version(cfg: SkillConfig) -> str:
+    return cache_version(
+        cfg.model_dump(mode="json", include=TRIAL_FIELDS), load_vlm_preset(cfg.vlm)
+    )
+
+
+def eval_version(cfg: SkillConfig) -> str:
+    return cache_version(
+        cfg.model_dump(mode="json", include=TRIAL_FIELDS | {"eval_seed_offset"}),
+        load_vlm_preset(cfg.vlm),
+    )
+
+
+def policy_checkpoint(st: Store, ref: str) -> tuple[DatasetRef, Path, list[str]]:
+    """(pinned ref, files, primitive vocabulary) of a policy checkpoint."""
+    rec = st.require(ref, "checkpoint", "policy checkpoint")
+    vocab = rec.extra.get("vocabulary")
+    if not vocab:
+        raise StoreError(f"checkpoint {rec.ref} records no primitive vocabulary")
+    return rec.ref, st.path(rec.ref), list(vocab)
+
+
+def instruction(task_name: str) -> str:
+    return load_task_spec(task_name).instruction

@@ -1,1 +1,0 @@
-"""Prefect task shells around the plain-function stages, with shared options."""
