@@ -41,8 +41,8 @@ def options(
             exists=True,
             file_okay=False,
             metavar="DIR",
-            help="Dir with tasks/, skills/, ingest/, policy/, ... searched before $INSIGHT_CONFIG_PATH and "
-            "the packaged configs/ (repeatable).",
+            help="Dir with tasks/, skills/, ingest/, policy/, ... searched before "
+            "$INSIGHT_CONFIG_PATH and the packaged configs/ (repeatable).",
         ),
     ] = None,
     version: Annotated[

@@ -39,5 +39,5 @@ def silence_third_party() -> None:
             restore()
             av.logging.set_level(av.logging.ERROR)
 
-        restore_quietly._insight_quiet = True
+        restore_quietly._insight_quiet = True  # type: ignore[attr-defined]  # a marker attribute
         av.logging.restore_default_callback = restore_quietly

@@ -54,13 +54,15 @@ def _xarm_config(config: str, ip: str | None) -> XArmConfig:
 
 
 def run_check(env: XArmEnv, out_dir: Path) -> list[str]:
-    """Report pose, gripper, limits and controller codes; save one frame per camera. Moves nothing."""
+    """Report pose, gripper, limits and controller codes; save one frame per camera. Moves
+    nothing."""
     pos, rpy = env.read_pose()
     c = env.config
     lo, hi = np.asarray(c.workspace_mm.min), np.asarray(c.workspace_mm.max)
     inside = bool(np.all(pos * 1000 >= lo) and np.all(pos * 1000 <= hi))
     lines = [
-        f"pose: x,y,z = {np.round(pos * 1000, 1).tolist()} mm  roll,pitch,yaw = {np.round(np.rad2deg(rpy), 1).tolist()} deg",
+        f"pose: x,y,z = {np.round(pos * 1000, 1).tolist()} mm  "
+        f"roll,pitch,yaw = {np.round(np.rad2deg(rpy), 1).tolist()} deg",
         f"gripper: {env.read_gripper():.2f} (0 open .. 1 closed)",
         "controller: " + " ".join(f"{k}={v}" for k, v in env.controller_status().items()),
         f"workspace_mm: {lo.tolist()} .. {hi.tolist()}  (TCP {'inside' if inside else 'OUTSIDE'})",

@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, cast
 
 import typer
 
 from insight.cli.common import StoreOpt, get_store, user_errors
+
+if TYPE_CHECKING:
+    from insight.schemas import DatasetRef
+    from insight.segmentation.api import Method
 
 
 @user_errors
@@ -33,7 +37,7 @@ def segment(
     store: StoreOpt = None,
 ) -> None:
     """Segment every demo into primitive episodes (task = primitive label, + progress)."""
-    from insight.cli.server import prefect_api
+    from insight.orchestration.server import prefect_api
     from insight.schemas.dataset import check_name
     from insight.segmentation import load_config, segment_dataset
     from insight.vlm import VLMError, load_vlm_preset, make_vlm
@@ -44,6 +48,7 @@ def segment(
     config, vlm_preset = load_config(preset), load_vlm_preset(vlm)
     st = get_store(store)
     st.resolve(source)
+    ref: str | DatasetRef
     try:
         if prefect:
             from insight.flows.segment import segment as segment_flow
@@ -63,7 +68,7 @@ def segment(
                 st,
                 source,
                 out,
-                method=method,
+                method=cast("Method", method),  # checked above
                 vlm=make_vlm(vlm_preset, store=st),
                 config=config,
                 keep_whole=keep_whole,

@@ -53,7 +53,8 @@ def record(
         help="Give up after this many rollouts (default: 2x episodes).",
     ),
 ) -> None:
-    """Record scripted demos (oracle rollouts for acquisition tasks) as one MCAP each; failures are dropped."""
+    """Record scripted demos (oracle rollouts for acquisition tasks) as one MCAP each; failures are
+    dropped."""
     from insight.sim.recording import record_demos
 
     columns = (

@@ -56,7 +56,7 @@ def train(
         check_name(out)
     st = get_store(store)
     if prefect:
-        from insight.cli.server import prefect_api
+        from insight.orchestration.server import prefect_api
         from insight.flows.train import train_flow
 
         if "/" not in dataset:
@@ -108,7 +108,8 @@ def run_plan(
     max_steps: Annotated[int, typer.Option(help="Step limit per primitive.")] = 200,
     store: StoreOpt = None,
 ) -> None:
-    """Execute a task's primitive plan with a trained policy on the sim; print per-primitive outcomes."""
+    """Execute a task's primitive plan with a trained policy on the sim; print per-primitive
+    outcomes."""
     from insight.acquisition.task_plan import run_task_plan
     from insight.policy.runner import load_policy
     from insight.policy.training import resolve_checkpoint
@@ -124,7 +125,8 @@ def run_plan(
     if result.error:
         typer.echo(f"stopped: {result.error}")
     typer.echo(
-        f"task {task} seed {seed}: {'success' if result.truth_success and not result.error else 'failure'}"
+        f"task {task} seed {seed}: "
+        f"{'success' if result.truth_success and not result.error else 'failure'}"
     )
     if record:
         typer.echo(f"recording: {record}")

@@ -59,7 +59,8 @@ class RobotEnv(Protocol):
         """The gripper command in force (the last one sent; None before any).
 
         Not the same as the state's finger reading: fingers stopped on a held block read about
-        half closed, and whoever continues the motion must keep sending the command, not the reading.
+        half closed, and whoever continues the motion must keep sending the command, not the
+        reading.
         """
         ...
 

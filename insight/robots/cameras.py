@@ -47,7 +47,7 @@ class Camera(Protocol):
 
 
 #: builds a capture object from an OpenCV source; `cv2.VideoCapture` on hardware, a fake in tests
-CaptureFactory = Callable[[int | str], Any]
+CaptureFactory = Callable[[int | str | None], Any]
 
 
 def _fit(image: np.ndarray, cfg: CameraConfig) -> np.ndarray:
@@ -64,7 +64,8 @@ class OpenCVCamera:
         name: str,
         cfg: CameraConfig,
         *,
-        factory: CaptureFactory = cv2.VideoCapture,
+        # cv2.VideoCapture is overloaded for an int and a str source, not for their union
+        factory: CaptureFactory = cv2.VideoCapture,  # type: ignore[assignment]
         clock: Callable[[], float] = time.monotonic,
     ) -> None:
         self.name, self._cfg, self._clock = name, cfg, clock
@@ -137,7 +138,8 @@ class RealSenseCamera:
 def open_cameras(
     configs: Mapping[str, CameraConfig],
     *,
-    factory: CaptureFactory = cv2.VideoCapture,
+    # cv2.VideoCapture is overloaded for an int and a str source, not for their union
+    factory: CaptureFactory = cv2.VideoCapture,  # type: ignore[assignment]
     clock: Callable[[], float] = time.monotonic,
 ) -> dict[str, Camera]:
     """Open every camera or none: on the first failure the ones already open are closed."""

@@ -20,7 +20,7 @@ class SafetyLimits:
     max_rot_speed_rad_s: float
 
     def __post_init__(self) -> None:
-        if any(lo >= hi for lo, hi in zip(self.box_min, self.box_max)):
+        if any(lo >= hi for lo, hi in zip(self.box_min, self.box_max, strict=False)):
             raise ValueError(
                 f"workspace box_min {self.box_min} must be below box_max {self.box_max}"
             )

@@ -34,7 +34,7 @@ def demo_action(state_from: np.ndarray, state_to: np.ndarray) -> np.ndarray:
 def stop_requested() -> Iterator[list[bool]]:
     """Yields a one-item flag set to True by SIGINT/SIGTERM (main thread; elsewhere never set)."""
     flag = [False]
-    saved: dict[int, Any] = {}
+    saved: dict[signal.Signals, Any] = {}
 
     def handler(_signum: int, _frame: Any) -> None:
         flag[0] = True
@@ -52,7 +52,8 @@ def stop_requested() -> Iterator[list[bool]]:
 def record_teach_demo(
     env: XArmEnv, recorder: DemoRecorder, *, max_frames: int | None = None
 ) -> int:
-    """Sample `env` at its control rate in teach mode until Ctrl-C (or `max_frames`); return frames."""
+    """Sample `env` at its control rate in teach mode until Ctrl-C (or `max_frames`); return
+    frames."""
     env.manual_mode()
     try:
         with stop_requested() as stop:

@@ -17,7 +17,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import cv2
 import numpy as np
@@ -134,7 +134,7 @@ class Workspace(BaseModel):
 
     @model_validator(mode="after")
     def _ordered(self) -> Workspace:
-        if any(lo >= hi for lo, hi in zip(self.min, self.max)):
+        if any(lo >= hi for lo, hi in zip(self.min, self.max, strict=True)):
             raise ValueError(
                 f"workspace_mm.min {self.min} must be below max {self.max} on every axis"
             )
@@ -165,7 +165,7 @@ class XArmConfig(BaseModel):
                 f"cameras must define {', '.join(CAMERAS)} (missing: {', '.join(missing)})"
             )
         lo, hi, home = self.workspace_mm.min, self.workspace_mm.max, self.home_mm_deg[:3]
-        if not all(a <= h <= b for a, h, b in zip(lo, home, hi)):
+        if not all(a <= h <= b for a, h, b in zip(lo, home, hi, strict=True)):
             raise ValueError(
                 f"home_mm_deg position {list(home)} is outside workspace_mm {list(lo)}..{list(hi)}"
             )
@@ -186,8 +186,8 @@ class XArmConfig(BaseModel):
 
     def limits(self) -> SafetyLimits:
         return SafetyLimits(
-            box_min=tuple(v / 1000.0 for v in self.workspace_mm.min),
-            box_max=tuple(v / 1000.0 for v in self.workspace_mm.max),
+            box_min=cast(Vec3, tuple(v / 1000.0 for v in self.workspace_mm.min)),
+            box_max=cast(Vec3, tuple(v / 1000.0 for v in self.workspace_mm.max)),
             max_speed_m_s=self.max_tcp_speed_mm_s / 1000.0,
             max_rot_speed_rad_s=float(np.deg2rad(self.max_rot_speed_deg_s)),
         )
@@ -215,7 +215,8 @@ class XArmEnv:
         config: XArmConfig | Mapping[str, Any],
         *,
         api_factory: Callable[..., Any] = _default_api,
-        camera_factory: CaptureFactory = cv2.VideoCapture,
+        # cv2.VideoCapture is overloaded for an int and a str source, not for their union
+        camera_factory: CaptureFactory = cv2.VideoCapture,  # type: ignore[assignment]
         clock: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
         enable_motion: bool = True,
@@ -340,7 +341,8 @@ class XArmEnv:
         ) >= self._box_distance(from_m):
             raise SafetyError(
                 f"refusing move target {np.round(position_m * 1000, 1).tolist()} mm outside "
-                f"workspace_mm {list(self.config.workspace_mm.min)}..{list(self.config.workspace_mm.max)}"
+                f"workspace_mm {list(self.config.workspace_mm.min)}.."
+                f"{list(self.config.workspace_mm.max)}"
             )
         x, y, z, roll, pitch, yaw = to_sdk_pose(position_m, rpy_rad)
         self._call(
@@ -370,7 +372,8 @@ class XArmEnv:
             self._last_gripper_pulse = pulse
 
     def read_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """(position m, rpy rad) of the TCP in the base frame; a non-finite reading is a `SafetyError`."""
+        """(position m, rpy rad) of the TCP in the base frame; a non-finite reading is a
+        `SafetyError`."""
         raw = self._call("get_position", is_radian=False)
         pos, rpy = from_sdk_pose(raw)
         if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rpy))):
@@ -440,7 +443,8 @@ class XArmEnv:
                 reached = self._servo_to(np.array([now[0], now[1], pos[2]]), now_rpy)
                 if reached[2] < pos[2] - _HOME_TOL_M:
                     raise HomeBlocked(
-                        f"xArm home: the rise stopped at z={reached[2]:.3f} m (home {pos[2]:.3f} m); "
+                        f"xArm home: the rise stopped at z={reached[2]:.3f} m "
+                        f"(home {pos[2]:.3f} m); "
                         "stopped instead of moving sideways this low"
                     )
             reached = self._servo_to(pos, rpy)
@@ -454,8 +458,8 @@ class XArmEnv:
 
     def _servo_to(self, goal_m: np.ndarray, goal_rpy: np.ndarray) -> np.ndarray:
         """Step toward a pose (its position clipped into the box), one clipped command per control
-        tick, until there or no step makes progress for `_STALL_TICKS` ticks (held back); returns the
-        position reached."""
+        tick, until there or no step makes progress for `_STALL_TICKS` ticks (held back); returns
+        the position reached."""
         goal_m = np.clip(goal_m, self.limits.box_min, self.limits.box_max)
         best, stalled = np.inf, 0
         while stalled < _STALL_TICKS:

@@ -72,7 +72,7 @@ def _pose_steps(arm, start) -> tuple[np.ndarray, np.ndarray]:
     )
     rot = [
         np.linalg.norm(local_delta(np.deg2rad(a[3:]), np.deg2rad(b[3:])))
-        for a, b in zip(poses, poses[1:])
+        for a, b in zip(poses, poses[1:], strict=False)
     ]
     return np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1), np.rad2deg(rot)
 
@@ -115,7 +115,8 @@ def test_home_stops_when_the_rise_is_held_back(make_env, arm):
 
 
 def test_step_from_the_tolerance_band_keeps_the_cap(make_env, arm):
-    """Measured 4 mm outside on three axes (tracking overshoot): the step back stays under the cap."""
+    """Measured 4 mm outside on three axes (tracking overshoot): the step back stays under the
+    cap."""
     arm.pose[:3] = [554, 254, 26]
     with make_env() as env:
         env.step(np.array([0.005, 0.005, -0.005, 0, 0, 0, 0], dtype=np.float32))
