@@ -56,8 +56,8 @@ def train(
         check_name(out)
     st = get_store(store)
     if prefect:
-        from insight.orchestration.server import prefect_api
         from insight.flows.train import train_flow
+        from insight.orchestration.server import prefect_api
 
         if "/" not in dataset:
             st.resolve(dataset)
