@@ -98,7 +98,7 @@ def flywheel(
 ) -> None:
     """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
     from insight.acquisition.skill import load_skill
-    from insight.cli.server import prefect_api
+    from insight.orchestration.server import prefect_api
     from insight.flows.bootstrap import require_base
     from insight.flows.flywheel import flywheel as flywheel_flow
     from insight.orchestration.task_runners import load_runner
@@ -149,7 +149,7 @@ def demo(
 ) -> None:
     """Run the flywheel for a skill from its shipped base (or one built here), and print the report."""
     from insight.acquisition.skill import load_skill
-    from insight.cli.server import prefect_api
+    from insight.orchestration.server import prefect_api
     from insight.flows.bootstrap import shipped_base
     from insight.flows.demo import demo as demo_flow
     from insight.storage import open_store

@@ -75,7 +75,7 @@ def ingest(
                 show_progress=True,
             )
         else:
-            from insight.cli.server import prefect_api
+            from insight.orchestration.server import prefect_api
             from insight.flows.ingest import ingest as ingest_flow
 
             with prefect_api():

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from insight.cli.up import CRASH_AUTOMATION
+from insight.orchestration.server import CRASH_AUTOMATION
 
 
 def _free_port() -> int:
