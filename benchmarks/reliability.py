@@ -1,4 +1,5 @@
-"""Reliability, long part: the fast suite's families at larger size plus kill -9 at random moments of
+"""Reliability, long part: the fast suite's families at larger size plus kill -9 at random \
+moments of
 ingest, segment, publish, merge and training (52 kills) and concurrent writers.
 
     .venv/bin/python benchmarks/reliability.py [--seed 20] [--quick]

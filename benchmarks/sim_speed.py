@@ -65,7 +65,8 @@ def main() -> None:
         f"{env.substeps} substeps x {m.opt.timestep * 1000:g} ms per step"
     )
     print(
-        f"env steps/s (2 cameras):            {env_rate:8.1f}  ({env_rate / env.control_hz:.1f}x real time)"
+        f"env steps/s (2 cameras):            {env_rate:8.1f}  "
+        f"({env_rate / env.control_hz:.1f}x real time)"
     )
     print(f"raw physics+render steps/s:         {raw_rate:8.1f}")
     print(f"env / raw ratio:                    {env_rate / raw_rate:8.2f}")

@@ -36,7 +36,11 @@ class TrialBuffer:
         ):  # an already-complete gap has no frames
             arrays = {"states": np.stack(ep.states), "actions": np.stack(ep.actions)}
             arrays.update({f"image_{cam}": np.stack(frames) for cam, frames in ep.images.items()})
-            np.savez_compressed(d / f"episode-{k:02d}.npz", label=np.array(ep.label), **arrays)
+            np.savez_compressed(
+                d / f"episode-{k:02d}.npz",
+                label=np.array(ep.label),
+                **arrays,  # type: ignore[arg-type]  # numpy's stub: a key could be allow_pickle
+            )
         (d / "trial.json").write_text(result.model_dump_json(indent=2))
         return d
 

@@ -56,7 +56,8 @@ def clamp_to_box(
     clamped_target = min(max(target, lo), hi)
     if clamped_target != target:
         log.warning(
-            "gap %s: proposal %+.3f m on %s leaves the workspace box [%.3f, %.3f]; clamped to %+.3f m",
+            "gap %s: proposal %+.3f m on %s leaves the workspace box [%.3f, %.3f]; "
+            "clamped to %+.3f m",
             proposal.axis,
             mag,
             proposal.axis,

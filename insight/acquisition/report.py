@@ -28,7 +28,8 @@ class CurvePoint(BaseModel):
 
 def cumulative_trials(history: list[CurvePoint], buffer: str | None, trials: int) -> int:
     """Total trials after a run that ran `trials` into `buffer`: a run with a bigger target from the
-    same policy resumes the same buffer (its earlier trials count once), one from another policy adds."""
+    same policy resumes the same buffer (its earlier trials count once), one from another policy
+    adds."""
     runs = {
         p.buffer: p.buffer_trials for p in history if p.buffer not in (None, buffer)
     }  # a buffer only grows
@@ -63,8 +64,8 @@ class OracleScore(BaseModel):
 
     @classmethod
     def of(cls, results: list[TrialResult]) -> OracleScore | None:
-        judged = [
-            r
+        judged = [  # (the oracle said completed, sim truth) of each judged trial
+            (r.verdict.completed, r.truth_success)
             for r in results
             if r.error is None and r.verdict is not None and r.truth_success is not None
         ]
@@ -72,9 +73,9 @@ class OracleScore(BaseModel):
             return None
         return cls(
             judged=len(judged),
-            true_successes=sum(r.truth_success for r in judged),
-            accepted=sum(r.verdict.completed for r in judged),
-            true_positives=sum(r.verdict.completed and r.truth_success for r in judged),
+            true_successes=sum(truth for _, truth in judged),
+            accepted=sum(said for said, _ in judged),
+            true_positives=sum(said and truth for said, truth in judged),
         )
 
 
@@ -131,7 +132,7 @@ def plot_curve(points: list[CurvePoint], path: Path, skill: str = "") -> Path:
             color="grey",
         )
     if skill in PAPER_POINTS:
-        px, py = zip(*PAPER_POINTS[skill])
+        px, py = zip(*PAPER_POINTS[skill], strict=True)
         ax.plot(px, [100 * y for y in py], "s", color="#4a6fa5", label="paper")
     if skill in PAPER_UPPER_BOUND:
         ax.axhline(
@@ -205,7 +206,8 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         f"| acquired primitives | {', '.join(s.acquired_primitives) or '-'} |",
         f"| VLM calls (cache hits) | {s.vlm_calls} ({s.vlm_cache_hits}) |",
         f"| wall time | {s.wall_s:.0f} s |",
-        f"| VLM preset | {s.vlm}{'' if s.oracle_used else ' (no oracle: every trial without error accepted)'}"
+        f"| VLM preset | {s.vlm}"
+        f"{'' if s.oracle_used else ' (no oracle: every trial without error accepted)'}"
         f"{', failure-aware proposals' if s.failure_aware else ''} |",
     ]
     if s.oracle:
@@ -235,14 +237,15 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
             else f"; oracle said {e.oracle_successes}"
         )
         lines.append(
-            f"| end-to-end success ({e.task}, {e.episodes} held-out seeds from {e.seeds[0] if e.seeds else '-'}"
+            f"| end-to-end success ({e.task}, {e.episodes} held-out seeds from "
+            f"{e.seeds[0] if e.seeds else '-'}"
             f"{checked}; judged by {e.judged_by}) | {100 * e.success_rate:.0f}% "
             f"({e.successes}/{e.episodes}{oracle}) |"
         )
         if e.undone_by_home:
             lines.append(
-                f"| failed episodes whose task was done after the last step and undone by the retreat "
-                f"home (sim truth) | {e.undone_by_home} |"
+                f"| failed episodes whose task was done after the last step and undone by the "
+                f"retreat home (sim truth) | {e.undone_by_home} |"
             )
     for r in s.retention:
         lines.append(
@@ -254,7 +257,8 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
             "",
             "## Per-primitive funnel",
             "",
-            "Each step's check is the simulator's done predicate right after the step (strict: a 'move to'",
+            "Each step's check is the simulator's done predicate right after the step "
+            "(strict: a 'move to'",
             "step that ends 1.2 cm off fails its 1 cm check yet may still lead to success).",
             "",
             "| step | attempted | achieved (cumulative) |",

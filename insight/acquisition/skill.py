@@ -1,4 +1,5 @@
-"""Skill presets (`configs/skills/<name>.yaml`): what to acquire, from which base, with what budget."""
+"""Skill presets (`configs/skills/<name>.yaml`): what to acquire, from which base, with what
+budget."""
 
 from __future__ import annotations
 
@@ -11,8 +12,9 @@ from insight.vlm.config import CompletionConfig
 class CompletionCheckConfig(CompletionConfig):
     """VLM completion check with temporal voting, used for primitives whose label starts with
     one of `labels` (the paper uses it for OOD "move to" primitives, in trials and in the final
-    evaluation of the skill's task; `in_evaluation: false` leaves evaluation to learned termination).
-    Retention on the base tasks never uses it: there the primitives run in distribution."""
+    evaluation of the skill's task; `in_evaluation: false` leaves evaluation to learned
+    termination). Retention on the base tasks never uses it: there the primitives run in
+    distribution."""
 
     labels: list[str] = Field(default_factory=list)
     in_evaluation: bool = True
@@ -63,7 +65,8 @@ class SkillConfig(BaseModel):
 
 
 def load_skill(name: str, **overrides) -> SkillConfig:
-    """A preset from configs/skills by name, or a skill YAML file path; None overrides are ignored."""
+    """A preset from configs/skills by name, or a skill YAML file path; None overrides are
+    ignored."""
     data = load_preset("skills", name)
     data.update({k: v for k, v in overrides.items() if v is not None})
     return SkillConfig.model_validate(data)

@@ -17,7 +17,8 @@ from insight.schemas import HOME_STEP, Plan
 def run_task_plan(
     policy, task: str, *, seed: int = 0, max_steps: int = 200, record: Path | None = None
 ) -> TrialResult:
-    """Reset `task`'s scene at `seed`, run every plan label on `policy`, return home; scored by the sim."""
+    """Reset `task`'s scene at `seed`, run every plan label on `policy`, return home; scored by the
+    sim."""
     from insight.sim.tasks.registry import load_task_spec, make_env
 
     spec = load_task_spec(task)
@@ -70,7 +71,7 @@ class _Recorder:
         if self.step == 0 and roll.observations:
             self.frame(roll.observations[0], 0.0)
         o = roll.outcome
-        for obs, prog in zip(roll.observations[1:], roll.progress):
+        for obs, prog in zip(roll.observations[1:], roll.progress, strict=False):
             self.frame(obs, float(prog))
         self.rr.log(
             "plan", self.rr.TextLog(f"{o.label}: ended by {o.ended_by} after {o.steps} steps")

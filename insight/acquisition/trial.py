@@ -23,6 +23,9 @@ from insight.robots.base import GroundingSource, Observation, RobotEnv
 from insight.robots.safety import SafetyLimits
 from insight.schemas import HOME_STEP, GapAttempt, GapProposal, OracleVerdict, Plan
 
+#: the gap controller's settings when `run_trial` is given none
+DEFAULT_CONTROLLER = ControllerConfig()
+
 
 class KnownOutcome(BaseModel):
     ended_by: str
@@ -123,7 +126,7 @@ def run_trial(
     vocabulary: set[str],
     seed: int,
     limits: SafetyLimits | None = None,
-    controller: ControllerConfig = ControllerConfig(),
+    controller: ControllerConfig = DEFAULT_CONTROLLER,
     completion_check_for: Callable[[str], Callable[[Observation], bool] | None] = lambda label: (
         None
     ),

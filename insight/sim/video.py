@@ -34,7 +34,7 @@ def write_rollout(path: Path, frames: list, labels: list[str], fps: float, name:
     if path.suffix == ".rrd":
         _rerun(path, frames, labels, fps, name)
         return
-    tiles = [_tile(imgs, lab) for (_, imgs, _), lab in zip(frames, labels)]
+    tiles = [_tile(imgs, lab) for (_, imgs, _), lab in zip(frames, labels, strict=False)]
     if path.suffix == ".gif":
         from PIL import Image
 
@@ -42,7 +42,8 @@ def write_rollout(path: Path, frames: list, labels: list[str], fps: float, name:
         pics[0].save(path, save_all=True, append_images=pics[1:], duration=int(1000 / fps), loop=0)
         return
     h, w = tiles[0].shape[:2]
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w, h))
+    fourcc = cv2.VideoWriter_fourcc(*"mp4v")  # type: ignore[attr-defined]  # missing from cv2's stubs
+    writer = cv2.VideoWriter(str(path), fourcc, fps, (w, h))
     if not writer.isOpened():
         raise RuntimeError(f"OpenCV cannot write {path}")
     for t in tiles:
@@ -55,7 +56,7 @@ def _rerun(path: Path, frames: list, labels: list[str], fps: float, name: str) -
 
     rr.init(f"insight_sim_{name}", spawn=False)
     rr.save(str(path))
-    for i, ((state, images, action), label) in enumerate(zip(frames, labels)):
+    for i, ((state, images, action), label) in enumerate(zip(frames, labels, strict=False)):
         rr.set_time("step", sequence=i)
         rr.set_time("time", duration=i / fps)
         for cam, img in images.items():

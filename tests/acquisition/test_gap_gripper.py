@@ -47,8 +47,9 @@ def _rotate_upright(env, obs, run_on=None):
     return execute_gap(run_on or env, "rotate the block upright", proposal, obs, limits=env.limits)
 
 
-# scripted (1.0) and policy (0.97) commands are held as sent; with none sent yet, the fingers' reading
-# decides, and a policy's grasp reads ~0.39 (measured on flip trials; the scripted one reads 0.59)
+# scripted (1.0) and policy (0.97) commands are held as sent; with none sent yet, the fingers'
+# reading decides, and a policy's grasp reads ~0.39 (measured on flip trials; the scripted one reads
+# 0.59)
 @pytest.mark.parametrize(
     "command, reads, held", [(1.0, None, 1.0), (0.97, None, 0.97), (None, 0.39, 1.0)]
 )

@@ -165,7 +165,8 @@ def test_evaluation_without_ground_truth_is_judged_by_the_oracle(env):
 
 
 def test_a_plan_the_vlm_cannot_give_fails_the_trial_not_the_flywheel(env):
-    """A merged step re-asked and merged again: the trial is a failure with its cause, nothing raises."""
+    """A merged step re-asked and merged again: the trial is a failure with its cause, nothing
+    raises."""
     vlm = make_vlm({"type": "sim", "sim": {"plan_merge_rate": 1.0}}, grounding=env)
     r = run_trial(
         env,

@@ -1,6 +1,6 @@
-"""A skill preset's `schedule:` becomes its flywheel deployment's schedule; `insight up` creates runs
-from it, does not pause on exit, keeps schedules and toggles set through the API on restart, and
-runs stage commands started in another shell (`insight ingest`) on its server."""
+"""A skill preset's `schedule:` becomes its flywheel deployment's schedule; `insight up` creates
+runs from it, does not pause on exit, keeps schedules and toggles set through the API on restart,
+and runs stage commands started in another shell (`insight ingest`) on its server."""
 
 from __future__ import annotations
 

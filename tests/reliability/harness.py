@@ -91,7 +91,8 @@ def cli_outcome(result, *, want_ok: bool = False) -> tuple[str, str]:
 
 
 def store_problems(store, before: dict[str, str] | None = None) -> list[str]:
-    """Versions whose files no longer hash to their catalog entry, or that vanished since `before`."""
+    """Versions whose files no longer hash to their catalog entry, or that vanished since
+    `before`."""
     from insight.storage.hashing import tree_sha256
 
     problems, now = [], {}

@@ -14,7 +14,8 @@ from tests.reliability.harness import Tally
 from tests.reliability.kills import concurrent_case, kill_case
 
 
-#: chat replies whose failure is known and owned elsewhere: `parse_reply` (insight/vlm/validation.py)
+#: chat replies whose failure is known and owned elsewhere: `parse_reply`
+#: (insight/vlm/validation.py)
 #: lets json's RecursionError out of a deeply nested reply; left out of the fast part until fixed
 @dataclass
 class Size:

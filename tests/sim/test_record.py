@@ -47,13 +47,13 @@ def test_round_trip_images_and_poses(tmp_path):
     assert meta["insight"]["task_name"] == "drawer_open" and meta["insight"]["robot"] == "sim"
     states = [json.loads(m.data) for _, m in msgs[STATE_TOPIC]]
     assert len(states) == len(seen) == r.num_frames
-    for s, (state, _) in zip(states, seen):
+    for s, (state, _) in zip(states, seen, strict=True):
         np.testing.assert_allclose(
             s["ee_position"] + s["ee_rpy"] + [s["gripper"]], state, atol=1e-6
         )
     scene = msgs[camera_topic("scene")]
     assert scene[0][0].name == "foxglove.CompressedImage"
-    for (_, m), (_, img) in zip(scene[::10], seen[::10]):
+    for (_, m), (_, img) in zip(scene[::10], seen[::10], strict=False):
         msg = CompressedImage.FromString(m.data)
         dec = cv2.cvtColor(
             cv2.imdecode(np.frombuffer(msg.data, np.uint8), cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB

@@ -1,4 +1,5 @@
-"""Position predicates against the table, and a task's own workspace box, on the real MuJoCo scene."""
+"""Position predicates against the table, and a task's own workspace box, on the real MuJoCo
+scene."""
 
 from __future__ import annotations
 

@@ -28,7 +28,7 @@ from insight.schemas import HOME_STEP, GripperEvent, MotionTag, PrimitiveSpec, T
 from insight.sim.objects import BUILDERS
 
 
-def split_call(spec: Any, library: dict, what: str) -> tuple[str, dict]:
+def split_call(spec: Any, library: dict, what: str) -> tuple[str, Any]:
     """`{name: params}` -> (name, params), checking the name is in `library`."""
     if not isinstance(spec, dict) or len(spec) != 1:
         raise ValueError(f"{what} must be a single-key mapping {{name: {{params}}}}, got {spec!r}")
@@ -71,13 +71,14 @@ class ObjectConfig(BaseModel):
 
 
 #: what a `HOME_STEP` is done by: the hand back at the home pose, fingers open
-HOME_DONE = {"at_home": {}}
+HOME_DONE: dict[str, dict] = {"at_home": {}}
 
 
 class StepConfig(BaseModel):
     """One primitive of the plan: its label and motion signature plus privileged helpers.
 
-    A `HOME_STEP` has neither script nor gap (the env's `home()` runs it) and is done `HOME_DONE`."""
+    A `HOME_STEP` has neither script nor gap (the env's `home()` runs it) and is done
+    `HOME_DONE`."""
 
     model_config = ConfigDict(extra="forbid")
     label: str
@@ -132,7 +133,7 @@ class Workspace(BaseModel):
 
     @model_validator(mode="after")
     def _ordered(self) -> Workspace:
-        if any(lo >= hi for lo, hi in zip(self.min, self.max)):
+        if any(lo >= hi for lo, hi in zip(self.min, self.max, strict=True)):
             raise ValueError(
                 f"min {list(self.min)} must be below max {list(self.max)} on every axis"
             )
@@ -153,7 +154,8 @@ class TaskConfig(BaseModel):
 
     @model_validator(mode="after")
     def _one_check_per_label(self) -> TaskConfig:
-        """A label the plan repeats is one primitive: one done check (checks look steps up by label)."""
+        """A label the plan repeats is one primitive: one done check (checks look steps up by
+        label)."""
         seen: dict[str, StepConfig] = {}
         for step in self.plan:
             first = seen.setdefault(step.label, step)
@@ -203,7 +205,8 @@ class TaskConfig(BaseModel):
         return dataclasses.replace(robot, box_min=w.min, box_max=w.max)
 
     def step(self, label: str) -> StepConfig:
-        """The plan step of `label`; `HOME_STEP` exists in every task (a VLM may plan it anywhere)."""
+        """The plan step of `label`; `HOME_STEP` exists in every task (a VLM may plan it
+        anywhere)."""
         for s in self.plan:
             if s.label == label:
                 return s

@@ -10,14 +10,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from insight.schemas import GapMotion
+from insight.schemas import Axis, GapMotion
 from insight.sim import geometry as geo
 from insight.sim.tasks.config import split_call
 
 _ROT_INDEX = {"drx": 0, "dry": 1, "drz": 2}
 
 
-def rotate_upright(env, object: str, about: str = "dry", axis=(0.0, 0.0, 1.0)) -> GapMotion:
+def rotate_upright(env, object: str, about: Axis = "dry", axis=(0.0, 0.0, 1.0)) -> GapMotion:
     """Rotation about one gripper axis that turns the held object's `axis` to world up."""
     rg = geo.quat_to_mat(env.tcp_pose()[1])
     ro = geo.quat_to_mat(env.body_pose(object)[1])
@@ -30,7 +30,7 @@ def rotate_upright(env, object: str, about: str = "dry", axis=(0.0, 0.0, 1.0)) -
 
 
 def tilt_toward(
-    env, object: str, site: str, angle: float, about: str = "dry", axis=(0.0, 0.0, 1.0)
+    env, object: str, site: str, angle: float, about: Axis = "dry", axis=(0.0, 0.0, 1.0)
 ) -> GapMotion:
     """Tilt the held object by `angle` about one gripper axis, in the sense that tips its
     `axis` (a bottle's mouth) towards `site` (the bowl).
@@ -49,14 +49,16 @@ def tilt_toward(
 
 
 def joint_travel(
-    env, joint: str, to: float, axis: str, scale: float = 1.0, extra: float = 0.0
+    env, joint: str, to: float, axis: Axis, scale: float = 1.0, extra: float = 0.0
 ) -> GapMotion:
     """Move a joint (drawer slide, cap hinge) to `to`; `scale` maps joint units onto the axis."""
     mag = scale * (to - env.joint_q(joint))
     return GapMotion(axis=axis, magnitude=float(mag + np.sign(mag) * extra))
 
 
-def translate_past(env, site: str, axis: str, half_extent: float, extra: float = 0.02) -> GapMotion:
+def translate_past(
+    env, site: str, axis: Axis, half_extent: float, extra: float = 0.02
+) -> GapMotion:
     """Translate along `axis` until the tcp is past the far edge of a region centred on `site`."""
     i = "xyz".index(axis[1])
     tcp = env.tcp_pose()[0][i]

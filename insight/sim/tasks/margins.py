@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import Any, SupportsFloat
 
 import numpy as np
 
@@ -29,7 +29,7 @@ CLOSURE = 0.1
 FRACTION = 0.1
 
 
-def _slack(slack: float, tolerance: float) -> float:
+def _slack(slack: SupportsFloat, tolerance: SupportsFloat) -> float:
     """`slack` (how far inside the threshold) in units where one `tolerance` is IDEAL."""
     return IDEAL * float(slack) / max(abs(float(tolerance)), 1e-3)
 

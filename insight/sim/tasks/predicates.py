@@ -43,7 +43,8 @@ def gripper_closed(env, min_state: float = 0.2, min_command: float = 0.9) -> boo
 def gripper_open(env, max_closure: float = 0.2) -> bool:
     """Fingers commanded open and there: both at most `max_closure` (0.2 = a 6.4 cm gap, wider than
     any object here). A learned policy's command is continuous: 0.15 is an open command (the flip
-    policy's "open gripper" ended at 0.14-0.16 with the brick released; a 0.1 bound scored it failed)."""
+    policy's "open gripper" ended at 0.14-0.16 with the brick released; a 0.1 bound scored it
+    failed)."""
     return env.gripper_command <= max_closure and env.gripper_state() <= max_closure
 
 
@@ -92,7 +93,8 @@ EDGES = {"+x": (0, 1), "-x": (0, -1), "+y": (1, 1), "-y": (1, -1)}
 
 
 def _table_top(env) -> tuple[np.ndarray, np.ndarray, float]:
-    """The table's top face: xy lower corner, xy upper corner, height (from the scene's `table` box)."""
+    """The table's top face: xy lower corner, xy upper corner, height (from the scene's `table`
+    box)."""
     g = env.model.geom("table").id
     centre, half = env.data.geom_xpos[g], env.model.geom_size[g]
     return centre[:2] - half[:2], centre[:2] + half[:2], float(centre[2] + half[2])
