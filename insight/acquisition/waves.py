@@ -22,7 +22,8 @@ FAILED_SHOWN = 5
 
 @dataclass
 class TrialSchedule:
-    """Trial `i` runs seed `seed_offset + i`; the schedule stops at `target` accepted or the budget."""
+    """Trial `i` runs seed `seed_offset + i`; the schedule stops at `target` accepted or the
+    budget."""
 
     max_trials: int
     target: int

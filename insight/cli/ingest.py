@@ -75,8 +75,8 @@ def ingest(
                 show_progress=True,
             )
         else:
-            from insight.orchestration.server import prefect_api
             from insight.flows.ingest import ingest as ingest_flow
+            from insight.orchestration.server import prefect_api
 
             with prefect_api():
                 report = ingest_flow(

@@ -1,4 +1,5 @@
-"""Trial scheduling and settling without Prefect: waves, the target, invalid resets, failures shown."""
+"""Trial scheduling and settling without Prefect: waves, the target, invalid resets, failures
+shown."""
 
 from __future__ import annotations
 

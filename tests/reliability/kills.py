@@ -31,7 +31,7 @@ for v in range(3):
     with st.publish("k", stage="test") as pub:
         for i in range(%d):
             (pub.path / f"f{i}.bin").write_bytes(bytes([v]) * %d)
-"""
+"""  # noqa: UP031 - the child script has braces of its own
     % (FILES, FILE_BYTES),
     "ingest": """
 from insight.ingest import ingest_files
