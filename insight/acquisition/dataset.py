@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from insight.acquisition.episode import PrimitiveEpisode
+from insight.storage.episodes import write_episodes
 
 
 def write_primitive_episodes(
@@ -18,8 +19,6 @@ def write_primitive_episodes(
     repo_id: str = "insight/acquired",
 ) -> int:
     """Write episodes into a new dataset at `root`; returns the number written."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
     episodes = [e for e in episodes if len(e) > 0]
     if not episodes:
         raise ValueError("no non-empty episodes to write")
@@ -29,15 +28,8 @@ def write_primitive_episodes(
         got = episodes[0].images[cam.rsplit(".", 1)[-1]][0].shape
         if tuple(got) != want:
             raise ValueError(f"acquired {cam} frames are {got}, the base dataset expects {want}")
-    ds = LeRobotDataset.create(
-        repo_id=repo_id,
-        fps=fps,
-        features=features,
-        root=root,
-        robot_type=robot_type,
-        use_videos=True,
-    )
-    for ep in episodes:
+
+    def frames(ep: PrimitiveEpisode):
         prog = ep.progress
         for t in range(len(ep)):
             frame = {
@@ -48,7 +40,13 @@ def write_primitive_episodes(
             }
             for cam in cams:
                 frame[cam] = ep.images[cam.rsplit(".", 1)[-1]][t]
-            ds.add_frame(frame)
-        ds.save_episode()
-    ds.finalize()
-    return len(episodes)
+            yield frame
+
+    return write_episodes(
+        root,
+        (frames(ep) for ep in episodes),
+        repo_id=repo_id,
+        features=features,
+        fps=fps,
+        robot_type=robot_type,
+    )

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
@@ -18,6 +17,7 @@ from insight.robots.factory import load_robot_config
 from insight.robots.recorder import DemoRecorder
 from insight.robots.teach import record_teach_demo
 from insight.robots.xarm import SafetyError, XArmConfig, XArmEnv, XArmError
+from insight.schemas.dataset import slug
 
 app = typer.Typer(
     help="Real robot (UFactory xArm): check the cell, record demos by hand-guiding.",
@@ -96,7 +96,7 @@ def check(
 
 
 def _slug(text: str) -> str:
-    return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")[:48] or "demo"
+    return slug(text, sep="_", max_len=48, default="demo")
 
 
 @app.command()

@@ -8,7 +8,6 @@ how one is settled: `insight.acquisition.waves` (plain functions).
 from __future__ import annotations
 
 import json
-import re
 import time
 from pathlib import Path
 
@@ -38,6 +37,7 @@ from insight.orchestration.options import task_options
 from insight.orchestration.task_runners import process_slots, task_runner_scope
 from insight.robots.operator import make_operator
 from insight.schemas import GapAttempt, OracleVerdict
+from insight.schemas.dataset import slug
 from insight.segmentation.writer import output_features
 from insight.storage import open_store
 from insight.vlm import Ledger
@@ -230,7 +230,7 @@ def acquire(
         st.layout.acquisition
         / cfg.name
         / f"{ck_ref.name}-v{ck_ref.version}"
-        / re.sub(r"[^A-Za-z0-9._-]+", "-", version)
+        / slug(version, keep="A-Za-z0-9._-", lower=False, strip=False)
     )
     buf = TrialBuffer(buffer_root)
     buf.discard_staged()

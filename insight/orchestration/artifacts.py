@@ -3,13 +3,12 @@ the UI shows each one's history) and a flow run's VLM ledger; and the current fl
 
 from __future__ import annotations
 
-import re
-
 from prefect.artifacts import create_table_artifact
 from prefect.context import get_run_context
 from prefect.runtime import flow_run
 
 from insight.schemas import LineageRecord
+from insight.schemas.dataset import slug
 from insight.vlm.ledger import Ledger, summarize
 
 
@@ -24,7 +23,7 @@ def current_flow_run_id() -> str | None:
 
 def artifact_key(prefix: str, name: str) -> str:
     """Prefect keys allow lowercase letters, digits and dashes only."""
-    return re.sub(r"[^a-z0-9-]+", "-", f"{prefix}-{name}".lower()).strip("-")
+    return slug(f"{prefix}-{name}", keep="a-z0-9-")
 
 
 def lineage_row(rec: LineageRecord) -> dict[str, str]:

@@ -44,7 +44,7 @@ from insight.policy.data import (
 )
 from insight.policy.presets import PolicyPreset, load_policy_preset
 from insight.schemas import DatasetRef
-from insight.schemas.dataset import check_name
+from insight.schemas.dataset import check_name, slug
 from insight.storage import Store, open_store
 
 log = logging.getLogger(__name__)
@@ -348,6 +348,4 @@ def resolve_checkpoint(store: Store, ckpt: str | Path) -> Path:
 
 
 def _safe_name(text: str) -> str:
-    import re
-
-    return (re.sub(r"[^a-z0-9_\-]+", "-", text.lower()).strip("-") or "dataset")[:50]
+    return slug(text, keep=r"a-z0-9_\-", max_len=50, default="dataset")

@@ -11,6 +11,23 @@ NAME_RE = re.compile(r"[a-z0-9][a-z0-9_\-]{0,63}")
 REF_RE = re.compile(r"(?P<name>[^@\s]+)(?:@v?(?P<version>\d+))?")
 
 
+def slug(
+    text: str,
+    *,
+    keep: str = "a-z0-9",
+    sep: str = "-",
+    lower: bool = True,
+    strip: bool = True,
+    max_len: int | None = None,
+    default: str = "",
+) -> str:
+    """`text` with every run of characters outside `keep` (a regex class body) replaced by `sep`:
+    the one helper behind dataset names, artifact keys, run and file names."""
+    out = re.sub(f"[^{keep}]+", sep, text.lower() if lower else text)
+    out = (out.strip(sep) if strip else out) or default
+    return out[:max_len] if max_len else out
+
+
 def check_name(name: str) -> str:
     """`name` if it is a valid dataset/checkpoint name, else a ValueError saying what is allowed."""
     if not isinstance(name, str) or not NAME_RE.fullmatch(name):

@@ -17,6 +17,7 @@ from pydantic import BaseModel
 from insight.schemas import HOME_STEP
 from insight.segmentation.episodes import SourceEpisode, decode_episode, read_episodes
 from insight.segmentation.models import EpisodeSegmentation
+from insight.storage.episodes import write_episodes
 
 PROVENANCE_FILE = "meta/insight_segments.json"
 
@@ -59,6 +60,21 @@ def _pieces(
     return pieces
 
 
+def _frames(ep: SourceEpisode, images: dict, label: str, start: int, end: int):
+    """Source frames start..end as one output episode, progress i/n from 0."""
+    n = end - start
+    for i in range(n):
+        t = start + i
+        frame = {
+            "observation.state": ep.state[t],
+            "action": ep.action[t],
+            "progress": np.array([i / n], dtype=np.float32),
+            "task": label,
+        }
+        frame.update({cam: images[cam][t] for cam in images})
+        yield frame
+
+
 def write_segmented(
     ds,
     results: list[EpisodeSegmentation],
@@ -68,8 +84,6 @@ def write_segmented(
     repo_id: str = "insight/segmented",
 ) -> list[SegmentRecord]:
     """Write one episode per segment (and per whole demo with `keep_whole`) at `root`."""
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
     feats = output_features(ds)
     tables = {
         k for k, v in feats.items() if v["dtype"] not in ("video", "image") and k != "progress"
@@ -77,45 +91,37 @@ def write_segmented(
     unknown = tables - {"observation.state", "action"}
     if unknown:
         raise ValueError(f"source has features segmentation does not carry over: {sorted(unknown)}")
-    out = LeRobotDataset.create(
-        repo_id=repo_id,
-        fps=ds.fps,
-        features=feats,
-        root=root,
-        robot_type=ds.meta.robot_type,
-        use_videos=True,
-    )
     episodes = {e.index: e for e in read_episodes(ds)}
     cams = [k for k, v in feats.items() if v["dtype"] in ("video", "image")]
     records: list[SegmentRecord] = []
-    for res in results:
-        ep = episodes[res.episode_index]
-        frames = {cam: decode_episode(ds, ep, cam) for cam in cams}
-        for label, start, end, kind in _pieces(res, ep, keep_whole):
-            n = end - start
-            for i in range(n):
-                t = start + i
-                frame = {
-                    "observation.state": ep.state[t],
-                    "action": ep.action[t],
-                    "progress": np.array([i / n], dtype=np.float32),
-                    "task": label,
-                }
-                frame.update({cam: frames[cam][t] for cam in cams})
-                out.add_frame(frame)
-            out.save_episode(parallel_encoding=False)
-            records.append(
-                SegmentRecord(
-                    episode_index=len(records),
-                    source_episode=ep.index,
-                    start_frame=start,
-                    end_frame=end,
-                    label=label,
-                    kind=kind,
-                    method=res.method,
+
+    def output_episodes():
+        for res in results:
+            ep = episodes[res.episode_index]
+            frames = {cam: decode_episode(ds, ep, cam) for cam in cams}
+            for label, start, end, kind in _pieces(res, ep, keep_whole):
+                yield _frames(ep, frames, label, start, end)
+                records.append(
+                    SegmentRecord(
+                        episode_index=len(records),
+                        source_episode=ep.index,
+                        start_frame=start,
+                        end_frame=end,
+                        label=label,
+                        kind=kind,
+                        method=res.method,
+                    )
                 )
-            )
-    out.finalize()
+
+    write_episodes(
+        root,
+        output_episodes(),
+        repo_id=repo_id,
+        features=feats,
+        fps=ds.fps,
+        robot_type=ds.meta.robot_type,
+        parallel_encoding=False,
+    )
     path = Path(root) / PROVENANCE_FILE
     path.write_text(json.dumps([r.model_dump() for r in records], indent=1))
     return records
