@@ -12,7 +12,7 @@ from collections.abc import Callable
 from pydantic import BaseModel, Field
 
 from insight.acquisition.trial import KnownRunner, TrialResult, run_trial
-from insight.robots.base import GroundingSource, Observation, RobotEnv
+from insight.robots.base import GroundingSource, Observation, RobotEnv, world_of
 from insight.robots.operator import Operator
 
 TRUTH = "task predicate (sim ground truth)"
@@ -41,6 +41,9 @@ class EvalReport(BaseModel):
     undone_by_home: int = (
         0  # sim: failures whose task was done after the last step, undone by the retreat home
     )
+    # the xArm twin: what its simulated scene says happened, beside the oracle's score (never the
+    # score: through XArmEnv the oracle judges); None on the sim (it is `successes`) and real arms
+    twin_truth_successes: int | None = None
 
     @property
     def success_rate(self) -> float:
@@ -106,6 +109,7 @@ def evaluate(
     ok = [r for r in results if r.error is None]
     oracle = sum(bool(r.verdict and r.verdict.completed) for r in ok)
     grounded = isinstance(env, GroundingSource)
+    twin = not grounded and world_of(env) is not None
     return EvalReport(
         task=task,
         seeds=list(seeds),
@@ -115,5 +119,8 @@ def evaluate(
         oracle_successes=oracle,
         funnel=funnel(results) if grounded else [],
         errors=sorted({r.error for r in results if r.error}),
-        undone_by_home=sum(bool(r.truth_before_home) and not r.truth_success for r in results),
+        undone_by_home=sum(bool(r.truth_before_home) and not r.truth_success for r in results)
+        if grounded
+        else 0,
+        twin_truth_successes=sum(bool(r.truth_success) for r in ok) if twin else None,
     )

@@ -236,6 +236,8 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
             if e.oracle_successes is None or e.judged_by == ORACLE
             else f"; oracle said {e.oracle_successes}"
         )
+        if e.twin_truth_successes is not None:  # the xArm twin: its scene's truth, not the score
+            oracle += f"; twin scene truth {e.twin_truth_successes}"
         lines.append(
             f"| end-to-end success ({e.task}, {e.episodes} held-out seeds from "
             f"{e.seeds[0] if e.seeds else '-'}"

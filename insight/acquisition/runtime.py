@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 from insight.acquisition.skill import CompletionCheckConfig, SkillConfig
 from insight.acquisition.trial import KnownOutcome
-from insight.robots.base import Observation, RobotEnv
+from insight.robots.base import Observation, RobotEnv, world_of
 from insight.vlm import CompletionVoter
 
 if TYPE_CHECKING:
@@ -85,10 +85,10 @@ def completion_checks(
 @lru_cache(maxsize=4)
 def _env(task: str, robot: str) -> RobotEnv:
     """The skill's robot: the sim builds the task's scene; a real robot's scene is physical."""
-    from insight.robots.factory import is_sim, load_robot_config, make_robot
+    from insight.robots.factory import builds_scene, load_robot_config, make_robot
 
     cfg = load_robot_config(robot)
-    return make_robot(cfg, task=task) if is_sim(cfg) else make_robot(cfg)
+    return make_robot(cfg, task=task) if builds_scene(cfg) else make_robot(cfg)
 
 
 @lru_cache(maxsize=4)
@@ -111,7 +111,10 @@ def runtime(
 
     env = _env(task, skill.robot)
     vlm = make_vlm(
-        load_vlm_preset(skill.vlm), store=Path(store_root), flow_run_id=flow_run_id, grounding=env
+        load_vlm_preset(skill.vlm),
+        store=Path(store_root),
+        flow_run_id=flow_run_id,
+        grounding=world_of(env),  # the sim, the xArm twin's scene, or None on a real arm
     )
     known = PolicyRunner(_policy(checkpoint_dir), max_steps=skill.max_primitive_steps)
     return env, vlm, known

@@ -19,7 +19,7 @@ from pydantic import BaseModel, Field
 
 from insight.acquisition.controller import ControllerConfig, GapOutcome, execute_gap
 from insight.acquisition.episode import PrimitiveEpisode
-from insight.robots.base import GroundingSource, Observation, RobotEnv
+from insight.robots.base import Observation, RobotEnv, world_of
 from insight.robots.safety import SafetyLimits
 from insight.schemas import HOME_STEP, GapAttempt, GapProposal, OracleVerdict, Plan
 
@@ -156,7 +156,7 @@ def run_trial(
     obs = env.home()
     exec_s += time.perf_counter() - t
     before = obs.images["scene"]
-    grounding = env if isinstance(env, GroundingSource) else None
+    grounding = world_of(env)  # the sim, or the xArm twin's scene: truth recorded, never decided on
     result = TrialResult(seed=seed, plan=plan)
     out = TrialOutput(result=result)
     previous: GapProposal | None = None

@@ -102,3 +102,13 @@ class GroundingSource(Protocol):
     def primitive_margin(self, label: str) -> float:
         """The same for a primitive's done predicate."""
         ...
+
+
+def world_of(env: object) -> GroundingSource | None:
+    """The privileged world behind a robot: a sim robot itself; the xArm SDK twin's simulated scene
+    (`env.twin_world`: the offline VLM reads it, and trials record its truth beside the oracle's
+    verdict to measure the oracle, never as the score); None on a real robot."""
+    if isinstance(env, GroundingSource):
+        return env
+    world = getattr(env, "twin_world", None)
+    return world if isinstance(world, GroundingSource) else None

@@ -21,6 +21,11 @@ def is_sim(config: Mapping[str, Any]) -> bool:
     return config.get("type") in SIM_TYPES
 
 
+def builds_scene(config: Mapping[str, Any]) -> bool:
+    """A robot whose scene is built from a task (`task=`): a sim robot or the xArm SDK twin."""
+    return is_sim(config) or (config.get("type") == "xarm" and bool(config.get("twin")))
+
+
 def camera_size(cfg: Mapping[str, Any]) -> tuple[int, int]:
     """(width, height) from `camera: 64x64 | 224x224` or from `width`/`height` naming a preset."""
     if "camera" in cfg:
@@ -58,10 +63,15 @@ def make_robot(config: Mapping[str, Any] | str, **backend_kwargs: Any) -> RobotE
     """Build the robot named by `config["type"]` (a mapping, preset name or YAML path).
 
     `backend_kwargs` go to the backend constructor (for the xarm backend: `api_factory`,
-    `camera_factory`, `clock`, `sleep`, `enable_motion`; see `XArmEnv`).
+    `camera_factory`, `clock`, `sleep`, `enable_motion`; see `XArmEnv`; with `twin:` set,
+    `task` and `enable_motion`, see `insight.robots.xarm_twin`).
     """
     cfg = dict(load_robot_config(config) if isinstance(config, str) else config)
     kind = cfg.get("type")
+    if kind == "xarm" and cfg.get("twin"):  # the SDK twin: XArmEnv on a simulated controller
+        from insight.robots.xarm_twin import make_twin_env
+
+        return make_twin_env(cfg, **backend_kwargs)
     if kind == "xarm":
         from insight.robots.xarm import XArmEnv
 

@@ -40,6 +40,9 @@ _AT_GOAL = 0.0001  # servo: there (m; rotation counted at _RAD_AS_M per rad), an
 _RAD_AS_M = 0.1
 _STALL_TICKS = 5
 _ON_THE_BOX_M = 1e-6  # float32 actions put a target on a box face this far off it
+# a reading may differ from the one before by what the arm can travel in between at twice the caps
+# plus this; more is a glitch or a slipped frame, not motion (not checked in teach mode)
+_JUMP_TOL_M, _JUMP_TOL_RAD = 0.01, float(np.deg2rad(5.0))
 
 #: SDK API return codes (xarm/x3/code.py APIState; meanings from the SDK's xarm_api_code.md)
 API_CODES: dict[int, str] = {
@@ -100,17 +103,20 @@ def controller_error_text(error_code: int) -> str:
 
 
 def from_sdk_pose(pose_mm_deg: Any) -> tuple[np.ndarray, np.ndarray]:
-    """[x, y, z mm, roll, pitch, yaw deg] -> (position m, rpy rad)."""
+    """[x, y, z mm, roll, pitch, yaw deg] -> (position m, rpy rad), roll in [-pi/2, 3pi/2) as the
+    sim and its datasets report it: the controller's (-180, 180] flips between -pi and +pi at
+    every tremor of a gripper pointing down."""
     p = np.asarray(pose_mm_deg, dtype=np.float64)[:6]
-    return p[:3] / 1000.0, np.deg2rad(p[3:6])
+    rpy = np.deg2rad(p[3:6])
+    rpy[0] = (rpy[0] + np.pi / 2) % (2 * np.pi) - np.pi / 2
+    return p[:3] / 1000.0, rpy
 
 
 def to_sdk_pose(position_m: np.ndarray, rpy_rad: np.ndarray) -> list[float]:
-    """(position m, rpy rad) -> [x, y, z mm, roll, pitch, yaw deg]."""
-    return [
-        *(np.asarray(position_m, dtype=np.float64) * 1000.0).tolist(),
-        *np.rad2deg(rpy_rad).tolist(),
-    ]
+    """(position m, rpy rad) -> [x, y, z mm, roll, pitch, yaw deg], roll in (-180, 180]."""
+    deg = np.rad2deg(np.asarray(rpy_rad, dtype=np.float64))
+    deg[0] = 180.0 - (180.0 - deg[0]) % 360.0
+    return [*(np.asarray(position_m, dtype=np.float64) * 1000.0).tolist(), *deg.tolist()]
 
 
 def from_gripper_pulse(pulse: float) -> float:
@@ -229,6 +235,8 @@ class XArmEnv:
         self._arm: Any = None
         self._last_gripper_pulse: float | None = None
         self._next_tick: float | None = None
+        self._last_reading: tuple[float, np.ndarray, np.ndarray] | None = None
+        self._teach = False
         self._saved_handlers: dict[int, Any] = {}
         self.frame_times: dict[str, float] = {}
         # cameras first: a missing camera must fail before the arm is touched
@@ -378,7 +386,30 @@ class XArmEnv:
         pos, rpy = from_sdk_pose(raw)
         if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rpy))):
             raise SafetyError(f"xArm get_position returned a non-finite pose {list(raw)}; stopping")
+        self._check_continuity(pos, rpy)
         return pos, rpy
+
+    def _check_continuity(self, pos: np.ndarray, rpy: np.ndarray) -> None:
+        """A reading further from the previous one than the arm can move in between (at twice the
+        caps, plus a margin) is a glitch or a slipped frame: commanding relative to it would send
+        the arm anywhere, so it is a `SafetyError`. Not checked read-only or in teach mode."""
+        now = self._clock()
+        last, self._last_reading = self._last_reading, (now, pos.copy(), rpy.copy())
+        if last is None or not self._motion or self._teach:
+            return
+        t0, p0, r0 = last
+        dt = max(now - t0, 0.0)
+        moved = float(np.linalg.norm(pos - p0))
+        turned = float(np.linalg.norm(local_delta(r0, rpy)))
+        if (
+            moved > 2 * self.limits.max_speed_m_s * dt + _JUMP_TOL_M
+            or turned > 2 * self.limits.max_rot_speed_rad_s * dt + _JUMP_TOL_RAD
+        ):
+            self._last_reading = None
+            raise SafetyError(
+                f"xArm measured pose jumped {moved * 1000:.0f} mm / {np.rad2deg(turned):.0f} deg "
+                f"in {dt:.3f} s, more than the speed caps allow; stopping"
+            )
 
     def controller_status(self) -> dict[str, int]:
         """Controller state, mode, error and warn codes as the SDK reports them."""
@@ -495,12 +526,14 @@ class XArmEnv:
         self._require_motion()
         with self._failsafe():
             self._set_mode(MODE_TEACH)
+            self._teach, self._last_reading = True, None
 
     def hold_mode(self) -> None:
         """Leave teach mode: the arm holds its pose under position control."""
         self._require_motion()
         with self._failsafe():
             self._set_mode(MODE_ONLINE_CARTESIAN)
+            self._teach, self._last_reading = False, None
 
     def _require_inside(self, pos: np.ndarray) -> None:
         lo = np.asarray(self.limits.box_min) - BOX_TOLERANCE_M

@@ -121,6 +121,18 @@ class SimEnv:
             observation=self.observe(), clipped=bool(reasons), info={"clip_reasons": reasons}
         )
 
+    def drive_period(self, pos: np.ndarray, quat: np.ndarray, gripper: float) -> None:
+        """One control period of physics towards an absolute TCP pose (clipped into the box) and
+        gripper closure in [0, 1], without rendering and without `clip_action`: for a controller
+        simulated on top of the scene (the xArm SDK twin, `insight.robots.xarm_twin`), which
+        applies its own speed limits and whose commands come through `XArmEnv`'s clip."""
+        lo, hi = self.limits.box_min, self.limits.box_max
+        self._target_pos = np.clip(np.asarray(pos, dtype=np.float64), lo, hi)
+        self._target_quat = np.asarray(quat, dtype=np.float64)
+        self._finger_goal = (1.0 - float(np.clip(gripper, 0.0, 1.0))) * FINGER_TRAVEL
+        self._physics_step()
+        self._apply_unlocks()
+
     def observe(self) -> Observation:
         pos, quat = self.tcp_pose()
         state = np.concatenate([pos, geo.euler_xyz(quat), [self.gripper_state()]]).astype(
@@ -261,8 +273,8 @@ class SimEnv:
         return b.xpos.copy(), b.xquat.copy()
 
     def rest_height(self, body: str) -> float:
-        """Where `body` rests: a task object's height above the table when upright; for a body inside
-        one (a bottle's cap) the height it settled at when the scene was reset."""
+        """Where `body` rests: a task object's height above the table when upright; for a body
+        inside one (a bottle's cap) the height it settled at when the scene was reset."""
         part = self.parts.get(body)
         return part.rest_z if part is not None else float(self._reset_z[self.model.body(body).id])
 
@@ -270,7 +282,8 @@ class SimEnv:
         return float(self.data.qpos[self.model.joint(name).qposadr[0]])
 
     def touching(self, body: str) -> set[str]:
-        """Names of gripper bodies (finger_l, finger_r, hand) in contact with `body` or its children."""
+        """Names of gripper bodies (finger_l, finger_r, hand) in contact with `body` or its
+        children."""
         m, d = self.model, self.data
         root = m.body(body).id
         grip = {m.body(n).id: n for n in ("finger_l", "finger_r", "hand")}
