@@ -2,7 +2,8 @@
 
 Config dirs are searched in order, the first file of a name winning: the entries of
 `$INSIGHT_CONFIG_PATH` (os.pathsep-separated; `insight --config-dir DIR` puts DIR first), then the
-packaged `configs/`. Each dir has the packaged layout: `tasks/`, `skills/`, `ingest/`, `policy/`, ...
+packaged `configs/`. Each dir has the packaged layout: `tasks/`, `skills/`, `ingest/`,
+`policy/`, ...
 """
 
 from __future__ import annotations
@@ -63,7 +64,8 @@ def preset_path(kind: str, name: str, what: str | None = None) -> Path:
     hint = f"; did you mean {close[0]!r}?" if close else ""
     searched = ", ".join(str(d / kind) for d in config_dirs())
     raise PresetError(
-        f"unknown {what or kind + ' preset'} {name!r} (known: {', '.join(sorted(files)) or 'none'}; "
+        f"unknown {what or kind + ' preset'} {name!r} "
+        f"(known: {', '.join(sorted(files)) or 'none'}; "
         f"searched {searched}){hint}"
     )
 

@@ -1,4 +1,5 @@
-"""Error types shared across stages: no stage imports another's module (or Prefect) to raise them."""
+"""Error types shared across stages: no stage imports another's module (or Prefect) to raise
+them."""
 
 from __future__ import annotations
 

@@ -1,8 +1,10 @@
 """The one reader of InSight's environment variables (pydantic-settings, prefix `INSIGHT_`).
 
-    INSIGHT_HOME             store root: a directory or `s3://bucket/prefix` (default .insight/store)
+    INSIGHT_HOME             store root: a directory or `s3://bucket/prefix`
+                             (default .insight/store)
     INSIGHT_CACHE            local cache of object-store versions (default ~/.cache/insight)
-    INSIGHT_CONFIG_PATH      extra preset directories searched before configs/ (os.pathsep-separated)
+    INSIGHT_CONFIG_PATH      extra preset directories searched before configs/
+                             (os.pathsep-separated)
     INSIGHT_API_AUTH_STRING  auth string of a running `insight up` server
 
 VLM API keys are read from the variable a VLM preset names (`key_env`), through `secret()`, as

@@ -44,6 +44,7 @@ def segment(
 
     if method not in ("aligner", "vlm"):
         raise ValueError(f"unknown method {method!r} (known: aligner, vlm)")
+    chosen = cast("Method", method)
     check_name(out)  # inputs checked before Prefect starts
     config, vlm_preset = load_config(preset), load_vlm_preset(vlm)
     st = get_store(store)
@@ -57,7 +58,7 @@ def segment(
                 ref = segment_flow(
                     source,
                     out,
-                    method=method,
+                    method=chosen,
                     keep_whole=keep_whole,
                     preset=preset,
                     vlm=vlm,
@@ -68,7 +69,7 @@ def segment(
                 st,
                 source,
                 out,
-                method=cast("Method", method),  # checked above
+                method=chosen,
                 vlm=make_vlm(vlm_preset, store=st),
                 config=config,
                 keep_whole=keep_whole,

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 from lerobot.utils.random_utils import set_seed
 from prefect import flow, get_run_logger, task
@@ -224,8 +225,9 @@ def acquire(
     ck, base_ref = require_base(st, cfg, checkpoint, base)
     ck_ref, ck_dir, vocab = policy_checkpoint(st, ck)
     version = trial_version(cfg)
-    # keyed by code version too: a rerun of the same code resumes this buffer (its trials are cached),
-    # a changed controller or policy runner starts a fresh one instead of mixing in trials it did not run
+    # keyed by code version too: a rerun of the same code resumes this buffer (its trials are
+    # cached), a changed controller or policy runner starts a fresh one instead of mixing in
+    # trials it did not run
     buffer_root = (
         st.layout.acquisition
         / cfg.name
@@ -244,7 +246,7 @@ def acquire(
         **{**opts, "cache_policy": NO_CACHE, "persist_result": False}
     )
     person = make_operator(operator)
-    common = dict(
+    common: dict[str, Any] = dict(
         cfg=cfg,
         checkpoint_dir=str(ck_dir),
         vocabulary=vocab,

@@ -52,14 +52,18 @@ def import_shipped_base(st: Store, skill: str) -> BaseManifest:
     missing = {manifest.dataset, manifest.checkpoint} - imported
     if missing:
         raise StoreError(
-            f"{path / 'base.json'} names {', '.join(sorted(missing))}, which the bundle does not hold"
+            f"{path / 'base.json'} names {', '.join(sorted(missing))}, "
+            "which the bundle does not hold"
         )
     return manifest
 
 
 def how_to_build(cfg: SkillConfig) -> str:
     if cfg.base_dataset_name.endswith("-primitives"):
-        return f"run the 'bootstrap/{cfg.name}' deployment (insight up) or `insight demo --skill {cfg.name}`"
+        return (
+            f"run the 'bootstrap/{cfg.name}' deployment (insight up) "
+            f"or `insight demo --skill {cfg.name}`"
+        )
     producer = cfg.base_dataset_name.removesuffix("-train")
     return f"run the 'flywheel/{producer}' deployment or `insight flywheel {producer}` first"
 
@@ -114,7 +118,8 @@ def bootstrap(
     cfg = load_skill(skill)
     if not cfg.base_dataset_name.endswith("-primitives"):
         raise ValueError(
-            f"skill {skill!r} builds on {cfg.base_dataset_name!r}, not on demos: {how_to_build(cfg)}"
+            f"skill {skill!r} builds on {cfg.base_dataset_name!r}, "
+            f"not on demos: {how_to_build(cfg)}"
         )
     work = Path(workdir or tempfile.mkdtemp(prefix="insight-bootstrap-"))
     record = record_task.with_options(**task_options(st.root))

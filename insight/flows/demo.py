@@ -80,7 +80,7 @@ def demo(
     workdir: str | None = None,
     size: dict | None = None,
 ) -> FlywheelSummary:
-    """The skill's base (shipped, or built by bootstrap), then flywheel(skill), on embedded defaults.
+    """The skill's base (shipped, or built by bootstrap), then flywheel(skill), embedded defaults.
 
     Args:
         skill: Skill preset to acquire (configs/skills).
@@ -99,12 +99,12 @@ def demo(
         (False, False): SHIPPED,
         (False, True): QUICK,
     }
-    size = DemoSize.model_validate(size) if size else preset[scratch, quick]
+    sizes = DemoSize.model_validate(size) if size else preset[scratch, quick]
     if scratch:
         base = bootstrap(
             skill,
-            demos=size.demos,
-            train_steps=size.train_steps,
+            demos=sizes.demos,
+            train_steps=sizes.train_steps,
             store=str(st.root),
             workdir=workdir,
         )
@@ -117,10 +117,10 @@ def demo(
         skill,
         checkpoint=base.checkpoint,
         base=base.dataset,
-        max_trials=size.max_trials,
-        target_successes=size.target_successes,
-        retrain_steps=size.retrain_steps,
-        eval_episodes=size.eval_episodes,
-        retention_episodes=size.retention_episodes,
+        max_trials=sizes.max_trials,
+        target_successes=sizes.target_successes,
+        retrain_steps=sizes.retrain_steps,
+        eval_episodes=sizes.eval_episodes,
+        retention_episodes=sizes.retention_episodes,
         store=str(st.root),
     )

@@ -104,6 +104,7 @@ def evaluate_flow(
     ]
     for r in reports:
         print(
-            f"{r.task}: {r.successes}/{r.episodes} end-to-end (judged by {r.judged_by}; VLM {cfg.vlm})"
+            f"{r.task}: {r.successes}/{r.episodes} end-to-end "
+            f"(judged by {r.judged_by}; VLM {cfg.vlm})"
         )
     return reports

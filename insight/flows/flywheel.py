@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any
 
 from prefect import flow, get_run_logger
 from prefect.artifacts import create_markdown_artifact
@@ -58,7 +59,8 @@ def _curve_history(st: Store, name: str) -> list[CurvePoint]:
 def publish_report(
     st: Store, summary: FlywheelSummary, trials: list[TrialResult], parents: list[str]
 ) -> DatasetRef:
-    """Markdown + PNG plots + summary.json as a `report` version, and a Prefect markdown artifact."""
+    """Markdown + PNG plots + summary.json as a `report` version, and a Prefect markdown
+    artifact."""
     name = f"{summary.skill}-report"
     with st.publish(
         name, kind="report", stage="flywheel", parents=parents, config={"skill": summary.skill}
@@ -140,7 +142,7 @@ def flywheel(
     ck, _ = require_base(st, cfg, checkpoint, base)
     opts = task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE)
     ev = evaluate_task.with_options(**task_options(st.root, cache_policy=NOT_KEYS + TASK_SOURCE))
-    common = dict(
+    common: dict[str, Any] = dict(
         cfg=cfg,
         store_root=str(st.root),
         version=eval_version(cfg),
@@ -214,13 +216,13 @@ def flywheel(
     records = ledger.for_run(st.flow_run_id)  # planner calls of evaluation
     publish_ledger_artifact(ledger, st.flow_run_id)
     n_trials = manifest.trials if manifest else 0
-    buffer = manifest.buffer if manifest else None
+    buffer_dir = manifest.buffer if manifest else None
     curve = history + [
         CurvePoint(
             acquired_episodes=acquired_eps,
             acquired_primitives=len(acquired_labels),
-            trials=cumulative_trials(history, buffer, n_trials),
-            buffer=buffer,
+            trials=cumulative_trials(history, buffer_dir, n_trials),
+            buffer=buffer_dir,
             buffer_trials=n_trials,
             success_rate=evaluation.success_rate,
         )

@@ -127,9 +127,9 @@ def ingest(
             for f in files
         ]
         tid = bar.add_task("decoding files", total=len(files)) if bar else None
-        for f, fut in zip(files, futures):
+        for f, fut in zip(files, futures, strict=True):
             results.append(_manifest(f, fut, decode, prof, fps, task, st.root, version))
-            if bar:
+            if bar is not None and tid is not None:
                 bar.advance(tid)
     report, keep = plan(dataset, prof, fps, files, results)
     failure = refusal(report, keep, strict)

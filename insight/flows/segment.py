@@ -8,6 +8,7 @@ out of the key, so the same demo in another version of a dataset is not segmente
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
 from prefect import flow, get_run_logger, task
 from prefect.artifacts import create_markdown_artifact
@@ -47,7 +48,7 @@ def segment_episode_task(
     source_path: str,
     episode_index: int,
     episode_sha: str,
-    method: str,
+    method: Literal["aligner", "vlm"],
     prompt_version: str,
     plan: list[Primitive],
     cfg: SegmentConfig,
@@ -69,7 +70,7 @@ def segment_episode_task(
 def segment(
     source: str,
     out: str,
-    method: str = "aligner",
+    method: Literal["aligner", "vlm"] = "aligner",
     keep_whole: bool = False,
     preset: str = "default",
     vlm: str = "sim",
@@ -125,7 +126,7 @@ def segment(
         ]
         results = [
             f.result().model_copy(update={"episode_index": ep.index})
-            for ep, f in zip(episodes, futures)
+            for ep, f in zip(episodes, futures, strict=True)
         ]
     publish = task(name="publish-segments")(publish_segmented).with_options(
         **task_options(st.root, cache=False, retries=0)

@@ -1,4 +1,5 @@
-"""Per-file episode cache under `<store>/cache/ingest/`: decode a recording once, reuse it on re-runs.
+"""Per-file episode cache under `<store>/cache/ingest/`: decode a recording once, reuse it on
+re-runs.
 
 The key is the content of the recording (and its sidecar), not its path, plus the code version and
 the decoding settings, so a moved file is still a hit and any change to how it is read is a miss.
@@ -83,7 +84,7 @@ def decode_cached(
         state=ep.state,
         action=ep.action,
         clock_ns=ep.clock_ns,
-        **{f"image.{n}": im for n, im in ep.images.items()},
+        **{f"image.{n}": im for n, im in ep.images.items()},  # type: ignore[arg-type]  # numpy's stub
     )
     os.replace(tmp, npz)
     m = FileManifest(

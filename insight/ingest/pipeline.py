@@ -87,12 +87,12 @@ def _camera_groups(manifests: list[FileManifest]) -> tuple[list[FileManifest], d
     """One dataset has one feature set: keep the most common camera layout, reject the others."""
     sig = [tuple(sorted((n, tuple(hw)) for n, hw in m.cameras.items())) for m in manifests]
     best = Counter(sig).most_common(1)[0][0]
-    keep = [m for m, s in zip(manifests, sig) if s == best]
+    keep = [m for m, s in zip(manifests, sig, strict=True) if s == best]
     layout = ", ".join(f"{n} {h}x{w}" for n, (h, w) in best) or "no cameras"
     rejected = {
         m.path: f"camera layout {', '.join(f'{n} {h}x{w}' for n, (h, w) in s) or 'no cameras'} "
         f"differs from the batch ({layout}); ingest it into another dataset"
-        for m, s in zip(manifests, sig)
+        for m, s in zip(manifests, sig, strict=True)
         if s != best
     }
     return keep, rejected
@@ -101,11 +101,12 @@ def _camera_groups(manifests: list[FileManifest]) -> tuple[list[FileManifest], d
 def plan(
     dataset: str, profile: Profile, fps: int, files: list[Path], results: list[FileManifest | str]
 ) -> tuple[IngestReport, list[FileManifest]]:
-    """Per-file outcomes (a str result is that file's error) and the manifests to write, in order."""
+    """Per-file outcomes (a str result is that file's error) and the manifests to write, in
+    order."""
     good = [r for r in results if isinstance(r, FileManifest)]
     keep, rejected = _camera_groups(good) if good else ([], {})
     outcomes = []
-    for f, r in zip(files, results):
+    for f, r in zip(files, results, strict=True):
         if isinstance(r, str):
             outcomes.append(FileOutcome(path=str(f), status="failed", error=r))
         elif r.path in rejected:
@@ -146,7 +147,10 @@ def publish(
     progress: Progress | None = None,
 ) -> IngestReport:
     """Write the kept episodes as one new version; returns the report with the ref and episodes."""
-    task_id = progress.add_task("writing episodes", total=len(keep)) if progress else None
+    on_episode = None
+    if progress is not None:
+        task_id = progress.add_task("writing episodes", total=len(keep))
+        on_episode = lambda _: progress.advance(task_id)  # noqa: E731
     config = {"profile": profile.model_dump(mode="json"), "fps": report.fps}
     with store.publish(report.dataset, kind="dataset", stage=STAGE, config=config) as pub:
         pub.path.rmdir()  # lerobot creates the dataset root itself
@@ -155,7 +159,7 @@ def publish(
             f"insight/{report.dataset}",
             report.fps,
             keep,
-            on_episode=(lambda _: progress.advance(task_id)) if progress else None,
+            on_episode=on_episode,
         )
         pub.sources = [s for m in keep for s in m.sources]
         pub.extra = {
@@ -232,7 +236,7 @@ def ingest_files(
         with ThreadPoolExecutor(os.cpu_count() or 1) as pool:  # JPEG decoding releases the GIL
             for r in pool.map(decode, files):
                 results.append(r)
-                if bar:
+                if bar is not None and tid is not None:
                     bar.advance(tid)
         report, keep = plan(dataset, prof, fps, files, results)
         if err := refusal(report, keep, strict):

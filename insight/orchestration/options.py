@@ -19,6 +19,7 @@ from insight.storage.layout import StoreLayout
 
 log = logging.getLogger(__name__)
 
+
 def retry_transient(task, task_run, state) -> bool:
     """Prefect retry_condition_fn: retry only transient failures, never bad input."""
     try:

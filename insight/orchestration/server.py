@@ -104,7 +104,7 @@ def ensure_crash_automation() -> None:
     `flows.heartbeat_frequency` s, so mark one CRASHED after three missed heartbeats
     (Prefect's zombie recipe)."""
     try:
-        Automation.read(name=CRASH_AUTOMATION)
+        Automation.read(name=CRASH_AUTOMATION)  # type: ignore[unused-coroutine]  # sync here
         return
     except ValueError:  # not there yet
         pass

@@ -59,6 +59,13 @@ class DatasetRef(BaseModel):
         version = m.group("version")
         return cls(name=check_name(m.group("name")), version=int(version) if version else None)
 
+    @property
+    def number(self) -> int:
+        """The version number of a resolved (pinned) reference."""
+        if self.version is None:
+            raise ValueError(f"{self.name} is not pinned to a version")
+        return self.version
+
     def __str__(self) -> str:
         return self.name if self.version is None else f"{self.name}@v{self.version}"
 

@@ -37,7 +37,8 @@ def export_bundle(store: Store, refs: list[str], out: Path) -> list[DatasetRef]:
     try:
         for rec in recs:
             shutil.copytree(
-                store.path(rec.ref), StoreLayout(out).version_dir(rec.kind, rec.ref.name, rec.ref.version)
+                store.path(rec.ref),
+                StoreLayout(out).version_dir(rec.kind, rec.ref.name, rec.ref.number),
             )
         (out / "README.md").write_text(_readme(store, recs))
     except BaseException:

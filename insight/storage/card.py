@@ -33,8 +33,8 @@ def lineage_markdown(rec: LineageRecord) -> str:
 
 
 def write_dataset_card(root: Path, rec: LineageRecord) -> None:
-    """`root/README.md`, as `LeRobotDataset.push_to_hub` would write it, plus the lineage (only for a
-    LeRobot dataset: its meta/info.json names a codebase_version)."""
+    """`root/README.md`, as `LeRobotDataset.push_to_hub` would write it, plus the lineage (only
+    for a LeRobot dataset: its meta/info.json names a codebase_version)."""
     info = root / "meta" / "info.json"
     if not info.is_file() or "codebase_version" not in json.loads(info.read_text()):
         return

@@ -1,15 +1,15 @@
 """Where everything lives under a store root: every sub-folder is named here, once.
 
-    catalog.sqlite            the catalog of a local store (one row per published version)
-    <kind>s/<name>/v<N>/      an immutable version directory (+ lineage.json)
-    staging/                  versions being written; never visible in the catalog
-    locks/<name>.lock         one writer per name at a time
-    prefect-results/          Prefect's persisted task results (small JSON manifests)
-    runs/                     training run directories (resumable checkpoints)
-    cache/ingest, cache/backbones   decode cache, built backbones
-    acquisition/              trial buffers of the flywheel
-    segmentation/             cached segmentation work
-    vlm-cache/, vlm-ledger/   VLM response cache, per-flow-run call ledgers
+catalog.sqlite            the catalog of a local store (one row per published version)
+<kind>s/<name>/v<N>/      an immutable version directory (+ lineage.json)
+staging/                  versions being written; never visible in the catalog
+locks/<name>.lock         one writer per name at a time
+prefect-results/          Prefect's persisted task results (small JSON manifests)
+runs/                     training run directories (resumable checkpoints)
+cache/ingest, cache/backbones   decode cache, built backbones
+acquisition/              trial buffers of the flywheel
+segmentation/             cached segmentation work
+vlm-cache/, vlm-ledger/   VLM response cache, per-flow-run call ledgers
 """
 
 from __future__ import annotations

@@ -6,6 +6,7 @@ the name's lock is held. Layout: `insight.storage.layout`.
 
 from __future__ import annotations
 
+import builtins
 import os
 import shutil
 import sqlite3
@@ -38,7 +39,8 @@ class LocalStore(Store):
 
     # ----------------------------------------------------------------- setup
     def ensure_writable(self) -> None:
-        """Create the store's layout and catalog, or raise StoreError saying why it cannot be written."""
+        """Create the store's layout and catalog, or raise StoreError saying why it cannot be
+        written."""
         try:
             for sub in (self.layout.staging, self.layout.locks):
                 sub.mkdir(parents=True, exist_ok=True)
@@ -84,7 +86,7 @@ class LocalStore(Store):
             rows = db.execute(q + " ORDER BY name, version", args).fetchall()
         return [LineageRecord.model_validate_json(r[0]) for r in rows]
 
-    def versions(self, name: str) -> list[int]:
+    def versions(self, name: str) -> builtins.list[int]:
         if not self._has_catalog():
             return []
         with self._db() as db:
@@ -104,8 +106,7 @@ class LocalStore(Store):
 
     def path(self, ref: str | DatasetRef) -> Path:
         rec = self.lineage(ref)
-        assert rec.ref.version is not None  # a catalogued record is pinned
-        return self.layout.version_dir(rec.kind, rec.ref.name, rec.ref.version)
+        return self.layout.version_dir(rec.kind, rec.ref.name, rec.ref.number)
 
     # ---------------------------------------------------------------- writes
     def _commit(self, pub: Publication, stage, parents, config, flow_run_id) -> None:
@@ -133,8 +134,9 @@ class LocalStore(Store):
 
     def adopt(self, src: Path) -> DatasetRef:
         """Import a version directory published by another store (its `lineage.json` inside) under
-        the same NAME@vN, record unchanged: the way a shipped base travels. The same version already
-        here with the same content is a no-op; with other content it is an error (nothing written)."""
+        the same NAME@vN, record unchanged: the way a shipped base travels. The same version
+        already here with the same content is a no-op; with other content it is an error
+        (nothing written)."""
         try:
             rec = LineageRecord.model_validate_json((src / "lineage.json").read_text())
         except (OSError, ValueError) as e:
@@ -160,8 +162,7 @@ class LocalStore(Store):
 
     def _place(self, staging: Path, rec: LineageRecord) -> None:
         """Rename a written version into place and catalog it (the caller holds the name's lock)."""
-        assert rec.ref.version is not None
-        final = self.layout.version_dir(rec.kind, rec.ref.name, rec.ref.version)
+        final = self.layout.version_dir(rec.kind, rec.ref.name, rec.ref.number)
         if final.exists():  # left by a crash between rename and catalog insert
             shutil.rmtree(final)
         final.parent.mkdir(parents=True, exist_ok=True)
@@ -183,7 +184,7 @@ class LocalStore(Store):
                 ),
             )
 
-    def gc(self, min_age_s: float = 0.0) -> list[Path]:
+    def gc(self, min_age_s: float = 0.0) -> builtins.list[Path]:
         """Remove staging dirs whose writer is gone, and version dirs the catalog never recorded."""
         self.ensure_writable()
         removed: list[Path] = []

@@ -12,16 +12,18 @@ vN+1. No lock object is needed, and readers see a version only once its manifest
 are already complete by then). Objects under `objects/` that no manifest names are left by crashed
 publishers and never read.
 
-Everything local lives in a cache dir (`INSIGHT_CACHE`, insight.settings; default ~/.cache/insight, then
-`s3/<bucket>/<prefix>`): downloaded versions (immutable, so cached for good), staging, trial
-buffers, decode caches, VLM ledgers and Prefect results. A `remote.json` marker in it records the
-URL, so tasks that are handed the cache dir as their store root reopen the same remote store.
+Everything local lives in a cache dir (`INSIGHT_CACHE`, insight.settings; default
+~/.cache/insight, then `s3/<bucket>/<prefix>`): downloaded versions (immutable, so cached for
+good), staging, trial buffers, decode caches, VLM ledgers and Prefect results. A `remote.json`
+marker in it records the URL, so tasks that are handed the cache dir as their store root reopen
+the same remote store.
 
 The endpoint and credentials come from boto3's usual sources (`AWS_ENDPOINT_URL`, `AWS_*`).
 """
 
 from __future__ import annotations
 
+import builtins
 import json
 import logging
 import os
@@ -64,7 +66,8 @@ class S3Store(Store):
             else json.loads((Path(root).expanduser() / MARKER).read_text())["url"]
         )
         self.url = url.rstrip("/")
-        self.bucket, _, prefix = self.url[len(SCHEME) :].partition("/")
+        bucket, _, prefix = self.url[len(SCHEME) :].partition("/")
+        self.bucket: str = bucket
         self.prefix = f"{prefix.strip('/')}/" if prefix.strip("/") else ""
         super().__init__(cache_root(self.url), flow_run_id=flow_run_id)
         self.root.mkdir(parents=True, exist_ok=True)
@@ -127,18 +130,17 @@ class S3Store(Store):
 
     def lineage(self, ref: str | DatasetRef) -> LineageRecord:
         ref = self.resolve(ref)
-        return LineageRecord.model_validate(self._manifest(ref.name, ref.version)["record"])
+        return LineageRecord.model_validate(self._manifest(ref.name, ref.number)["record"])
 
     def path(self, ref: str | DatasetRef) -> Path:
         """The version's files in the local cache, downloaded on first use (atomically)."""
         rec = self.lineage(ref)
-        assert rec.ref.version is not None
-        final = self.layout.version_dir(rec.kind, rec.ref.name, rec.ref.version)
+        final = self.layout.version_dir(rec.kind, rec.ref.name, rec.ref.number)
         if final.is_dir():
             return final
         from botocore.exceptions import ClientError
 
-        manifest = self._manifest(rec.ref.name, rec.ref.version)
+        manifest = self._manifest(rec.ref.name, rec.ref.number)
         tmp = self.layout.staging / f"download-{uuid.uuid4().hex[:12]}"
         try:
             for rel in manifest["files"]:
@@ -171,7 +173,8 @@ class S3Store(Store):
             raise StoreError(f"cache dir {self.root} is not writable: {e.strerror or e}") from e
 
     def claim(self, name: str, version: int, manifest: dict[str, Any]) -> bool:
-        """Create `catalog/<name>/v<version>.json` unless it exists; False when another publisher has it."""
+        """Create `catalog/<name>/v<version>.json` unless it exists; False when another
+        publisher has it."""
         from botocore.exceptions import ClientError
 
         try:
@@ -213,7 +216,7 @@ class S3Store(Store):
             record = self._record(pub, ref, stage, parents, config, flow_run_id, content_hash)
             if self.claim(
                 pub.name,
-                ref.version,
+                ref.number,
                 {"record": record.model_dump(mode="json"), "objects": objects, "files": files},
             ):
                 pub.ref = ref
@@ -223,7 +226,7 @@ class S3Store(Store):
             f"gave up publishing {pub.name!r} after {MAX_PUBLISH_ATTEMPTS} conflicting attempts"
         )
 
-    def gc(self, min_age_s: float = 0.0) -> list[Path]:
+    def gc(self, min_age_s: float = 0.0) -> builtins.list[Path]:
         raise StoreError(
             f"gc is not implemented for remote stores ({self.url}); unreferenced uploads "
             f"under {self.prefix}objects/ are harmless"

@@ -1,21 +1,23 @@
 """The versioned store of LeRobot datasets, checkpoints and reports: one interface, two backends.
 
-`open_store(root)` returns a `LocalStore` (a directory with a sqlite catalog, `insight.storage.local`)
-or an `S3Store` (an S3-compatible object store, `insight.storage.s3`). This base owns what does
-not depend on where versions live: reference resolution, kind checks, ancestry and the
-publishing protocol (write into staging, then the backend's `_commit` numbers, places and catalogs
-the version atomically, so a crash leaves no half version visible and concurrent publishers of one
-name get successive versions). Folder names under the root: `insight.storage.layout`.
+`open_store(root)` returns a `LocalStore` (a directory with a sqlite catalog,
+`insight.storage.local`) or an `S3Store` (an S3-compatible object store, `insight.storage.s3`).
+This base owns what does not depend on where versions live: reference resolution, kind checks,
+ancestry and the publishing protocol (write into staging, then the backend's `_commit` numbers,
+places and catalogs the version atomically, so a crash leaves no half version visible and
+concurrent publishers of one name get successive versions). Folder names under the root:
+`insight.storage.layout`.
 """
 
 from __future__ import annotations
 
+import builtins
 import json
 import os
 import shutil
 import uuid
 from abc import ABC, abstractmethod
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
@@ -53,7 +55,18 @@ class Publication:
         self.num_frames = 0
         self.extra: dict[str, Any] = {}
         self.sources: list[SourceFile] = []
-        self.ref: DatasetRef | None = None  # set once published
+        self._ref: DatasetRef | None = None
+
+    @property
+    def ref(self) -> DatasetRef:
+        """The published version (after the `publish` block has ended without an error)."""
+        if self._ref is None:
+            raise StoreError(f"{self.name!r} is not published yet")
+        return self._ref
+
+    @ref.setter
+    def ref(self, ref: DatasetRef) -> None:
+        self._ref = ref
 
 
 class Store(ABC):
@@ -76,7 +89,7 @@ class Store(ABC):
     def list(self, kind: str | None = None) -> list[LineageRecord]: ...
 
     @abstractmethod
-    def versions(self, name: str) -> list[int]: ...
+    def versions(self, name: str) -> builtins.list[int]: ...
 
     @abstractmethod
     def lineage(self, ref: str | DatasetRef) -> LineageRecord: ...
@@ -94,7 +107,7 @@ class Store(ABC):
         """Import a version directory another store published (its lineage.json inside)."""
 
     @abstractmethod
-    def gc(self, min_age_s: float = 0.0) -> list[Path]: ...
+    def gc(self, min_age_s: float = 0.0) -> builtins.list[Path]: ...
 
     # ----------------------------------------------------------------- reads
     def resolve(self, ref: str | DatasetRef) -> DatasetRef:
@@ -115,7 +128,8 @@ class Store(ABC):
         return ref
 
     def require(self, ref: str | DatasetRef, kind: str, what: str | None = None) -> LineageRecord:
-        """The version's record, or StoreError "X is a <kind>, not a <what>" when its kind differs."""
+        """The version's record, or StoreError "X is a <kind>, not a <what>" when its kind
+        differs."""
         rec = self.lineage(ref)
         if rec.kind != kind:
             raise StoreError(f"{rec.ref} is a {rec.kind}, not a {what or kind}")
@@ -151,7 +165,7 @@ class Store(ABC):
         *,
         kind: str = "dataset",
         stage: str,
-        parents: list[DatasetRef | str] = (),
+        parents: Sequence[DatasetRef | str] = (),
         config: Any = None,
         flow_run_id: str | None = None,
     ) -> Iterator[Publication]:

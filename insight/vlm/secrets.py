@@ -1,4 +1,5 @@
-"""API keys come from environment variables only (read by insight.settings) and are scrubbed from every message we emit."""
+"""API keys come from environment variables only (read by insight.settings) and are scrubbed
+from every message we emit."""
 
 from __future__ import annotations
 
