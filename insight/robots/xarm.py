@@ -40,8 +40,8 @@ _AT_GOAL = 0.0001  # servo: there (m; rotation counted at _RAD_AS_M per rad), an
 _RAD_AS_M = 0.1
 _STALL_TICKS = 5
 _ON_THE_BOX_M = 1e-6  # float32 actions put a target on a box face this far off it
-# a reading may differ from the one before by what the arm can travel in between at twice the caps
-# plus this; more is a glitch or a slipped frame, not motion (not checked in teach mode)
+# a reading may differ from the one before by what the arm can travel in between at 1.5 times the
+# caps plus this; more is a glitch or a slipped frame, not motion (not checked in teach mode)
 _JUMP_TOL_M, _JUMP_TOL_RAD = 0.01, float(np.deg2rad(5.0))
 
 #: SDK API return codes (xarm/x3/code.py APIState; meanings from the SDK's xarm_api_code.md)
@@ -390,9 +390,9 @@ class XArmEnv:
         return pos, rpy
 
     def _check_continuity(self, pos: np.ndarray, rpy: np.ndarray) -> None:
-        """A reading further from the previous one than the arm can move in between (at twice the
-        caps, plus a margin) is a glitch or a slipped frame: commanding relative to it would send
-        the arm anywhere, so it is a `SafetyError`. Not checked read-only or in teach mode."""
+        """A reading further from the previous one than the arm can move in between (at 1.5 times
+        the caps, plus a margin) is a glitch or a slipped frame: commanding relative to it would
+        send the arm anywhere, so it is a `SafetyError`. Not checked read-only or in teach mode."""
         now = self._clock()
         last, self._last_reading = self._last_reading, (now, pos.copy(), rpy.copy())
         if last is None or not self._motion or self._teach:
@@ -402,8 +402,8 @@ class XArmEnv:
         moved = float(np.linalg.norm(pos - p0))
         turned = float(np.linalg.norm(local_delta(r0, rpy)))
         if (
-            moved > 2 * self.limits.max_speed_m_s * dt + _JUMP_TOL_M
-            or turned > 2 * self.limits.max_rot_speed_rad_s * dt + _JUMP_TOL_RAD
+            moved > 1.5 * self.limits.max_speed_m_s * dt + _JUMP_TOL_M
+            or turned > 1.5 * self.limits.max_rot_speed_rad_s * dt + _JUMP_TOL_RAD
         ):
             self._last_reading = None
             raise SafetyError(

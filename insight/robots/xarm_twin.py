@@ -30,8 +30,8 @@ real camera's. `kind: realsense` cameras are not simulated (the twin refuses the
 Faults (`Fault`, from the config's `twin.faults` or `XArmTwin.inject`), each armed to fire after a
 number of move commands: a controller error code (the arm stops, as the controller does), a
 warning, a dropped connection (the arm completes its last target, then nothing reaches it), a
-camera that stops delivering frames, a measured pose that turns NaN or jumps (a persistent
-offset: a slipped frame).
+camera that stops delivering frames, a measured pose that turns NaN or jumps (every later reading
+off by an offset, while the controller moves in its own frame).
 
 The scene: `XArmEnv.reset` only homes the arm (a person resets a real cell). `TwinXArmEnv`, the
 `XArmEnv` the factory builds for `twin: true`, re-arranges the twin's objects for the seed first
@@ -82,7 +82,9 @@ class Fault(BaseModel):
     after_moves: int = Field(0, ge=0)
     code: int = 31  # error / warn code (controller C31: collision caused abnormal current)
     camera: str = "scene"  # camera_stop
-    jump_mm: tuple[float, float, float] = (0.0, 0.0, 40.0)  # pose_jump: offset of every reading
+    # pose_jump: every later reading is off by this (a glitch in what the controller reports; its
+    # own motion is not offset, so a target computed from a bad reading moves the arm by it)
+    jump_mm: tuple[float, float, float] = (0.0, 0.0, 50.0)
 
 
 class TwinConfig(BaseModel):
@@ -437,7 +439,7 @@ class XArmTwinAPI:
         if relative:
             goal = cur + np.array([0.0 if v is None else float(v) for v in vals])
         ang = goal[3:] if is_radian else np.radians(goal[3:])
-        self.target_pos = (goal[:3] - self._pose_offset_mm) / 1000.0
+        self.target_pos = goal[:3] / 1000.0  # the controller's frame: a bad reading misleads it
         self.target_quat = geo.quat_from_euler_xyz(*ang)
         if speed is not None:
             self.speed_m_s = float(speed) / 1000.0
