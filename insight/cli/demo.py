@@ -98,9 +98,9 @@ def flywheel(
 ) -> None:
     """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
     from insight.acquisition.skill import load_skill
-    from insight.orchestration.server import prefect_api
     from insight.flows.bootstrap import require_base
     from insight.flows.flywheel import flywheel as flywheel_flow
+    from insight.orchestration.server import prefect_api
     from insight.orchestration.task_runners import load_runner
     from insight.robots.operator import make_operator
     from insight.storage import open_store
@@ -147,11 +147,12 @@ def demo(
     skill: str = typer.Option("flip", help="Skill preset to acquire (configs/skills)."),
     store: StoreOpt = None,
 ) -> None:
-    """Run the flywheel for a skill from its shipped base (or one built here), and print the report."""
+    """Run the flywheel for a skill from its shipped base (or one built here), and print \
+the report."""
     from insight.acquisition.skill import load_skill
-    from insight.orchestration.server import prefect_api
     from insight.flows.bootstrap import shipped_base
     from insight.flows.demo import demo as demo_flow
+    from insight.orchestration.server import prefect_api
     from insight.storage import open_store
 
     load_skill(skill)  # before Prefect starts

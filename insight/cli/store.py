@@ -56,7 +56,8 @@ def show(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: StoreOpt
 @app.command("gc")
 @user_errors
 def gc(store: StoreOpt = None) -> None:
-    """Remove staging left by crashed writers, uncatalogued version dirs and broken ingest cache entries."""
+    """Remove staging left by crashed writers, uncatalogued version dirs and broken ingest \
+cache entries."""
     from insight.ingest.cache import prune_cache
 
     st = get_store(store)
@@ -73,7 +74,8 @@ def bundle(
     out: Path = typer.Option(..., help="New folder to write the bundle into."),
     store: StoreOpt = None,
 ) -> None:
-    """Copy versions with their lineage records into a folder (e.g. a base policy and its dataset, to ship)."""
+    """Copy versions with their lineage records into a folder (e.g. a base policy and its \
+dataset, to ship)."""
     from insight.storage.bundle import export_bundle
 
     done = export_bundle(get_store(store), refs, out)
@@ -86,7 +88,8 @@ def import_(
     path: Path = typer.Argument(..., help="A bundle folder (insight store bundle)."),
     store: StoreOpt = None,
 ) -> None:
-    """Adopt a bundle's versions under their own NAME@vN, lineage unchanged (present and identical: kept)."""
+    """Adopt a bundle's versions under their own NAME@vN, lineage unchanged (present and \
+identical: kept)."""
     from insight.storage.bundle import import_bundle
 
     done = import_bundle(get_store(store), path)
@@ -116,7 +119,8 @@ def export(
 
 @user_errors
 def lineage(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: StoreOpt = None) -> None:
-    """Print the ancestry of a version down to its source files; a shared ancestor is printed once."""
+    """Print the ancestry of a version down to its source files; a shared ancestor is \
+printed once."""
     s = get_store(store)
     seen: set[str] = set()
 
@@ -130,7 +134,8 @@ def lineage(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: Store
             return
         seen.add(str(rec.ref))
         branch = node.add(
-            f"[bold]{rec.ref}[/bold] {rec.kind} by {rec.stage} ({rec.summary()}, {rec.code_version})"
+            f"[bold]{rec.ref}[/bold] {rec.kind} by {rec.stage} "
+            f"({rec.summary()}, {rec.code_version})"
         )
         for src in rec.sources:
             branch.add(f"[dim]{src.path} sha256:{src.sha256[:12]}[/dim]")

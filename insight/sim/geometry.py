@@ -6,6 +6,7 @@ import math
 
 import mujoco
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -14,7 +15,7 @@ def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
+def quat_from_rotvec(v: ArrayLike) -> np.ndarray:
     v = np.asarray(v, float)
     angle = float(np.linalg.norm(v))
     out = np.array([1.0, 0.0, 0.0, 0.0])

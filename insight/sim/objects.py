@@ -46,11 +46,12 @@ def block(
     peg_radius: float = 0.008,
     peg_half: float = 0.006,
 ) -> ObjectPart:
-    """A square brick `length` long along local z with a cylindrical peg on its +z end (a Lego-like block).
+    """A square brick `length` long along local z with a cylindrical peg on its +z end (a Lego-like
+    block).
 
-    Why a brick, not a cube: lying on its side, the outline's long axis shows the peg axis. On a cube
-    only the peg (about one pixel in a 64x64 wrist view) tells the peg axis from the one 90 degrees off,
-    and the flip needs the grasp's closing axis across the peg.
+    Why a brick, not a cube: lying on its side, the outline's long axis shows the peg axis. On a
+    cube only the peg (about one pixel in a 64x64 wrist view) tells the peg axis from the one 90
+    degrees off, and the flip needs the grasp's closing axis across the peg.
     """
     hz = length / 2
     xml = f"""
@@ -96,24 +97,33 @@ def drawer(
     xml = f"""
 <body name="{name}" pos="0 0 0">
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
-  <geom name="{name}_top" type="box" size="{w} {d} {t}" pos="0 0 {height - t}" rgba="0.55 0.4 0.3 1"/>
+  <geom name="{name}_top" type="box" size="{w} {d} {t}" pos="0 0 {height - t}" \
+rgba="0.55 0.4 0.3 1"/>
   <geom name="{name}_bottom" type="box" size="{w} {d} {t}" pos="0 0 {t}" rgba="0.55 0.4 0.3 1"/>
-  <geom name="{name}_back" type="box" size="{w} {t} {h}" pos="0 {d - t} {h}" rgba="0.55 0.4 0.3 1"/>
-  <geom name="{name}_left" type="box" size="{t} {d} {h}" pos="{-w + t} 0 {h}" rgba="0.55 0.4 0.3 1"/>
-  <geom name="{name}_right" type="box" size="{t} {d} {h}" pos="{w - t} 0 {h}" rgba="0.55 0.4 0.3 1"/>
+  <geom name="{name}_back" type="box" size="{w} {t} {h}" pos="0 {d - t} {h}" \
+rgba="0.55 0.4 0.3 1"/>
+  <geom name="{name}_left" type="box" size="{t} {d} {h}" pos="{-w + t} 0 {h}" \
+rgba="0.55 0.4 0.3 1"/>
+  <geom name="{name}_right" type="box" size="{t} {d} {h}" pos="{w - t} 0 {h}" \
+rgba="0.55 0.4 0.3 1"/>
   <body name="{name}_drawer" pos="0 0 {h}">
     <joint name="{name}_slide" type="slide" axis="0 -1 0" range="0 {travel}" damping="3"
            frictionloss="0.3" armature="0.05"/>
     <geom name="{name}_front" type="box" size="{w - t} {t} {h - t}" pos="0 {-d + t} 0" mass="0.2"
           rgba="0.75 0.6 0.45 1"/>
-    <geom name="{name}_dbottom" type="box" size="{dw} {dd} {t}" pos="0 0 {-dh}" mass="0.05" rgba="0.7 0.55 0.4 1"/>
-    <geom name="{name}_dback" type="box" size="{dw} {t} {dh * 0.6}" pos="0 {dd - t} {-dh * 0.4}" mass="0.02"
+    <geom name="{name}_dbottom" type="box" size="{dw} {dd} {t}" pos="0 0 {-dh}" mass="0.05" \
+rgba="0.7 0.55 0.4 1"/>
+    <geom name="{name}_dback" type="box" size="{dw} {t} {dh * 0.6}" pos="0 {dd - t} {-dh * 0.4}" \
+mass="0.02"
           rgba="0.7 0.55 0.4 1"/>
-    <geom name="{name}_post_l" type="box" size="0.005 {standoff / 2} 0.005" pos="-0.05 {-d - standoff / 2} {handle_z - h}"
+    <geom name="{name}_post_l" type="box" size="0.005 {standoff / 2} 0.005" \
+pos="-0.05 {-d - standoff / 2} {handle_z - h}"
           mass="0.01" rgba="0.3 0.3 0.3 1"/>
-    <geom name="{name}_post_r" type="box" size="0.005 {standoff / 2} 0.005" pos="0.05 {-d - standoff / 2} {handle_z - h}"
+    <geom name="{name}_post_r" type="box" size="0.005 {standoff / 2} 0.005" \
+pos="0.05 {-d - standoff / 2} {handle_z - h}"
           mass="0.01" rgba="0.3 0.3 0.3 1"/>
-    <geom name="{name}_bar" type="box" size="0.06 0.006 0.006" pos="0 {hy} {handle_z - h}" mass="0.01"
+    <geom name="{name}_bar" type="box" size="0.06 0.006 0.006" pos="0 {hy} {handle_z - h}" \
+mass="0.01"
           rgba="0.2 0.2 0.2 1" friction="1.5 0.02 0.001"/>
     <site name="{name}_handle" pos="0 {hy} {handle_z - h}" size="0.004" rgba="0 0 0 0"/>
   </body>
@@ -133,7 +143,8 @@ def _ring(
         a = 2 * np.pi * i / n
         geoms.append(
             f'<geom name="{prefix}_w{i}" type="box" size="{wall / 2} {half_w:.5f} {(z1 - z0) / 2}" '
-            f'pos="{(radius + wall / 2) * np.cos(a):.5f} {(radius + wall / 2) * np.sin(a):.5f} {(z0 + z1) / 2}" '
+            f'pos="{(radius + wall / 2) * np.cos(a):.5f} {(radius + wall / 2) * np.sin(a):.5f} '
+            f'{(z0 + z1) / 2}" '
             f'euler="0 0 {a:.5f}" mass="{mass / n:.5g}" rgba="{_f(rgba)}"/>'
         )
     return "\n  ".join(geoms)
@@ -155,7 +166,8 @@ def _beans(
         followers[name] = pos
         xml.append(
             f'<body name="{name}" pos="{_f(pos)}"><freejoint name="{name}_free"/>'
-            f'<geom name="{name}_geom" type="sphere" size="{radius}" mass="0.002" friction="0.3 0.005 0.0001" '
+            f'<geom name="{name}_geom" type="sphere" size="{radius}" mass="0.002" '
+            'friction="0.3 0.005 0.0001" '
             f'rgba="{_f(rgba)}"/></body>'
         )
     return "\n".join(xml), followers
@@ -183,7 +195,8 @@ def bottle(
   <freejoint name="{name}_free"/>
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
   <site name="{name}_side" pos="0 0 {height * 0.55}" size="0.004" rgba="0 0 0 0"/>
-  <geom name="{name}_base" type="cylinder" size="{radius + wall} {wall}" pos="0 0 {wall}" mass="{mass * 0.6}"
+  <geom name="{name}_base" type="cylinder" size="{radius + wall} {wall}" pos="0 0 {wall}" \
+mass="{mass * 0.6}"
         rgba="0.95 0.75 0.1 1" friction="1.5 0.05 0.001"/>
   {_ring(name, radius, 2 * wall, height, wall, 12, (0.95, 0.8, 0.2, 1), mass * 0.4)}"""
     ]
@@ -192,12 +205,16 @@ def bottle(
     cap_z = height + 0.0135
     if cap:
         xml.append(f"""  <body name="{name}_thread" pos="0 0 {cap_z}">
-    <joint name="{name}_thread" type="hinge" axis="0 0 1" damping="0.002" frictionloss="0.004" armature="0.004"/>
+    <joint name="{name}_thread" type="hinge" axis="0 0 1" damping="0.002" frictionloss="0.004" \
+armature="0.004"/>
     <geom type="sphere" size="0.002" mass="0.001" contype="0" conaffinity="0" rgba="0 0 0 0"/>
   </body>""")
         followers[f"{name}_cap"] = (0.0, 0.0, cap_z)
         unlocks.append((f"{name}_thread", unlock_angle, f"{name}_cap_weld"))
-        eq = f'<weld name="{name}_cap_weld" body1="{name}_thread" body2="{name}_cap" solref="0.004 1" relpose="0 0 0 1 0 0 0"/>'
+        eq = (
+            f'<weld name="{name}_cap_weld" body1="{name}_thread" body2="{name}_cap" '
+            'solref="0.004 1" relpose="0 0 0 1 0 0 0"/>'
+        )
         sites["cap"] = f"{name}_cap"
     xml.append("</body>")
     if cap:
@@ -236,7 +253,8 @@ def bowl(name: str, radius: float = 0.065, height: float = 0.04) -> ObjectPart:
     xml = f"""
 <body name="{name}" pos="0 0 0">
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
-  <geom name="{name}_bottom" type="cylinder" size="{radius} 0.003" pos="0 0 0.003" rgba="0.85 0.85 0.9 1"/>
+  <geom name="{name}_bottom" type="cylinder" size="{radius} 0.003" pos="0 0 0.003" \
+rgba="0.85 0.85 0.9 1"/>
   {_ring(name, radius, 0.0, height, 0.005, 16, (0.8, 0.8, 0.9, 1), 0.2)}
 </body>"""
     return ObjectPart(xml=xml, free=False)
@@ -246,7 +264,8 @@ def bin(name: str, half: float = 0.06, height: float = 0.05, rocks: int = 8) -> 
     """A fixed open box with loose rocks (small boxes) on its floor."""
     t = 0.004
     walls = "\n  ".join(
-        f'<geom name="{name}_w{i}" type="box" size="{sx} {sy} {height / 2}" pos="{px} {py} {height / 2}" '
+        f'<geom name="{name}_w{i}" type="box" size="{sx} {sy} {height / 2}" '
+        f'pos="{px} {py} {height / 2}" '
         f'rgba="0.35 0.4 0.45 1"/>'
         for i, (sx, sy, px, py) in enumerate(
             [(half, t, 0, half), (half, t, 0, -half), (t, half, half, 0), (t, half, -half, 0)]
@@ -265,7 +284,8 @@ def bin(name: str, half: float = 0.06, height: float = 0.05, rocks: int = 8) -> 
     xml = f"""
 <body name="{name}" pos="0 0 0">
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
-  <geom name="{name}_floor" type="box" size="{half} {half} {t}" pos="0 0 {t}" rgba="0.3 0.35 0.4 1"/>
+  <geom name="{name}_floor" type="box" size="{half} {half} {t}" pos="0 0 {t}" \
+rgba="0.3 0.35 0.4 1"/>
   {walls}
 </body>
 """ + "\n".join(rock_xml)

@@ -23,7 +23,8 @@ HOME_QUAT = np.array(
     [0.0, 1.0, 0.0, 0.0]
 )  # gripper z (approach axis) points down, y along -world y
 # Front, elevated, framing the workspace: at 64x64 a target patch spans ~4x3 pixels (it was ~3x1
-# from the previous low side view, and pick-and-place failures were transports heading the wrong way).
+# from the previous low side view, and pick-and-place failures were transports heading the wrong
+# way).
 SCENE_CAM_POS = np.array([0.0, -0.42, 0.52])
 SCENE_CAM_TARGET = np.array([0.0, -0.03, 0.0])
 
@@ -33,15 +34,18 @@ def _f(v) -> str:
 
 
 def gripper_xml() -> str:
-    """Hand body whose frame is the tool centre point (between the fingertips); local z = approach."""
+    """Hand body whose frame is the tool centre point (between the fingertips); local z =
+    approach."""
     fl = FINGER_TRAVEL
     return f"""
 <body name="mocap" mocap="true" pos="{_f(HOME_POS)}" quat="{_f(HOME_QUAT)}"/>
 <body name="hand" pos="{_f(HOME_POS)}" quat="{_f(HOME_QUAT)}" gravcomp="1">
   <freejoint name="hand_free"/>
   <site name="tcp" size="0.003" rgba="1 0 0 0"/>
-  <geom name="palm" type="box" size="0.02 0.06 0.012" pos="0 0 -0.067" mass="0.4" rgba="0.25 0.25 0.3 1"/>
-  <geom name="wrist_link" type="cylinder" size="0.025 0.03" pos="0 0 -0.11" mass="0.1" rgba="0.3 0.3 0.35 1"/>
+  <geom name="palm" type="box" size="0.02 0.06 0.012" pos="0 0 -0.067" mass="0.4" \
+rgba="0.25 0.25 0.3 1"/>
+  <geom name="wrist_link" type="cylinder" size="0.025 0.03" pos="0 0 -0.11" mass="0.1" \
+rgba="0.3 0.3 0.35 1"/>
   <camera name="wrist" pos="0.035 0 -0.075" quat="0 1 0 0" fovy="75"/>
   <body name="finger_l" gravcomp="1">
     <joint name="finger_l" type="slide" axis="0 1 0" range="0 {fl}" damping="8" armature="0.01"/>
@@ -109,14 +113,17 @@ def build_mjcf(
     <geom friction="1 0.005 0.0001" solref="0.01 1"/>
   </default>
   <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1="0.62 0.6 0.56" rgb2="0.58 0.56 0.52" width="64" height="64"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.62 0.6 0.56" rgb2="0.58 0.56 0.52" \
+width="64" height="64"/>
     <material name="table" texture="grid" texrepeat="6 6"/>
   </asset>
   {robot.top}
   <worldbody>
-    <light name="sun" pos="0 0 1.5" dir="0 0 -1" directional="true" castshadow="false" diffuse="0.5 0.5 0.5"/>
+    <light name="sun" pos="0 0 1.5" dir="0 0 -1" directional="true" castshadow="false" \
+diffuse="0.5 0.5 0.5"/>
     <geom name="table" type="box" size="0.5 0.5 0.02" pos="0 0 -0.02" material="table"/>
-    <camera name="scene" pos="{_f(SCENE_CAM_POS)}" xyaxes="{look_at_xyaxes(SCENE_CAM_POS, SCENE_CAM_TARGET)}" fovy="50"/>
+    <camera name="scene" pos="{_f(SCENE_CAM_POS)}" \
+xyaxes="{look_at_xyaxes(SCENE_CAM_POS, SCENE_CAM_TARGET)}" fovy="50"/>
     {robot.body}
     {objects}
   </worldbody>
