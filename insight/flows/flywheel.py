@@ -38,6 +38,7 @@ from insight.flows.train import train_task
 from insight.orchestration.artifacts import (
     artifact_key,
     current_flow_run_id,
+    earlier_attempts_s,
     publish_ledger_artifact,
     publish_lineage_artifact,
 )
@@ -125,7 +126,7 @@ def flywheel(
         failure_aware: Rejected attempts at a gap feed its next proposal.
         eval_seed_offset: First held-out evaluation seed (default: the preset's).
     """
-    t0 = time.perf_counter()
+    t0 = time.perf_counter() - earlier_attempts_s()  # wall time over every attempt of this run
     st = open_store(store, flow_run_id=current_flow_run_id())
     cfg = load_skill(
         skill,

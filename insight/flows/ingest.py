@@ -37,6 +37,7 @@ from insight.orchestration.artifacts import (
     publish_lineage_artifact,
 )
 from insight.orchestration.options import task_options
+from insight.orchestration.progress import ProgressLog
 from insight.orchestration.task_runners import task_runner_scope
 from insight.schemas import SourceFile
 from insight.schemas.dataset import check_name
@@ -127,8 +128,10 @@ def ingest(
             for f in files
         ]
         tid = bar.add_task("decoding files", total=len(files)) if bar else None
+        progress = ProgressLog(log, "decoded files", len(files))
         for f, fut in zip(files, futures, strict=True):
             results.append(_manifest(f, fut, decode, prof, fps, task, st.root, version))
+            progress.advance()
             if bar is not None and tid is not None:
                 bar.advance(tid)
     report, keep = plan(dataset, prof, fps, files, results)

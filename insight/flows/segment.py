@@ -20,6 +20,7 @@ from insight.orchestration.artifacts import (
     publish_lineage_artifact,
 )
 from insight.orchestration.options import task_options
+from insight.orchestration.progress import ProgressLog
 from insight.orchestration.task_runners import task_runner_scope
 from insight.schemas import Primitive
 from insight.schemas.dataset import check_name
@@ -111,23 +112,24 @@ def segment(
     with task_runner_scope(runner):
         futures = [
             run.submit(
-                path,
-                ep.index,
-                episode_hash(ds, ep),
-                method,
-                cfg.prompt_version,
-                planning.primitives(ep.instruction),
-                cfg,
-                vlm_config,
-                str(st.root),
-                version,
+                source_path=path,
+                episode_index=ep.index,
+                episode_sha=episode_hash(ds, ep),
+                method=method,
+                prompt_version=cfg.prompt_version,
+                plan=planning.primitives(ep.instruction),
+                cfg=cfg,
+                vlm_config=vlm_config,
+                store_root=str(st.root),
+                version=version,
             )
             for ep in episodes
         ]
-        results = [
-            f.result().model_copy(update={"episode_index": ep.index})
-            for ep, f in zip(episodes, futures, strict=True)
-        ]
+        progress = ProgressLog(log, "segmented demos", len(episodes))
+        results = []
+        for ep, f in zip(episodes, futures, strict=True):
+            results.append(f.result().model_copy(update={"episode_index": ep.index}))
+            progress.advance()
     publish = task(name="publish-segments")(publish_segmented).with_options(
         **task_options(st.root, cache=False, retries=0)
     )

@@ -16,7 +16,14 @@ from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel
-from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.progress import (
+    BarColumn,
+    MofNCompleteColumn,
+    Progress,
+    TextColumn,
+    TimeElapsedColumn,
+    TimeRemainingColumn,
+)
 
 from insight.ingest.cache import FileManifest, cache_dir, decode_cached, decode_version
 from insight.ingest.errors import IngestError, IngestFailed
@@ -197,6 +204,7 @@ def progress_bar(enabled: bool) -> Iterator[Progress | None]:
         BarColumn(),
         MofNCompleteColumn(),
         TimeElapsedColumn(),
+        TimeRemainingColumn(),
         transient=False,
     ) as bar:
         yield bar

@@ -4,7 +4,8 @@ the UI shows each one's history) and a flow run's VLM ledger; and the current fl
 from __future__ import annotations
 
 from prefect.artifacts import create_table_artifact
-from prefect.context import get_run_context
+from prefect.client.orchestration import get_client
+from prefect.context import FlowRunContext, get_run_context
 from prefect.runtime import flow_run
 
 from insight.schemas import LineageRecord
@@ -19,6 +20,17 @@ def current_flow_run_id() -> str | None:
         return str(rid) if rid else None
     except Exception:  # noqa: BLE001 - outside Prefect there is no run id
         return None
+
+
+def earlier_attempts_s() -> float:
+    """Run time of this flow run's earlier attempts (a retried run), 0.0 on its first attempt or
+    outside Prefect: Prefect sums each finished attempt into `total_run_time`."""
+    ctx = FlowRunContext.get()
+    if ctx is None or ctx.flow_run is None or (ctx.flow_run.run_count or 1) <= 1:
+        return 0.0
+    with get_client(sync_client=True) as client:
+        run = client.read_flow_run(ctx.flow_run.id)
+    return run.total_run_time.total_seconds()
 
 
 def artifact_key(prefix: str, name: str) -> str:

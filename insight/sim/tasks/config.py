@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 from pydantic import (
     BaseModel,
     ConfigDict,
@@ -179,7 +180,9 @@ class TaskConfig(BaseModel):
             name=self.name, instruction=self.instruction, plan=[s.primitive() for s in self.plan]
         )
 
-    def workspace_limits(self, robot: SafetyLimits, home: Sequence[float]) -> SafetyLimits:
+    def workspace_limits(
+        self, robot: SafetyLimits, home: Sequence[float] | np.ndarray
+    ) -> SafetyLimits:
         """The robot's limits with the box narrowed to `workspace`, which must hold the robot's box
         and the home position."""
         if self.workspace is None:
