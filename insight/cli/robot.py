@@ -42,7 +42,7 @@ def _robot_errors(fn: Callable[..., Any]) -> Callable[..., Any]:
     return user_errors(wrapper)
 
 
-def _xarm_config(config: str, ip: str | None) -> XArmConfig:
+def _xarm_raw(config: str, ip: str | None) -> dict[str, Any]:
     raw = load_robot_config(config)
     if raw.get("type") != "xarm":
         raise ValueError(
@@ -50,7 +50,23 @@ def _xarm_config(config: str, ip: str | None) -> XArmConfig:
         )
     if ip:
         raw["ip"] = ip
+    return raw
+
+
+def _xarm_config(config: str, ip: str | None) -> XArmConfig:
+    raw = _xarm_raw(config, ip)
+    raw.pop("twin", None)
     return XArmConfig.parse(raw)
+
+
+def _open_xarm(config: str, ip: str | None, *, enable_motion: bool = True) -> XArmEnv:
+    """The arm the config names: a real controller, or the SDK twin (`twin:`), both `XArmEnv`."""
+    raw = _xarm_raw(config, ip)
+    if raw.get("twin"):
+        from insight.robots.xarm_twin import make_twin_env
+
+        return make_twin_env(raw, enable_motion=enable_motion)
+    return XArmEnv(XArmConfig.parse(raw), enable_motion=enable_motion)
 
 
 def run_check(env: XArmEnv, out_dir: Path) -> list[str]:
@@ -89,8 +105,7 @@ def check(
     ),
 ) -> None:
     """Print pose, limits and controller state; save a frame from each camera. Moves nothing."""
-    cfg = _xarm_config(config, ip)
-    with XArmEnv(cfg, enable_motion=False) as env:
+    with _open_xarm(config, ip, enable_motion=False) as env:
         for line in run_check(env, out):
             typer.echo(line)
 
@@ -119,7 +134,7 @@ def record(
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"{name}_{len(list(out.glob(f'{name}_*.mcap'))):04d}.mcap"
     max_frames = None if seconds is None else max(1, int(seconds * cfg.control_hz))
-    with XArmEnv(cfg) as env:
+    with _open_xarm(config, ip) as env:
         typer.echo(f"teach mode: guide the arm; Ctrl-C to finish -> {path}")
         with DemoRecorder(
             path,

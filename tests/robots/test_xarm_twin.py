@@ -3,6 +3,8 @@ injected fault stopping the arm through XArmEnv's own failsafe."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -142,3 +144,30 @@ def test_a_hand_guide_jump_is_not_a_fault_in_teach_mode():
         assert env.read_pose()[0][0] > 0.05
     finally:
         env.close()
+
+
+def test_cli_check_and_record_run_on_the_twin(tmp_path):
+    from mcap.reader import make_reader
+    from typer.testing import CliRunner
+
+    from insight.cli.main import app
+    from insight.robots.recorder import STATE_TOPIC
+
+    runner = CliRunner()
+    out = runner.invoke(app, ["robot", "check", "--config", "xarm-twin", "--out", str(tmp_path)])
+    assert out.exit_code == 0, out.output
+    assert "pose: x,y,z = [0.0, -50.0, 220.0] mm" in out.output and "TCP inside" in out.output
+    assert (tmp_path / "scene.png").is_file() and (tmp_path / "wrist.png").is_file()
+    args = ["robot", "record", "--task", "rehearse", "--seconds", "1", "--config", "xarm-twin"]
+    out = runner.invoke(app, [*args, "--out", str(tmp_path / "demos")])
+    assert out.exit_code == 0, out.output
+    [path] = (tmp_path / "demos").glob("*.mcap")
+    with open(path, "rb") as f:
+        states = [
+            json.loads(m.data)
+            for _, c, m in make_reader(f).iter_messages()
+            if c.topic == STATE_TOPIC
+        ]
+    assert len(states) == 20  # 1 s at 20 Hz
+    xs = [s["ee_position"][0] for s in states]
+    assert xs[-1] - xs[0] == pytest.approx(0.019, abs=0.004)  # the scripted hand: 20 mm/s in x
