@@ -85,11 +85,34 @@ def require_base(
     return ck, str(st.resolve(base or cfg.base_dataset_name)) if cfg.acquire else None
 
 
-@task(name="record-demos", task_run_name="record {episodes} {task_name} demos")
+@task(name="record-demos", task_run_name="record {episodes} {task_name} demos on {robot}")
 def record_task(
-    task_name: str, episodes: int, out: str, seed: int, version: str
+    task_name: str,
+    episodes: int,
+    out: str,
+    seed: int,
+    version: str,
+    robot: str = "sim",
+    width: int = 64,
+    height: int = 64,
 ) -> RecordingSummary:
-    return record_demos(task_name, episodes, Path(out), seed=seed)
+    return record_demos(
+        task_name, episodes, Path(out), seed=seed, robot=robot, width=width, height=height
+    )
+
+
+def demo_robot(cfg: SkillConfig) -> tuple[str, int, int]:
+    """(sim robot.type, camera width, height) the skill's robot preset records its demos with."""
+    from insight.robots.factory import camera_size, is_sim, load_robot_config
+
+    robot = load_robot_config(cfg.robot)
+    if not is_sim(robot):
+        raise ValueError(
+            f"skill {cfg.name!r} runs on robot {cfg.robot!r} (type {robot.get('type')!r}): "
+            "scripted demos need a sim robot; record demos on it with `insight robot record`"
+        )
+    width, height = camera_size(robot)
+    return str(robot["type"]), width, height
 
 
 @flow(name="bootstrap", log_prints=True)
@@ -121,15 +144,26 @@ def bootstrap(
             f"skill {skill!r} builds on {cfg.base_dataset_name!r}, "
             f"not on demos: {how_to_build(cfg)}"
         )
+    robot, width, height = demo_robot(cfg)
     work = Path(workdir or tempfile.mkdtemp(prefix="insight-bootstrap-"))
     record = record_task.with_options(**task_options(st.root))
     dirs = []
     for base_task in cfg.base_tasks:  # e.g. top and side bottle grasps: one demo set each
-        rec = record(base_task, demos, str(work / f"{base_task}-mcap"), 0, cache_version())
+        rec = record(
+            task_name=base_task,
+            episodes=demos,
+            out=str(work / f"{base_task}-mcap"),
+            seed=0,
+            version=cache_version(),
+            robot=robot,
+            width=width,
+            height=height,
+        )
         log.info(
-            "recorded %d %s demos (%d scripted failures dropped) in %s",
+            "recorded %d %s demos on %s (%d scripted failures dropped) in %s",
             rec.kept,
             base_task,
+            robot,
             rec.failed,
             rec.out,
         )

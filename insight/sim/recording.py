@@ -22,6 +22,7 @@ def record_demos(
     out: Path,
     *,
     seed: int = 0,
+    robot: str = "sim",
     width: int = 64,
     height: int = 64,
     max_attempts: int | None = None,
@@ -30,13 +31,18 @@ def record_demos(
     """Scripted rollouts (oracle solutions for acquisition tasks) from `seed` on; failures dropped,
     giving up after `max_attempts` rollouts (default 2x episodes).
 
-    Ground-truth primitive segments go to the `/insight/ground_truth` channel for scoring only.
+    `robot` is a sim `robot.type` (`sim` = `sim-gripper`, the floating gripper; `sim-panda`, the
+    Franka Panda arm); each file's metadata names it. Ground-truth primitive segments go to the
+    `/insight/ground_truth` channel for scoring only.
     """
+    from insight.robots.factory import SIM_TYPES
     from insight.robots.recorder import DemoRecorder
     from insight.sim.scripted import run_scripted
     from insight.sim.tasks.registry import make_env
 
-    env = make_env(task, width=width, height=height)
+    if robot not in SIM_TYPES:
+        raise ValueError(f"sim robot must be one of {', '.join(SIM_TYPES)}, got {robot!r}")
+    env = make_env(task, width=width, height=height, robot=SIM_TYPES[robot])
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     limit = max_attempts or 2 * episodes
@@ -45,7 +51,7 @@ def record_demos(
     try:
         while kept < episodes and kept + failed < limit:
             path = out / f"{env.task.name}_{s:05d}.mcap"
-            meta = {"task_name": env.task.name, "seed": s, "robot": "sim", "scripted": who}
+            meta = {"task_name": env.task.name, "seed": s, "robot": robot, "scripted": who}
             with DemoRecorder(
                 path, task=env.task.instruction, metadata=meta, control_hz=env.control_hz
             ) as rec:
