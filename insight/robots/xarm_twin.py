@@ -12,13 +12,17 @@ a commanded TCP pose towards the last target at that call's `speed` (rotation at
 the arm in the MuJoCo scene follows it.
 
 The arm is the Franka Panda of `robot.type: sim-panda` (`insight.sim.panda_env`: the tabletop
-scene, differential IK, servos and cameras reused as they are), not an xArm: no xArm model
-installs offline from a package pinned with this stack. `gym-xarm` 0.1.1 (Apache-2.0) ships an
-xArm7 MJCF with meshes (`gym_xarm/tasks/assets/xarm.xml`), but it requires `mujoco<3` (pip cannot
-resolve it beside mujoco 4.0) and its arm hangs from a mocap weld on link 7 with no joint
-actuators; robosuite's xArm is not in its 1.5.2 wheel's robots; `mujoco-menagerie` and
-`robot_descriptions` download at run time. So the twin has a 7-DoF arm where the paper's xArm has
-6: the twin checks the SDK path, units, limits and faults, not the xArm's reach or joint limits.
+scene, differential IK, servos and cameras reused as they are), not an xArm. Offline sources of an
+xArm model on PyPI, checked 2026-12-15: `gym-xarm` 0.1.1 (Apache-2.0) ships an xArm7 MJCF with
+meshes (`gym_xarm/tasks/assets/xarm.xml`) but requires `mujoco<3` (pip cannot resolve it beside
+mujoco 4.0) and hangs link 7 from a mocap weld, with no joint actuators; `robosuite` 1.5.2 (MIT,
+`mujoco>=3.3`) ships `robosuite/models/assets/robots/xarm7/robot.xml` (7 torque-driven joints,
+meshes under `xarm7/assets/`, gripper `grippers/xarm7_gripper.xml`), a 157 MB wheel pulling numba,
+mink, qpsolvers, pynput and `opencv-python` beside this stack's `opencv-python-headless`: not
+pinned, and an xArm7 arm in the scene (the sim's slide-finger gripper on its link 7, servos, IK
+through `insight.sim.panda_ik.DiffIK`) is not built yet. Either way an xArm7 is 7-DoF where the
+paper's xArm has 6: the twin checks the SDK path, units, limits and faults, not the xArm's reach
+or joint limits; `mujoco-menagerie` and `robot_descriptions` download at run time.
 Its base frame (the frame of `get_position`) is the scene's world frame, so policies trained in
 the sim see the states they were trained on.
 
