@@ -44,6 +44,9 @@ def record(
     episodes: int = typer.Option(50, "--episodes", min=1, help="Successful demos to write."),
     out: Path = typer.Option(..., "--out", help="Directory for the .mcap files."),
     seed: int = typer.Option(0, "--seed", help="First seed; episode i uses seed + i (+ retries)."),
+    robot: str = typer.Option(
+        "sim", "--robot", help="Sim robot.type: sim (= sim-gripper) or sim-panda (the arm)."
+    ),
     width: int = typer.Option(64, help="Camera width."),
     height: int = typer.Option(64, help="Camera height."),
     max_attempts: int | None = typer.Option(
@@ -71,6 +74,7 @@ def record(
             episodes,
             out,
             seed=seed,
+            robot=robot,
             width=width,
             height=height,
             max_attempts=max_attempts,
