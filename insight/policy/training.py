@@ -327,9 +327,7 @@ def _resolve_dataset(store: Store, dataset: str | Path) -> tuple[Path, list[Data
     path = Path(dataset)
     if (path / "meta" / "info.json").is_file():
         return path.resolve(), [], _safe_name(path.name)
-    rec = store.lineage(str(dataset))
-    if rec.kind != "dataset":
-        raise ValueError(f"{rec.ref} is a {rec.kind}, not a dataset")
+    rec = store.require(str(dataset), "dataset")
     return store.path(rec.ref), [rec.ref], rec.ref.name
 
 
@@ -337,10 +335,7 @@ def resolve_checkpoint(store: Store, ckpt: str | Path) -> Path:
     """A checkpoint ref or dir -> its LeRobot `pretrained_model` dir."""
     path = Path(ckpt)
     if not path.exists():
-        rec = store.lineage(str(ckpt))
-        if rec.kind != "checkpoint":
-            raise ValueError(f"{rec.ref} is a {rec.kind}, not a checkpoint")
-        path = store.path(rec.ref)
+        path = store.path(store.require(str(ckpt), "checkpoint").ref)
     model = path / build.PRETRAINED_DIR if (path / build.PRETRAINED_DIR).is_dir() else path
     if not (model / "config.json").is_file():
         raise FileNotFoundError(f"no policy checkpoint (config.json) under {path}")
