@@ -85,7 +85,8 @@ def completion_checks(
 @lru_cache(maxsize=4)
 def _env(task: str, robot: str) -> RobotEnv:
     """The skill's robot: the sim builds the task's scene; a real robot's scene is physical."""
-    from insight.robots.factory import builds_scene, load_robot_config, make_robot
+    from insight.robot_factory import make_robot
+    from insight.robots.config import builds_scene, load_robot_config
 
     cfg = load_robot_config(robot)
     return make_robot(cfg, task=task) if builds_scene(cfg) else make_robot(cfg)

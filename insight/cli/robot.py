@@ -13,7 +13,7 @@ import typer
 
 from insight.cli.common import user_errors
 from insight.robots.cameras import CameraError
-from insight.robots.factory import load_robot_config
+from insight.robots.config import load_robot_config
 from insight.robots.recorder import DemoRecorder
 from insight.robots.teach import record_teach_demo
 from insight.robots.xarm import SafetyError, XArmConfig, XArmEnv, XArmError
@@ -63,7 +63,7 @@ def _open_xarm(config: str, ip: str | None, *, enable_motion: bool = True) -> XA
     """The arm the config names: a real controller, or the SDK twin (`twin:`), both `XArmEnv`."""
     raw = _xarm_raw(config, ip)
     if raw.get("twin"):
-        from insight.robots.xarm_twin import make_twin_env
+        from insight.sim.xarm_twin import make_twin_env
 
         return make_twin_env(raw, enable_motion=enable_motion)
     return XArmEnv(XArmConfig.parse(raw), enable_motion=enable_motion)

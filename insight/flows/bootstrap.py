@@ -103,7 +103,7 @@ def record_task(
 
 def demo_robot(cfg: SkillConfig) -> tuple[str, int, int]:
     """(sim robot.type, camera width, height) the skill's robot preset records its demos with."""
-    from insight.robots.factory import camera_size, is_sim, load_robot_config
+    from insight.robots.config import camera_size, is_sim, load_robot_config
 
     robot = load_robot_config(cfg.robot)
     if not is_sim(robot):

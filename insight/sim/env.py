@@ -124,7 +124,7 @@ class SimEnv:
     def drive_period(self, pos: np.ndarray, quat: np.ndarray, gripper: float) -> None:
         """One control period of physics towards an absolute TCP pose (clipped into the box) and
         gripper closure in [0, 1], without rendering and without `clip_action`: for a controller
-        simulated on top of the scene (the xArm SDK twin, `insight.robots.xarm_twin`), which
+        simulated on top of the scene (the xArm SDK twin, `insight.sim.xarm_twin`), which
         applies its own speed limits and whose commands come through `XArmEnv`'s clip."""
         lo, hi = self.limits.box_min, self.limits.box_max
         self._target_pos = np.clip(np.asarray(pos, dtype=np.float64), lo, hi)

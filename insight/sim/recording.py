@@ -35,7 +35,7 @@ def record_demos(
     Franka Panda arm); each file's metadata names it. Ground-truth primitive segments go to the
     `/insight/ground_truth` channel for scoring only.
     """
-    from insight.robots.factory import SIM_TYPES
+    from insight.robots.config import SIM_TYPES
     from insight.robots.recorder import DemoRecorder
     from insight.sim.scripted import run_scripted
     from insight.sim.tasks.registry import make_env

@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from insight.acquisition.evaluate import ORACLE
-from insight.robots.factory import load_robot_config
+from insight.robots.config import load_robot_config
 from insight.storage import StoreError
 from tests.acquisition.conftest import skill_file, vlm_file
 
@@ -73,7 +73,7 @@ def test_short_flywheel_through_xarm_env_is_judged_by_the_oracle(
 ):
     from insight.acquisition import runtime
     from insight.flows.flywheel import flywheel
-    from insight.robots.xarm_twin import TwinXArmEnv
+    from insight.sim.xarm_twin import TwinXArmEnv
 
     robot = _twin_robot(tmp_path, "twin-flywheel")
     skill = skill_file(

@@ -8,7 +8,7 @@ from typer.testing import CliRunner
 
 from insight.cli.main import app
 from insight.config import load_preset
-from insight.robots.factory import make_robot
+from insight.robot_factory import make_robot
 from insight.robots.operator import AutoOperator, CliOperator, Operator
 from insight.robots.xarm import XArmConfig, XArmEnv
 from insight.schemas import OracleVerdict

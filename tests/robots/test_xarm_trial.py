@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from insight.acquisition.trial import run_trial
-from insight.robots.factory import make_robot
+from insight.robot_factory import make_robot
 from insight.schemas import GapProposal, OracleVerdict, Plan
 
 

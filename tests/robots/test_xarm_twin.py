@@ -8,11 +8,12 @@ import json
 import numpy as np
 import pytest
 
+from insight.robot_factory import make_robot
 from insight.robots.base import GroundingSource, world_of
 from insight.robots.cameras import CameraError
-from insight.robots.factory import load_robot_config, make_robot
+from insight.robots.config import load_robot_config
 from insight.robots.xarm import SafetyError, XArmConfig, XArmError
-from insight.robots.xarm_twin import Fault, TwinXArmEnv, XArmTwin
+from insight.sim.xarm_twin import Fault, TwinXArmEnv, XArmTwin
 
 MOVE = np.array([0.004, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], dtype=np.float32)
 

@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
+from insight.robot_factory import make_robot
 from insight.robots.base import GroundingSource, HomeBlocked, RobotEnv
-from insight.robots.factory import make_robot
 from insight.sim import geometry as geo
 from insight.sim import make_env
 from insight.sim.panda_env import PandaEnv

@@ -1,4 +1,6 @@
-"""`make_robot(config)`: the one place that turns `robot.type` into a `RobotEnv`."""
+"""Robot configs: the `robot.type` names, camera presets, and reading a robot preset.
+
+Building a robot from one is `insight.robot_factory.make_robot` (above robots and sim)."""
 
 from __future__ import annotations
 
@@ -7,7 +9,6 @@ from pathlib import Path
 from typing import Any
 
 from insight.config import load_preset, load_yaml
-from insight.robots.base import RobotEnv
 
 # sim: the floating mocap gripper (what shipped checkpoints and the README figures used), also
 # named sim-gripper; sim-panda: the Franka Panda arm in the same scene (insight/sim/panda_env.py).
@@ -57,30 +58,3 @@ def load_robot_config(name_or_path: str | Path) -> dict[str, Any]:
             raise FileNotFoundError(f"robot config {p} does not exist")
         return load_yaml(p)
     return load_preset("robot", str(name_or_path))
-
-
-def make_robot(config: Mapping[str, Any] | str, **backend_kwargs: Any) -> RobotEnv:
-    """Build the robot named by `config["type"]` (a mapping, preset name or YAML path).
-
-    `backend_kwargs` go to the backend constructor (for the xarm backend: `api_factory`,
-    `camera_factory`, `clock`, `sleep`, `enable_motion`; see `XArmEnv`; with `twin:` set,
-    `task` and `enable_motion`, see `insight.robots.xarm_twin`).
-    """
-    cfg = dict(load_robot_config(config) if isinstance(config, str) else config)
-    kind = cfg.get("type")
-    if kind == "xarm" and cfg.get("twin"):  # the SDK twin: XArmEnv on a simulated controller
-        from insight.robots.xarm_twin import make_twin_env
-
-        return make_twin_env(cfg, **backend_kwargs)
-    if kind == "xarm":
-        from insight.robots.xarm import XArmEnv
-
-        return XArmEnv(cfg, **backend_kwargs)
-    if kind in SIM_TYPES:
-        from insight.sim import make_env  # written by the sim stage; imported only when used
-
-        width, height = camera_size(cfg)
-        for k in ("type", "camera", "width", "height"):
-            cfg.pop(k, None)
-        return make_env(**cfg, width=width, height=height, robot=SIM_TYPES[kind], **backend_kwargs)
-    raise ValueError(f"robot.type must be one of {', '.join(ROBOT_TYPES)}, got {kind!r}")

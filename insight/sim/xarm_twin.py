@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import cv2
 import numpy as np
@@ -63,9 +63,10 @@ from insight.robots.xarm import (
     XArmConfig,
     XArmEnv,
 )
-
-if TYPE_CHECKING:
-    from insight.sim.env import SimEnv
+from insight.sim import geometry as geo
+from insight.sim.env import SimEnv
+from insight.sim.scene import FINGER_TRAVEL
+from insight.sim.tasks.registry import make_env
 
 ROT_DEG_S = 180.0  # the controller's orientation rate along an online trajectory (twin's choice)
 GRIPPER_WAIT_S = 3.0  # a blocking gripper move returns once the fingers stop, at most this late
@@ -129,8 +130,6 @@ class XArmTwin:
         *,
         task: str | None = None,
     ) -> None:
-        from insight.sim.tasks.registry import make_env
-
         self.config = config
         self.twin_config = twin or TwinConfig()
         self._sources: dict[Any, str] = {}
@@ -202,7 +201,7 @@ class XArmTwin:
         grip = self.sim.gripper_state()
         self.sim.reset(seed)
         self.sim._set_hand_pose(pos, quat)  # the SimEnv subclass hook (reset only)
-        self.sim._set_fingers((1.0 - grip) * _finger_travel())
+        self.sim._set_fingers((1.0 - grip) * FINGER_TRAVEL)
         import mujoco
 
         mujoco.mj_forward(self.sim.model, self.sim.data)
@@ -240,12 +239,6 @@ class XArmTwin:
         elif fault.kind == "pose_jump":
             api._pose_offset_mm = np.asarray(fault.jump_mm, float)
         api.fired.append(fault)
-
-
-def _finger_travel() -> float:
-    from insight.sim.scene import FINGER_TRAVEL
-
-    return FINGER_TRAVEL
 
 
 class XArmTwinAPI:
@@ -286,8 +279,6 @@ class XArmTwinAPI:
         self.target_pos, self.target_quat = pos.copy(), quat.copy()
 
     def _tick(self, dt: float) -> None:
-        from insight.sim import geometry as geo
-
         moving = (
             self.enabled
             and self.error_code == 0
@@ -391,8 +382,6 @@ class XArmTwinAPI:
         code = self._enter("get_position")
         if code:
             return code, "xArm is not connect"
-        from insight.sim import geometry as geo
-
         if self._pose_nan:
             return 0, [math.nan] * 6
         pos, quat = self._twin.tcp_pose()
@@ -433,8 +422,6 @@ class XArmTwinAPI:
             return CODE_STATE_NOT_READY
         if self.mode not in (0, MODE_ONLINE_CARTESIAN):
             return 0  # the SDK only logs a wrong mode; the controller does not move
-        from insight.sim import geometry as geo
-
         _, now = self.get_position(is_radian=is_radian)
         self.calls.pop()  # that read was the twin's own, not the caller's
         cur = np.asarray(now, float)
