@@ -10,7 +10,7 @@ import typer
 from pydantic import ValidationError
 
 from insight.config import first_error
-from insight.storage import Store, open_store
+from insight.storage import Store, StoreError, open_store
 
 StoreOpt = Annotated[
     Path | None,
@@ -29,7 +29,6 @@ def get_store(store: Path | None) -> Store:
 
 def user_errors(fn):
     """Turn expected errors into `error: ...` on stderr and exit code 2 (no traceback)."""
-    from insight.storage import StoreError
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):

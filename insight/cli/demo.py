@@ -7,6 +7,8 @@ from rich.console import Console
 from rich.table import Table
 
 from insight.cli.common import StoreOpt, user_errors
+from insight.robots.operator import make_operator
+from insight.storage import open_store
 
 console = Console()
 
@@ -21,8 +23,7 @@ PAPER = {  # figures reported in the paper, for context next to what this run me
 
 
 def show_summary(summary, store_root) -> None:
-    from insight.acquisition.report import pct
-    from insight.storage import open_store
+    from insight.acquisition.report import pct  # heavy: matplotlib (~1 s), only after a run
 
     table = Table(
         "metric", "this run", title=f"flywheel: {summary.skill} (VLM preset {summary.vlm})"
@@ -97,13 +98,13 @@ def flywheel(
     store: StoreOpt = None,
 ) -> None:
     """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
+    # heavy: Prefect (~1-2 s), the flows' stacks and insight.vlm (~50 ms); `insight --help` needs
+    # none of them
     from insight.acquisition.skill import load_skill
     from insight.flows.bootstrap import require_base
     from insight.flows.flywheel import flywheel as flywheel_flow
     from insight.orchestration.server import prefect_api
     from insight.orchestration.task_runners import load_runner
-    from insight.robots.operator import make_operator
-    from insight.storage import open_store
     from insight.vlm.config import load_vlm_preset
 
     cfg = load_skill(skill, vlm=vlm)  # inputs checked before Prefect starts
@@ -149,11 +150,11 @@ def demo(
 ) -> None:
     """Run the flywheel for a skill from its shipped base (or one built here), and print \
 the report."""
+    # heavy: Prefect (~1-2 s), the flows' stacks and insight.vlm (~50 ms), not for `insight --help`
     from insight.acquisition.skill import load_skill
     from insight.flows.bootstrap import shipped_base
     from insight.flows.demo import demo as demo_flow
     from insight.orchestration.server import prefect_api
-    from insight.storage import open_store
 
     load_skill(skill)  # before Prefect starts
     st = open_store(store)

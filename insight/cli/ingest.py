@@ -11,7 +11,9 @@ from rich.table import Table
 
 from insight.cli.common import StoreOpt, get_store, user_errors
 from insight.ingest.errors import IngestFailed
-from insight.ingest.pipeline import IngestReport
+from insight.ingest.pipeline import IngestReport, collect_inputs, ingest_files
+from insight.ingest.profile import load_profile
+from insight.schemas.dataset import check_name
 
 console = Console(stderr=True)
 
@@ -50,10 +52,6 @@ def ingest(
     store: StoreOpt = None,
 ) -> None:
     """Ingest teleop MCAP recordings into a versioned LeRobot v3 dataset; bad files are skipped."""
-    from insight.ingest.pipeline import collect_inputs
-    from insight.ingest.profile import load_profile
-    from insight.schemas.dataset import check_name
-
     check_name(dataset)  # fail fast on a bad name, profile or input before starting Prefect
     load_profile(profile)
     collect_inputs(inputs)
@@ -62,8 +60,6 @@ def ingest(
     root = st.root
     try:
         if not prefect:
-            from insight.ingest.pipeline import ingest_files
-
             report = ingest_files(
                 inputs,
                 dataset,
@@ -74,7 +70,7 @@ def ingest(
                 task=task,
                 show_progress=True,
             )
-        else:
+        else:  # heavy: Prefect (~1-2 s), only with --prefect
             from insight.flows.ingest import ingest as ingest_flow
             from insight.orchestration.server import prefect_api
 

@@ -7,14 +7,17 @@ from typing import Annotated
 
 import typer
 
+from insight import __version__
 from insight.cli import demo as demo_cli
 from insight.cli import sim as sim_cli
 from insight.cli import store as store_cli
 from insight.cli import train as train_cli
 from insight.cli.ingest import ingest
+from insight.cli.quiet import silence_third_party
 from insight.cli.robot import app as robot_app
 from insight.cli.segment import segment
 from insight.cli.up import up
+from insight.config import prepend_config_dirs
 
 app = typer.Typer(
     name="insight",
@@ -26,8 +29,6 @@ app = typer.Typer(
 
 def _version(value: bool) -> None:
     if value:
-        from insight import __version__
-
         typer.echo(f"insight {__version__}")
         raise typer.Exit()
 
@@ -60,12 +61,8 @@ def options(
 ) -> None:
     """InSight: self-guided skill acquisition via steerable VLAs."""
     if not verbose:
-        from insight.cli.quiet import silence_third_party
-
         silence_third_party()
     if config_dir:
-        from insight.config import prepend_config_dirs
-
         prepend_config_dirs(config_dir)
 
 

@@ -25,7 +25,7 @@ def silence_third_party() -> None:
     warnings.filterwarnings("ignore", message="Cannot enable progress bars", category=UserWarning)
     for name in ("", "lerobot.configs.policies"):
         logging.getLogger(name).addFilter(_DropNoise())
-    try:
+    try:  # heavy: av (~150 ms), not needed by `insight sim tasks` and the like
         import av.logging
     except ImportError:  # no video stack installed: nothing to quiet
         return

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Annotated, cast
 import typer
 
 from insight.cli.common import StoreOpt, get_store, user_errors
+from insight.schemas.dataset import check_name
 
 if TYPE_CHECKING:
     from insight.schemas import DatasetRef
@@ -37,8 +38,7 @@ def segment(
     store: StoreOpt = None,
 ) -> None:
     """Segment every demo into primitive episodes (task = primitive label, + progress)."""
-    from insight.orchestration.server import prefect_api
-    from insight.schemas.dataset import check_name
+    # heavy: segmentation loads LeRobot and torch (several s), insight.vlm ~50 ms; not for --help
     from insight.segmentation import load_config, segment_dataset
     from insight.vlm import VLMError, load_vlm_preset, make_vlm
 
@@ -51,8 +51,9 @@ def segment(
     st.resolve(source)
     ref: str | DatasetRef
     try:
-        if prefect:
+        if prefect:  # heavy: Prefect (~1-2 s), only with --prefect
             from insight.flows.segment import segment as segment_flow
+            from insight.orchestration.server import prefect_api
 
             with prefect_api():
                 ref = segment_flow(

@@ -11,6 +11,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from insight.cli.common import user_errors
+from insight.config import CONFIG_ROOT
 
 app = typer.Typer(
     help="MuJoCo simulation: tasks, scripted demo recording, rollout playback.",
@@ -23,7 +24,7 @@ console = Console()
 @user_errors
 def tasks() -> None:
     """List the sim tasks on the config search path with their plans and where each comes from."""
-    from insight.config import CONFIG_ROOT
+    # heavy: MuJoCo (~200 ms, the task schema checks object builders), not for `insight --help`
     from insight.sim.tasks.registry import load_task_config, task_files
 
     table = Table("task", "kind", "instruction", "plan")
@@ -58,7 +59,7 @@ def record(
 ) -> None:
     """Record scripted demos (oracle rollouts for acquisition tasks) as one MCAP each; failures are
     dropped."""
-    from insight.sim.recording import record_demos
+    from insight.sim.recording import record_demos  # heavy: MuJoCo, renderer, MCAP writer (~0.5 s)
 
     columns = (
         TextColumn("[bold]{task.description}"),
@@ -96,6 +97,7 @@ def play(
     size: int = typer.Option(160, help="Camera resolution for the video (square)."),
 ) -> None:
     """Render one scripted rollout (scene and wrist camera side by side)."""
+    # heavy: MuJoCo and the renderer (~0.5 s); the sim commands each import their own part
     from insight.sim.scripted import run_scripted
     from insight.sim.tasks.registry import make_env
     from insight.sim.video import write_rollout

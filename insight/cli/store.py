@@ -12,6 +12,9 @@ from rich.table import Table
 from rich.tree import Tree
 
 from insight.cli.common import StoreOpt, get_store, user_errors
+from insight.ingest.cache import prune_cache
+from insight.storage.bundle import export_bundle, import_bundle
+from insight.storage.export import export_dataset
 from insight.storage.store import KINDS
 
 app = typer.Typer(
@@ -58,8 +61,6 @@ def show(ref: str = typer.Argument(..., help="NAME or NAME@vN"), store: StoreOpt
 def gc(store: StoreOpt = None) -> None:
     """Remove staging left by crashed writers, uncatalogued version dirs and broken ingest \
 cache entries."""
-    from insight.ingest.cache import prune_cache
-
     st = get_store(store)
     removed = st.gc() + prune_cache(st.root)
     console.print(f"removed {len(removed)} item(s)")
@@ -76,8 +77,6 @@ def bundle(
 ) -> None:
     """Copy versions with their lineage records into a folder (e.g. a base policy and its \
 dataset, to ship)."""
-    from insight.storage.bundle import export_bundle
-
     done = export_bundle(get_store(store), refs, out)
     console.print(f"bundled {', '.join(map(str, done))} into {out}")
 
@@ -90,8 +89,6 @@ def import_(
 ) -> None:
     """Adopt a bundle's versions under their own NAME@vN, lineage unchanged (present and \
 identical: kept)."""
-    from insight.storage.bundle import import_bundle
-
     done = import_bundle(get_store(store), path)
     console.print(f"imported {', '.join(map(str, done))}")
 
@@ -107,8 +104,6 @@ def export(
 ) -> None:
     """Write a dataset version as a standalone LeRobot dataset (card included), loadable with
     LeRobotDataset(REPO_ID, root=OUT) and ready for its push_to_hub; the store is not changed."""
-    from insight.storage.export import export_dataset
-
     done = export_dataset(get_store(store), ref, repo_id, out, tags=tag or [])
     console.print(f"exported {done} as {repo_id} into {out}")
     console.print(

@@ -8,6 +8,8 @@ from typing import Annotated
 import typer
 
 from insight.cli.common import StoreOpt, get_store, user_errors
+from insight.policy.presets import load_policy_preset, policy_presets
+from insight.schemas.dataset import check_name
 
 
 @user_errors
@@ -40,8 +42,6 @@ def train(
     store: StoreOpt = None,
 ) -> None:
     """Train a primitive-conditioned policy with a progress head; publish it as a checkpoint."""
-    from insight.policy.presets import load_policy_preset, policy_presets
-
     if list_:
         for p in policy_presets():
             needs = f" [needs {', '.join(p.needs)}]" if p.needs else ""
@@ -51,11 +51,9 @@ def train(
         raise ValueError("missing DATASET (NAME@vN of a segmented dataset); see --help")
     load_policy_preset(preset)  # unknown names fail here, with a suggestion (before Prefect starts)
     if out is not None:
-        from insight.schemas.dataset import check_name
-
         check_name(out)
     st = get_store(store)
-    if prefect:
+    if prefect:  # heavy: Prefect (~1-2 s), only with --prefect
         from insight.flows.train import train_flow
         from insight.orchestration.server import prefect_api
 
@@ -72,7 +70,7 @@ def train(
                 store=str(st.root),
             )
         rec = st.lineage(ref)
-    else:
+    else:  # heavy: torch and LeRobot's training stack (several s), not for --help or --list
         from insight.policy.training import train as run_train
 
         def report(status) -> None:
@@ -110,6 +108,7 @@ def run_plan(
 ) -> None:
     """Execute a task's primitive plan with a trained policy on the sim; print per-primitive
     outcomes."""
+    # heavy: torch, LeRobot and MuJoCo (several s), not for `insight --help`
     from insight.acquisition.task_plan import run_task_plan
     from insight.policy.runner import load_policy
     from insight.policy.training import resolve_checkpoint

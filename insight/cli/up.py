@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import typer
 
-from insight.orchestration.server import run_server
-
 
 def up(
     port: int = typer.Option(4200, help="Port for the Prefect API and UI."),
@@ -29,6 +27,9 @@ def up(
     Schedules and pauses set in the UI are kept across restarts (insight.flows.schedules)."""
     if auth_string is not None and ":" not in auth_string:
         raise typer.BadParameter("expected USER:PASSWORD", param_hint="--auth-string")
+    # heavy: Prefect (~1-2 s), only for `insight up`; at top it loaded Prefect for `insight --help`
+    from insight.orchestration.server import run_server
+
     run_server(
         port, serve=serve, pause_on_exit=pause_on_exit, auth_string=auth_string, echo=typer.echo
     )
