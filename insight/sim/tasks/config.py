@@ -27,20 +27,10 @@ from insight.config import PresetError, first_error, load_yaml
 from insight.robots.safety import SafetyLimits
 from insight.schemas import HOME_STEP, GripperEvent, MotionTag, PrimitiveSpec, TaskSpec
 from insight.sim.objects import BUILDERS
-
-
-def split_call(spec: Any, library: dict, what: str) -> tuple[str, Any]:
-    """`{name: params}` -> (name, params), checking the name is in `library`."""
-    if not isinstance(spec, dict) or len(spec) != 1:
-        raise ValueError(f"{what} must be a single-key mapping {{name: {{params}}}}, got {spec!r}")
-    ((name, params),) = spec.items()
-    if name not in library:
-        raise ValueError(f"unknown {what} {name!r} (known: {', '.join(sorted(library))})")
-    if params is None:
-        params = {}
-    if not isinstance(params, (dict, list)):
-        raise ValueError(f"{what} {name!r} parameters must be a mapping, got {params!r}")
-    return name, params
+from insight.sim.tasks.calls import split_call
+from insight.sim.tasks.gaps import GAPS
+from insight.sim.tasks.predicates import check_predicate
+from insight.sim.tasks.scripts import SCRIPTS
 
 
 class Placement(BaseModel):
@@ -93,10 +83,6 @@ class StepConfig(BaseModel):
 
     @model_validator(mode="after")
     def _libraries(self) -> StepConfig:
-        from insight.sim.tasks.gaps import GAPS
-        from insight.sim.tasks.predicates import check_predicate
-        from insight.sim.tasks.scripts import SCRIPTS
-
         if self.label == HOME_STEP:  # the robot's own homing routine runs it, in demos and trials
             if self.script is not None or self.gap is not None:
                 raise ValueError(
@@ -170,8 +156,6 @@ class TaskConfig(BaseModel):
     @field_validator("success")
     @classmethod
     def _success(cls, v: dict) -> dict:
-        from insight.sim.tasks.predicates import check_predicate
-
         check_predicate(v)
         return v
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from insight.schemas import Axis, GapMotion
 from insight.sim import geometry as geo
-from insight.sim.tasks.config import split_call
+from insight.sim.tasks.calls import split_call
 
 _ROT_INDEX = {"drx": 0, "dry": 1, "drz": 2}
 

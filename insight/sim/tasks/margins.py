@@ -22,7 +22,7 @@ import numpy as np
 from insight.sim import geometry as geo
 from insight.sim.scene import HOME_POS, HOME_QUAT
 from insight.sim.tasks import predicates as P
-from insight.sim.tasks.config import split_call
+from insight.sim.tasks.calls import split_call
 
 IDEAL = 3.0
 CLOSURE = 0.1

@@ -13,7 +13,7 @@ import numpy as np
 
 from insight.sim import geometry as geo
 from insight.sim.scene import HOME_POS, HOME_QUAT
-from insight.sim.tasks.config import split_call
+from insight.sim.tasks.calls import split_call
 
 
 def near(env, site: str, offset=(0.0, 0.0, 0.0), tol: float = 0.01) -> bool:

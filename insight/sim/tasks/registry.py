@@ -10,6 +10,8 @@ from pathlib import Path
 
 from insight.config import PresetError, list_presets, preset_files, preset_path
 from insight.schemas import TaskSpec
+from insight.sim.env import SimEnv
+from insight.sim.panda_env import PandaEnv
 from insight.sim.tasks.config import TaskConfig, load_task_file
 
 KIND = "tasks"
@@ -87,13 +89,9 @@ def make_env(
 
     opts go to SimEnv: width, height, cameras, limits, control_hz.
     """
-    from insight.sim.env import SimEnv
-
     if task_name is not None and task is not None and str(task_name) != str(task):
         raise ValueError(f"make_env got two tasks: {task_name!r} and task={task!r}")
     if robot not in SIM_ROBOTS:
         raise ValueError(f"sim robot must be one of {', '.join(SIM_ROBOTS)}, got {robot!r}")
-    cls = SimEnv
-    if robot == "panda":
-        from insight.sim.panda_env import PandaEnv as cls  # noqa: N813
+    cls = PandaEnv if robot == "panda" else SimEnv
     return cls(load_task_config(task_name or task or DEFAULT_TASK), **opts)
