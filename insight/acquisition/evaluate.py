@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pydantic import BaseModel, Field
 
 from insight.acquisition.trial import KnownRunner, TrialResult, run_trial
+from insight.errors import RobotFault
 from insight.robots.base import GroundingSource, Observation, RobotEnv, world_of
 from insight.robots.operator import Operator
 
@@ -100,6 +101,8 @@ def evaluate(
             unknown_on_policy=unknown_on_policy,
         )
         r = out.result
+        if r.halted:  # later episodes could not run: no score rather than a wrong one
+            raise RobotFault(f"evaluation of {task} stopped at seed {seed}: {r.error}")
         if operator is not None and r.verdict is not None:
             if (override := operator.override_verdict(r.verdict)) is not None:
                 r = r.model_copy(update={"verdict": override, "operator_override": True})

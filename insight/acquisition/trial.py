@@ -19,6 +19,7 @@ from pydantic import BaseModel, Field
 
 from insight.acquisition.controller import ControllerConfig, GapOutcome, execute_gap
 from insight.acquisition.episode import PrimitiveEpisode
+from insight.errors import RobotFault
 from insight.robots.base import Observation, RobotEnv, world_of
 from insight.robots.safety import SafetyLimits
 from insight.schemas import HOME_STEP, GapAttempt, GapProposal, OracleVerdict, Plan
@@ -74,6 +75,7 @@ class TrialResult(BaseModel):
         None  # sim only: the task predicate after the last step, before the retreat
     )
     error: str | None = None
+    halted: bool = False  # the error is a RobotFault: the robot stopped, nothing more can run
     vlm_s: float = 0.0
     exec_s: float = 0.0
 
@@ -231,6 +233,7 @@ def run_trial(
             vlm_s += time.perf_counter() - t
     except Exception as e:  # noqa: BLE001 - a failed trial is data (kept with its cause), not a crash
         result.error = f"{type(e).__name__}: {e}"
+        result.halted = isinstance(e, RobotFault)
         out.gap_episodes.clear()
     result.vlm_s, result.exec_s = vlm_s, exec_s
     return out

@@ -40,8 +40,13 @@ class TrialSchedule:
     def enough(self) -> bool:
         return self.accepted >= self.target
 
+    @property
+    def halted(self) -> bool:
+        """A trial ended in a robot fault: the run stops (its settled trials stay)."""
+        return any(r.halted for r in self.results)
+
     def more(self) -> bool:
-        return self.next_index < self.max_trials and not self.enough()
+        return self.next_index < self.max_trials and not self.enough() and not self.halted
 
     def next_wave(
         self,

@@ -273,10 +273,11 @@ def acquire(
                 else [None] * len(wave)
             )
             for (k, seed), fut in zip(wave, futures, strict=True):
-                if sched.enough():
+                if sched.enough() or sched.halted:
                     if fut is not None:
                         fut.wait()  # let it finish staging, so the discard below removes it
-                    log.info("trial %d (seed %d) ran past the target; discarded", k, seed)
+                    why = "the robot faulted" if sched.halted else "it ran past the target"
+                    log.info("trial %d (seed %d) discarded: %s", k, seed, why)
                     continue
                 r = _settled(run, fut, seed, shown, common, person, buf)
                 sched.add(r)
@@ -289,6 +290,13 @@ def acquire(
                     "" if r.accepted else f" ({r.failure_cause()})",
                     sched.progress(time.perf_counter() - t0),
                 )
+    if sched.halted:
+        log.error(
+            "acquisition stopped after %d trials: the robot faulted (%s); clear the fault and "
+            "run again (settled trials are kept)",
+            len(sched.results),
+            sched.results[-1].error,
+        )
     buf.discard_staged()  # trials that ran past the target
     results = sched.results
     accepted = sorted(r.seed for r in results if r.accepted)

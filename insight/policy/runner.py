@@ -14,6 +14,7 @@ import torch
 from lerobot.policies.factory import make_pre_post_processors
 from pydantic import BaseModel
 
+from insight.errors import RobotFault
 from insight.policy import build
 from insight.policy.data import ACTION_DIM, resize_images
 from insight.robots.base import Observation, RobotEnv
@@ -179,6 +180,8 @@ def run_primitive(
             if completion_check is not None and completion_check(label, obs):
                 ended = "completion_check"
                 break
+    except RobotFault:  # the robot stopped: not this primitive's outcome, the run's end
+        raise
     except Exception as e:  # noqa: BLE001 - a failed primitive is an outcome, not a crash
         ended, error = "error", f"{type(e).__name__}: {e}"
     outcome = PrimitiveOutcome(

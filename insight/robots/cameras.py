@@ -15,8 +15,10 @@ import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict
 
+from insight.errors import RobotFault
 
-class CameraError(RuntimeError):
+
+class CameraError(RobotFault):
     """A camera could not be opened or stopped delivering frames."""
 
 

@@ -23,6 +23,7 @@ import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from insight.errors import RobotFault
 from insight.robots.base import CAMERAS, HomeBlocked, Observation, StepResult
 from insight.robots.cameras import Camera, CameraConfig, CaptureFactory, open_cameras
 from insight.robots.safety import SafetyLimits, clip_action
@@ -74,7 +75,7 @@ API_CODES: dict[int, str] = {
 }
 
 
-class XArmError(RuntimeError):
+class XArmError(RobotFault):
     """An SDK call returned a non-zero code (or the arm could not be reached)."""
 
     def __init__(self, call: str, code: int, detail: str = "") -> None:
@@ -85,7 +86,7 @@ class XArmError(RuntimeError):
         )
 
 
-class SafetyError(RuntimeError):
+class SafetyError(RobotFault):
     """The arm is somewhere the safety limits do not allow commanding from."""
 
 

@@ -87,3 +87,12 @@ def test_settle_keeps_the_oracle_unless_the_operator_overrides_and_records_it(tm
         (tmp_path / "staged" / "seed-0000007" / "trial.json").read_text()
     )
     assert staged.operator_override and not staged.accepted
+
+
+def test_a_robot_fault_ends_the_schedule():
+    s = TrialSchedule(max_trials=10, target=5, seed_offset=0)
+    s.next_wave(1, lambda i: True)
+    s.add(result(0, ok=True))
+    s.next_wave(1, lambda i: True)
+    s.add(TrialResult(seed=1, error="XArmError: the connection was closed", halted=True))
+    assert s.halted and not s.more() and s.accepted == 1

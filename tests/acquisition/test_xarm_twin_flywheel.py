@@ -49,6 +49,7 @@ def test_a_fault_mid_trial_stops_the_arm_and_commits_nothing(
         robot=robot,
         name=name,
         trial_seed_offset=40_000,
+        max_trials=3,  # the fault ends the run: no later trial tries a stopped arm
     )
     before = base_store.versions("pick_place-primitives")
     m = acquire(skill, store=str(base_store.root))
@@ -66,6 +67,7 @@ def test_a_fault_mid_trial_stops_the_arm_and_commits_nothing(
         assert api.calls[-2] == "set_state" and api.state == 4
     [trial] = TrialBuffer(Path(m.buffer)).results("failed")
     assert text in trial.error and trial.verdict is None  # rejected with its cause, never judged
+    assert trial.halted
 
 
 def test_short_flywheel_through_xarm_env_is_judged_by_the_oracle(
