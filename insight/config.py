@@ -8,6 +8,7 @@ packaged `configs/`. Each dir has the packaged layout: `tasks/`, `skills/`, `ing
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import hashlib
 import json
@@ -100,8 +101,6 @@ def config_hash(obj: Any) -> str:
     if hasattr(obj, "model_dump"):
         obj = obj.model_dump(mode="json")
     elif hasattr(obj, "__dataclass_fields__"):
-        import dataclasses
-
         obj = dataclasses.asdict(obj)
     blob = json.dumps(obj, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:16]

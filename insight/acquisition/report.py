@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 from pathlib import Path
 
 import matplotlib
@@ -274,6 +275,4 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
 
 def embedded(path: Path) -> str:
     """A PNG as a data URI, so a markdown artifact shows the plot without access to the store."""
-    import base64
-
     return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode()

@@ -8,9 +8,13 @@ Stage flows are imported lazily so a stage that fails to import names itself in 
 from __future__ import annotations
 
 import importlib
+import logging
 from dataclasses import dataclass, field
 
+from prefect import Flow
+
 from insight.acquisition.skill import load_skill
+from insight.config import list_presets
 from insight.flows.schedules import ScheduleConfig, skill_schedule
 
 
@@ -24,8 +28,6 @@ class DeploymentSpec:
 
 
 def _flywheel_skills() -> list[str]:
-    from insight.config import list_presets
-
     return list_presets("skills")
 
 
@@ -83,8 +85,6 @@ def deployment_specs() -> list[DeploymentSpec]:
 
 def load_flow(ref: str):
     """The Prefect flow named `name` in `module` (by flow name, not attribute name)."""
-    from prefect import Flow
-
     module, name = ref.split(":")
     try:
         mod = importlib.import_module(module)
@@ -117,7 +117,5 @@ def build_deployments(skip_missing: bool = True) -> list:
             )
         )
     for m in missing:
-        import logging
-
         logging.getLogger(__name__).warning(m)
     return out

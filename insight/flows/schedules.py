@@ -16,6 +16,11 @@ from __future__ import annotations
 from datetime import timedelta
 from zoneinfo import ZoneInfo, ZoneInfoNotFoundError
 
+from prefect import get_client
+from prefect._internal.schemas.validators import validate_cron_string
+from prefect.client.schemas.actions import DeploymentScheduleCreate
+from prefect.exceptions import ObjectNotFound
+from prefect.schedules import Schedule
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from insight.config import PresetError, load_preset
@@ -52,15 +57,11 @@ class ScheduleConfig(BaseModel):
         if self.interval is not None and self.interval <= timedelta(0):
             raise ValueError(f"interval must be positive, got {self.interval}")
         if self.cron is not None:
-            from prefect._internal.schemas.validators import validate_cron_string
-
             validate_cron_string(self.cron)
         return self
 
     def to_prefect(self):
         """The `prefect.schedules.Schedule` for `to_deployment(schedule=...)`."""
-        from prefect.schedules import Schedule
-
         return Schedule(
             cron=self.cron,
             interval=self.interval,
@@ -92,10 +93,6 @@ def _timing(schedule) -> dict:
 def keep_user_state(deployments: list) -> None:
     """Adjust RunnerDeployments before `serve` so re-applying keeps what the server already holds
     (its schedules are re-sent as they are: the update API has no "leave them")."""
-    from prefect import get_client
-    from prefect.client.schemas.actions import DeploymentScheduleCreate
-    from prefect.exceptions import ObjectNotFound
-
     with get_client(sync_client=True) as client:
         for d in deployments:
             try:

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Literal
 
+from lerobot.datasets.lerobot_dataset import LeRobotDataset
 from prefect import flow, get_run_logger, task
 from prefect.artifacts import create_markdown_artifact
 from prefect.cache_policies import INPUTS, TASK_SOURCE
@@ -30,17 +31,14 @@ from insight.segmentation.episodes import decode_episode, episode_hash, read_epi
 from insight.segmentation.models import EpisodeSegmentation
 from insight.storage import open_store
 from insight.storage.hashing import cache_version
+from insight.vlm import load_vlm_preset, make_vlm
 
 
 def _open(path: str):
-    from lerobot.datasets.lerobot_dataset import LeRobotDataset
-
     return LeRobotDataset(repo_id="insight/source", root=path)
 
 
 def _vlm(vlm_config: dict, store_root: str):
-    from insight.vlm import make_vlm
-
     return make_vlm(vlm_config, store=Path(store_root), flow_run_id=current_flow_run_id())
 
 
@@ -90,8 +88,6 @@ def segment(
         store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
         runner: Task runner preset for the per-episode tasks (configs/runner, e.g. dask-2).
     """
-    from insight.vlm import load_vlm_preset
-
     log = get_run_logger()
     check_name(out)
     st = open_store(store, flow_run_id=current_flow_run_id())

@@ -137,6 +137,8 @@ def ensure_crash_automation() -> None:
 
 def _serve_api(port: int) -> None:
     """The server process: Prefect's app (API, UI, services) behind a Host check."""
+    # heavy: Prefect's server app (~1-4 s), only in `insight up`'s child process, not in the
+    # commands that import this module for prefect_api
     import uvicorn
     from prefect.server.api.server import create_app
     from starlette.middleware.trustedhost import TrustedHostMiddleware
@@ -175,7 +177,8 @@ def run_server(
             ensure_gpu_limit(api)  # one GPU task (training, GPU policy server) at a time
             ensure_crash_automation()
             if serve:
-                # every flow module: only when serving (the other commands use prefect_api alone)
+                # layering (orchestration sits below flows) and heavy: the deployments load every
+                # flow module; only when serving (the other commands use prefect_api alone)
                 from insight.flows.deployments import build_deployments
                 from insight.flows.schedules import keep_user_state
 

@@ -11,7 +11,9 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Literal
 
+from prefect.client.orchestration import get_client
 from prefect.context import FlowRunContext
+from prefect.settings import PREFECT_API_URL, temporary_settings
 from prefect.task_runners import TaskRunner, ThreadPoolTaskRunner
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -44,7 +46,7 @@ def make_task_runner(config: str | RunnerConfig) -> TaskRunner:
     cfg = load_runner(config)
     if cfg.type == "default":
         return ThreadPoolTaskRunner(max_workers=cfg.max_workers)
-    from prefect_dask import DaskTaskRunner
+    from prefect_dask import DaskTaskRunner  # heavy: dask + distributed (~1 s), dask runners only
 
     if cfg.address:
         return DaskTaskRunner(address=cfg.address)
@@ -72,7 +74,7 @@ def process_slots(tr: TaskRunner) -> int:
 
     Trials share per-process sim/policy state, so only process workers may run them side by side.
     """
-    from prefect_dask import DaskTaskRunner
+    from prefect_dask import DaskTaskRunner  # heavy: dask (~1 s); a Dask runner has loaded it
 
     if isinstance(tr, DaskTaskRunner):
         return max(1, sum(tr.client.nthreads().values()))
@@ -84,9 +86,6 @@ def ensure_gpu_limit(api_url: str | None = None, limit: int = 1) -> None:
 
     Same as `prefect concurrency-limit create gpu 1`; training tasks carry the `gpu` tag.
     """
-    from prefect.client.orchestration import get_client
-    from prefect.settings import PREFECT_API_URL, temporary_settings
-
     settings = {PREFECT_API_URL: api_url} if api_url else {}
     with temporary_settings(settings), get_client(sync_client=True) as client:
         client.create_concurrency_limit(tag=GPU_TAG, concurrency_limit=limit)

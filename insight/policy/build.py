@@ -3,6 +3,7 @@ checkpoint)."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 from pathlib import Path
@@ -10,6 +11,7 @@ from pathlib import Path
 from lerobot.configs import PolicyFeature, PreTrainedConfig
 from lerobot.policies import PreTrainedPolicy
 from lerobot.policies.factory import get_policy_class, make_policy_config
+from peft import PeftConfig, PeftModel
 
 import insight.policy.film_cnn  # noqa: F401 - registers the film_cnn policy type with LeRobot
 from insight.policy.backbone import backbone_dir
@@ -50,8 +52,6 @@ def policy_config(
 
 
 def _fields_of(cfg: PreTrainedConfig) -> dict:
-    import dataclasses
-
     skip = {"input_features", "output_features", "pretrained_path"}
     return {
         f.name: getattr(cfg, f.name)
@@ -83,8 +83,6 @@ def load_checkpoint_policy(model_dir: Path, *, trainable: bool, device: str | No
         cfg.device = device
     cls = get_policy_class(cfg.type)
     if (model_dir / ADAPTER_CONFIG).is_file():
-        from peft import PeftConfig, PeftModel
-
         base_path = PeftConfig.from_pretrained(str(model_dir)).base_model_name_or_path
         if not base_path:
             raise ValueError(f"LoRA adapter {model_dir} does not name its base policy")

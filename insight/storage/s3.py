@@ -33,6 +33,8 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
+from botocore.exceptions import ClientError
+
 from insight.schemas import DatasetRef, LineageRecord
 from insight.settings import settings
 from insight.storage.hashing import tree_sha256
@@ -75,7 +77,7 @@ class S3Store(Store):
 
     @cached_property
     def _s3(self):
-        import boto3
+        import boto3  # heavy: ~150 ms, only for s3:// stores (storage loads for every command)
 
         return boto3.client("s3")
 
@@ -83,8 +85,6 @@ class S3Store(Store):
         return self.prefix + "/".join(parts)
 
     def _keys(self, prefix: str) -> list[str]:
-        from botocore.exceptions import ClientError
-
         out: list[str] = []
         try:
             for page in self._s3.get_paginator("list_objects_v2").paginate(
@@ -138,8 +138,6 @@ class S3Store(Store):
         final = self.layout.version_dir(rec.kind, rec.ref.name, rec.ref.number)
         if final.is_dir():
             return final
-        from botocore.exceptions import ClientError
-
         manifest = self._manifest(rec.ref.name, rec.ref.number)
         tmp = self.layout.staging / f"download-{uuid.uuid4().hex[:12]}"
         try:
@@ -175,8 +173,6 @@ class S3Store(Store):
     def claim(self, name: str, version: int, manifest: dict[str, Any]) -> bool:
         """Create `catalog/<name>/v<version>.json` unless it exists; False when another
         publisher has it."""
-        from botocore.exceptions import ClientError
-
         try:
             self._s3.put_object(
                 Bucket=self.bucket,

@@ -6,7 +6,9 @@ import math
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from insight.config import PresetError, first_error, load_preset
 
 
 class _Section(BaseModel):
@@ -151,10 +153,6 @@ class VLMConfig(_Section):
 
 def load_vlm_preset(name: str) -> VLMConfig:
     """A configs/vlm preset by name or path; `extends: <preset>` starts from another preset."""
-    from pydantic import ValidationError
-
-    from insight.config import PresetError, first_error
-
     try:
         return VLMConfig.coerce(_preset_data(name, ()))
     except ValidationError as e:
@@ -162,8 +160,6 @@ def load_vlm_preset(name: str) -> VLMConfig:
 
 
 def _preset_data(name: str, seen: tuple[str, ...]) -> dict[str, Any]:
-    from insight.config import load_preset
-
     if name in seen:
         raise ValueError(f"vlm preset {name!r}: `extends` cycle {' -> '.join((*seen, name))}")
     data = dict(load_preset("vlm", name))

@@ -9,6 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from insight.storage import Store
 from insight.vlm.config import VLMConfig
 from insight.vlm.errors import VLMError
 
@@ -52,8 +53,6 @@ def make_vlm(
         raise VLMError(
             "config", f"unknown vlm.type {cfg.type!r} (known: {', '.join(backend_names())}){hint}"
         )
-    from insight.storage import Store
-
     root = store.root if isinstance(store, Store) else store  # (a Path's own .root is "/")
     vlm = _BACKENDS[cfg.type](cfg, store_root=Path(root) if root else None, **backend_kwargs)
     vlm.ledger.flow_run_id = flow_run_id
