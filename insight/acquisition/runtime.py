@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 from insight.acquisition.skill import CompletionCheckConfig, SkillConfig
 from insight.acquisition.trial import KnownOutcome
 from insight.robots.base import Observation, RobotEnv, world_of
-from insight.vlm import CompletionVoter
+from insight.vlm import CompletionVoter, load_vlm_preset, make_vlm
 
 if TYPE_CHECKING:
     from insight.policy.runner import LoadedPolicy
@@ -37,7 +37,7 @@ class PolicyRunner:
         obs: Observation,
         completion_check: Callable[[Observation], bool] | None,
     ):
-        from insight.policy.runner import run_primitive
+        from insight.policy.runner import run_primitive  # heavy: torch + LeRobot (several s)
 
         check = (lambda _label, o: completion_check(o)) if completion_check else None
         rollout = run_primitive(
@@ -85,6 +85,7 @@ def completion_checks(
 @lru_cache(maxsize=4)
 def _env(task: str, robot: str) -> RobotEnv:
     """The skill's robot: the sim builds the task's scene; a real robot's scene is physical."""
+    # heavy: insight.sim loads MuJoCo (~0.5 s); only a worker that runs trials builds an env
     from insight.robot_factory import make_robot
     from insight.robots.config import builds_scene, load_robot_config
 
@@ -94,7 +95,7 @@ def _env(task: str, robot: str) -> RobotEnv:
 
 @lru_cache(maxsize=4)
 def _policy(checkpoint_dir: str):
-    from insight.policy.runner import load_policy
+    from insight.policy.runner import load_policy  # heavy: torch + LeRobot (several s)
 
     return load_policy(Path(checkpoint_dir))
 
@@ -108,8 +109,6 @@ def runtime(
 ):
     """(env, vlm, known-runner) for this worker; env and policy are built once per process.
     The VLM's calls are filed under `flow_run_id` (the flow run the caller works for)."""
-    from insight.vlm import load_vlm_preset, make_vlm
-
     env = _env(task, skill.robot)
     vlm = make_vlm(
         load_vlm_preset(skill.vlm),
