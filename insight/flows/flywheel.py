@@ -42,6 +42,7 @@ from insight.orchestration.artifacts import (
     publish_ledger_artifact,
     publish_lineage_artifact,
 )
+from insight.orchestration.cleanup import crash_orphaned_task_runs
 from insight.orchestration.options import task_options
 from insight.schemas import DatasetRef
 from insight.storage import Store, StoreError, open_store
@@ -141,6 +142,8 @@ def flywheel(
         eval_seed_offset=eval_seed_offset,
     )
     ck, _ = require_base(st, cfg, checkpoint, base)
+    if crashed := crash_orphaned_task_runs():  # left Running by an earlier, killed attempt
+        get_run_logger().info("marked %d task run(s) of ended flow runs Crashed", crashed)
     opts = task_options(st.root, cache_policy=(INPUTS - "store_root") + TASK_SOURCE)
     ev = evaluate_task.with_options(**task_options(st.root, cache_policy=NOT_KEYS + TASK_SOURCE))
     common: dict[str, Any] = dict(

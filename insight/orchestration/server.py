@@ -37,6 +37,7 @@ from prefect.settings import (
     temporary_settings,
 )
 
+from insight.orchestration.cleanup import crash_orphaned_task_runs
 from insight.orchestration.task_runners import ensure_gpu_limit
 from insight.settings import settings
 
@@ -176,6 +177,8 @@ def run_server(
         with temporary_settings({PREFECT_API_URL: api, PREFECT_API_AUTH_STRING: auth}):
             ensure_gpu_limit(api)  # one GPU task (training, GPU policy server) at a time
             ensure_crash_automation()
+            if crashed := crash_orphaned_task_runs():
+                echo(f"marked {crashed} task run(s) of ended flow runs Crashed")
             if serve:
                 # layering (orchestration sits below flows) and heavy: the deployments load every
                 # flow module; only when serving (the other commands use prefect_api alone)
