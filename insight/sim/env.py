@@ -15,10 +15,10 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
+from insight import rotations
 from insight.robots.base import CAMERAS, HomeBlocked, Observation, StepResult
 from insight.robots.safety import SafetyLimits, clip_action
 from insight.schemas import GapMotion, TaskSpec
-from insight.sim import geometry as geo
 from insight.sim.objects import BUILDERS, ObjectPart
 from insight.sim.scene import FINGER_TRAVEL, HOME_POS, HOME_QUAT, TIMESTEP, build_mjcf
 from insight.sim.tasks.config import TaskConfig
@@ -113,7 +113,9 @@ class SimEnv:
         )
         a = a.astype(np.float64)
         self._target_pos = self._target_pos + a[:3]
-        self._target_quat = geo.quat_mul(self._target_quat, geo.quat_from_rotvec(a[3:6]))
+        self._target_quat = rotations.quat_mul(
+            self._target_quat, rotations.quat_from_rotvec(a[3:6])
+        )
         self._finger_goal = (1.0 - float(a[6])) * FINGER_TRAVEL
         self._physics_step()
         self._apply_unlocks()
@@ -135,7 +137,7 @@ class SimEnv:
 
     def observe(self) -> Observation:
         pos, quat = self.tcp_pose()
-        state = np.concatenate([pos, geo.euler_xyz(quat), [self.gripper_state()]]).astype(
+        state = np.concatenate([pos, rotations.euler_xyz(quat), [self.gripper_state()]]).astype(
             np.float32
         )
         return Observation(state=state, images=self.render(), time_s=float(self.data.time))
@@ -171,7 +173,9 @@ class SimEnv:
         for _ in range(max_steps):
             pos, quat = self.tcp_pose()
             dp = HOME_POS - pos
-            dr = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(quat), HOME_QUAT))
+            dr = rotations.rotvec_from_quat(
+                rotations.quat_mul(rotations.quat_conj(quat), HOME_QUAT)
+            )
             if (
                 np.linalg.norm(dp) < 0.003
                 and np.linalg.norm(dr) < 0.02
@@ -338,7 +342,9 @@ class SimEnv:
         m, d = self.model, self.data
         start_pos, start_quat = self._command_pose()
         dpos = self._target_pos - start_pos
-        drot = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(start_quat), self._target_quat))
+        drot = rotations.rotvec_from_quat(
+            rotations.quat_mul(rotations.quat_conj(start_quat), self._target_quat)
+        )
         chunks = [MOCAP_CHUNK] * (self.substeps // MOCAP_CHUNK) + [self.substeps % MOCAP_CHUNK]
         done = 0
         for n_sub in filter(None, chunks):
@@ -350,11 +356,15 @@ class SimEnv:
             n = float(np.linalg.norm(off))
             if n > self.LEASH_M:
                 want = hand_pos + off * (self.LEASH_M / n)
-            qwant = geo.quat_mul(start_quat, geo.quat_from_rotvec(frac * drot))
-            rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(hand_quat), qwant))
+            qwant = rotations.quat_mul(start_quat, rotations.quat_from_rotvec(frac * drot))
+            rel = rotations.rotvec_from_quat(
+                rotations.quat_mul(rotations.quat_conj(hand_quat), qwant)
+            )
             ang = float(np.linalg.norm(rel))
             if ang > self.LEASH_RAD:
-                qwant = geo.quat_mul(hand_quat, geo.quat_from_rotvec(rel * (self.LEASH_RAD / ang)))
+                qwant = rotations.quat_mul(
+                    hand_quat, rotations.quat_from_rotvec(rel * (self.LEASH_RAD / ang))
+                )
             self._drive(want, qwant)
             max_dq = FINGER_SPEED * TIMESTEP * n_sub
             d.ctrl[0] += float(np.clip(self._finger_goal - d.ctrl[0], -max_dq, max_dq))
@@ -365,11 +375,13 @@ class SimEnv:
         n = float(np.linalg.norm(off))
         if n > self.LEASH_M:
             self._target_pos = hand_pos + off * (self.LEASH_M / n)
-        rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(hand_quat), self._target_quat))
+        rel = rotations.rotvec_from_quat(
+            rotations.quat_mul(rotations.quat_conj(hand_quat), self._target_quat)
+        )
         ang = float(np.linalg.norm(rel))
         if ang > self.LEASH_RAD:
-            self._target_quat = geo.quat_mul(
-                hand_quat, geo.quat_from_rotvec(rel * (self.LEASH_RAD / ang))
+            self._target_quat = rotations.quat_mul(
+                hand_quat, rotations.quat_from_rotvec(rel * (self.LEASH_RAD / ang))
             )
 
     def _apply_unlocks(self) -> None:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from insight.sim import geometry as geo
+from insight import rotations
 
 DAMPING = 0.03  # lambda: bounds dq near singularities (m / rad of error per unit of dq)
 NULL_GAIN = 0.05  # fraction of the posture error removed per call, in the null space only
@@ -38,7 +38,9 @@ class DiffIK:
         """(6,) world-frame error from the site's pose to (pos, quat): translation, rotvec."""
         cur = np.zeros(4)
         mujoco.mju_mat2Quat(cur, data.site_xmat[self.site])
-        rot = geo.rotvec_from_quat(geo.quat_mul(np.asarray(quat, float), geo.quat_conj(cur)))
+        rot = rotations.rotvec_from_quat(
+            rotations.quat_mul(np.asarray(quat, float), rotations.quat_conj(cur))
+        )
         return np.concatenate([np.asarray(pos, float) - data.site_xpos[self.site], rot])
 
     def step(

@@ -13,8 +13,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from insight.sim.geometry import look_at_xyaxes
 from insight.sim.objects import ObjectPart
+
+
+def look_at_xyaxes(pos: np.ndarray, target: np.ndarray) -> str:
+    """MJCF `xyaxes` for a camera at `pos` looking at `target` with world z up."""
+    fwd = np.asarray(target, float) - np.asarray(pos, float)
+    fwd /= np.linalg.norm(fwd)
+    x = np.cross(fwd, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    y = np.cross(x, fwd)
+    return " ".join(f"{v:.5f}" for v in (*x, *y))
+
 
 TIMESTEP = 0.002
 FINGER_TRAVEL = 0.04  # m per finger, fully open

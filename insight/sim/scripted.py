@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from insight import rotations
 from insight.robots.base import Observation
 from insight.robots.recorder import GroundTruthSegment
 from insight.schemas import HOME_STEP, GapMotion
-from insight.sim import geometry as geo
 from insight.sim.env import SimEnv
 from insight.sim.tasks.config import split_call
 from insight.sim.tasks.scripts import SCRIPTS, Style, Waypoint
@@ -59,7 +59,7 @@ class _Driver:
         for _ in range(WAYPOINT_BUDGET):
             pos, quat = env.tcp_pose()
             dp = wp.pos - pos
-            dr = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(quat), wp.quat))
+            dr = rotations.rotvec_from_quat(rotations.quat_mul(rotations.quat_conj(quat), wp.quat))
             if np.linalg.norm(dp) < wp.tol and np.linalg.norm(dr) < 0.03:
                 break
             dp = _cap(0.7 * dp, vmax) + self.rng.normal(0, s.noise_m, 3)

@@ -55,6 +55,7 @@ import cv2
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from insight import rotations
 from insight.robots.xarm import (
     GRIPPER_OPEN_PULSE,
     MODE_ONLINE_CARTESIAN,
@@ -63,7 +64,6 @@ from insight.robots.xarm import (
     XArmConfig,
     XArmEnv,
 )
-from insight.sim import geometry as geo
 from insight.sim.env import SimEnv
 from insight.sim.scene import FINGER_TRAVEL
 from insight.sim.tasks.registry import make_env
@@ -292,13 +292,15 @@ class XArmTwinAPI:
             self.cmd_pos = (
                 self.target_pos.copy() if dist <= step else self.cmd_pos + d * step / dist
             )
-            rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(self.cmd_quat), self.target_quat))
+            rel = rotations.rotvec_from_quat(
+                rotations.quat_mul(rotations.quat_conj(self.cmd_quat), self.target_quat)
+            )
             ang, max_ang = float(np.linalg.norm(rel)), math.radians(ROT_DEG_S) * dt
             if ang <= max_ang:
                 self.cmd_quat = self.target_quat.copy()
             else:
-                self.cmd_quat = geo.quat_mul(
-                    self.cmd_quat, geo.quat_from_rotvec(rel * max_ang / ang)
+                self.cmd_quat = rotations.quat_mul(
+                    self.cmd_quat, rotations.quat_from_rotvec(rel * max_ang / ang)
                 )
             if dist <= step and ang <= max_ang and self.state == STATE_MOVING:
                 self.state = STATE_SLEEPING
@@ -386,7 +388,7 @@ class XArmTwinAPI:
             return 0, [math.nan] * 6
         pos, quat = self._twin.tcp_pose()
         mm = pos * 1000.0 + self._pose_offset_mm
-        rpy = geo.euler_xyz(quat)
+        rpy = rotations.euler_xyz(quat)
         if is_radian:
             return 0, [*mm.tolist(), *(math.remainder(a, 2 * math.pi) for a in rpy)]
         return 0, [*mm.tolist(), *(_wrap180(math.degrees(a)) for a in rpy)]
@@ -431,7 +433,7 @@ class XArmTwinAPI:
             goal = cur + np.array([0.0 if v is None else float(v) for v in vals])
         ang = goal[3:] if is_radian else np.radians(goal[3:])
         self.target_pos = goal[:3] / 1000.0  # the controller's frame: a bad reading misleads it
-        self.target_quat = geo.quat_from_euler_xyz(*ang)
+        self.target_quat = rotations.quat_from_euler_xyz(*ang)
         if speed is not None:
             self.speed_m_s = float(speed) / 1000.0
         if self.speed_m_s <= 0:

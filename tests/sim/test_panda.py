@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+from insight import rotations
 from insight.robot_factory import make_robot
 from insight.robots.base import GroundingSource, HomeBlocked, RobotEnv
-from insight.sim import geometry as geo
 from insight.sim import make_env
 from insight.sim.panda_env import PandaEnv
 from insight.sim.scene import HOME_POS
@@ -48,13 +48,16 @@ def test_ik_tracks_a_commanded_delta(env):
     _settle(env)
     p1, q1 = env.tcp_pose()
     assert np.allclose(p1 - p0, [0.05, -0.025, -0.04], atol=0.003)
-    assert np.linalg.norm(geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(q0), q1))) < 0.02
+    assert (
+        np.linalg.norm(rotations.rotvec_from_quat(rotations.quat_mul(rotations.quat_conj(q0), q1)))
+        < 0.02
+    )
     for _ in range(5):  # a yaw in the gripper frame turns the hand about its approach axis
         env.step(np.array([0, 0, 0, 0, 0, 0.06, 0]))
     _settle(env)
     p2, q2 = env.tcp_pose()
     assert np.linalg.norm(p2 - p1) < 0.004
-    rel = geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(q1), q2))
+    rel = rotations.rotvec_from_quat(rotations.quat_mul(rotations.quat_conj(q1), q2))
     assert np.allclose(rel, [0, 0, 0.3], atol=0.02)
 
 

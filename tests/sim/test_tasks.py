@@ -226,7 +226,7 @@ FORWARD, UPRIGHT = "tilt bottle forward to pour", "tilt bottle back upright"
 def test_pour_tilts_are_pitches_about_gripper_y_and_pour_the_beans(task):
     """As the paper pours (its example: dry, 110 deg): side grasp, then a pitch about the
     gripper's local y that tips the mouth over the bowl; never drz (the twist's axis)."""
-    from insight.sim import geometry as geo
+    from insight import rotations
 
     env = make_env(task, cameras=())
     spec = {s.label: s for s in env.task.plan}
@@ -238,7 +238,7 @@ def test_pour_tilts_are_pitches_about_gripper_y_and_pour_the_beans(task):
     assert env.is_primitive_done("move gripper to the target")
     g = env.gap_motion(FORWARD)
     assert g.axis == "dry" and 100 <= abs(math.degrees(g.magnitude)) <= 130
-    pitch_axis = geo.quat_to_mat(env.tcp_pose()[1])[:, 1]  # gripper y in the world
+    pitch_axis = rotations.quat_to_mat(env.tcp_pose()[1])[:, 1]  # gripper y in the world
     to_bowl = env.site_pos("bowl") - env.body_pose("bottle")[0]
     # horizontal and square to the way to the bowl: the tilt swings the mouth towards it
     assert abs(pitch_axis[2]) < 0.1

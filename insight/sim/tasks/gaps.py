@@ -10,8 +10,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from insight import rotations
 from insight.schemas import Axis, GapMotion
-from insight.sim import geometry as geo
 from insight.sim.tasks.calls import split_call
 
 _ROT_INDEX = {"drx": 0, "dry": 1, "drz": 2}
@@ -19,8 +19,8 @@ _ROT_INDEX = {"drx": 0, "dry": 1, "drz": 2}
 
 def rotate_upright(env, object: str, about: Axis = "dry", axis=(0.0, 0.0, 1.0)) -> GapMotion:
     """Rotation about one gripper axis that turns the held object's `axis` to world up."""
-    rg = geo.quat_to_mat(env.tcp_pose()[1])
-    ro = geo.quat_to_mat(env.body_pose(object)[1])
+    rg = rotations.quat_to_mat(env.tcp_pose()[1])
+    ro = rotations.quat_to_mat(env.body_pose(object)[1])
     k = np.eye(3)[_ROT_INDEX[about]]
     p = rg.T @ ro @ np.asarray(axis, float)
     u = rg.T @ np.array([0.0, 0.0, 1.0])
@@ -38,8 +38,8 @@ def tilt_toward(
     The default is a pitch (dry, about the line through the fingertips): with a side grasp it
     swings the object's top in the plane of the approach axis and world up, so the site should
     lie ahead of the object along the approach, as in the pour task."""
-    rg = geo.quat_to_mat(env.tcp_pose()[1])
-    ro = geo.quat_to_mat(env.body_pose(object)[1])
+    rg = rotations.quat_to_mat(env.tcp_pose()[1])
+    ro = rotations.quat_to_mat(env.body_pose(object)[1])
     k = rg @ np.eye(3)[_ROT_INDEX[about]]  # the rotation axis in the world
     a = ro @ np.asarray(axis, float)
     to_site = env.site_pos(site) - env.body_pose(object)[0]

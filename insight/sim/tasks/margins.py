@@ -19,7 +19,7 @@ from typing import Any, SupportsFloat
 
 import numpy as np
 
-from insight.sim import geometry as geo
+from insight import rotations
 from insight.sim.scene import HOME_POS, HOME_QUAT
 from insight.sim.tasks import predicates as P
 from insight.sim.tasks.calls import split_call
@@ -87,7 +87,7 @@ def resting(env, object: str, tol: float = 0.01) -> float:
 
 
 def axis_up(env, object: str, axis=(0.0, 0.0, 1.0), max_deg: float = 20.0) -> float:
-    world = geo.quat_to_mat(env.body_pose(object)[1]) @ np.asarray(axis, float)
+    world = rotations.quat_to_mat(env.body_pose(object)[1]) @ np.asarray(axis, float)
     angle = math.degrees(math.acos(float(np.clip(world[2], -1.0, 1.0))))
     return _slack(max_deg - angle, max_deg)
 
@@ -129,7 +129,9 @@ def count_above(env, prefix: str, z: float, min_count: int = 1) -> float:
 
 def at_home(env, tol: float = 0.01, max_deg: float = 3.0) -> float:
     pos, quat = env.tcp_pose()
-    turn = np.linalg.norm(geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(quat), HOME_QUAT)))
+    turn = np.linalg.norm(
+        rotations.rotvec_from_quat(rotations.quat_mul(rotations.quat_conj(quat), HOME_QUAT))
+    )
     return min(
         _slack(tol - np.linalg.norm(pos - HOME_POS), tol),
         _slack(max_deg - math.degrees(turn), max_deg),

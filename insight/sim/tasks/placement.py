@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from insight.sim import geometry as geo
+from insight import rotations
 
 MAX_TRIES = 200
 
@@ -30,9 +30,9 @@ def place_objects(env, rng: np.random.Generator) -> None:
                 f"task {env.task.name!r}: cannot place {name!r} with min_dist {p.min_dist}"
             )
         yaw = rng.uniform(*p.yaw)
-        quat = geo.quat_from_rotvec([0.0, 0.0, yaw])
+        quat = rotations.quat_from_rotvec([0.0, 0.0, yaw])
         if p.side:  # local +z onto world +x first, then yaw about world z
-            quat = geo.quat_mul(quat, geo.quat_from_rotvec([0.0, math.pi / 2, 0.0]))
+            quat = rotations.quat_mul(quat, rotations.quat_from_rotvec([0.0, math.pi / 2, 0.0]))
         z = env.parts[name].rest_height(p.side) if p.z is None else p.z
         pos = np.array([xy[0], xy[1], z])
         placed[name] = pos
@@ -42,7 +42,7 @@ def place_objects(env, rng: np.random.Generator) -> None:
             b = m.body(name).id
             m.body_pos[b] = pos
             m.body_quat[b] = quat
-        rot = geo.quat_to_mat(quat)
+        rot = rotations.quat_to_mat(quat)
         for body, offset in env.parts[name].followers.items():
             _set_free(m, d, body, pos + rot @ np.asarray(offset), quat)
 

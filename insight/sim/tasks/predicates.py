@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from insight.sim import geometry as geo
+from insight import rotations
 from insight.sim.scene import HOME_POS, HOME_QUAT
 from insight.sim.tasks.calls import split_call
 
@@ -77,7 +77,7 @@ def resting(env, object: str, tol: float = 0.01) -> bool:
 
 def axis_up(env, object: str, axis=(0.0, 0.0, 1.0), max_deg: float = 20.0) -> bool:
     """An object's local axis points up within `max_deg` (e.g. a block's peg)."""
-    world = geo.quat_to_mat(env.body_pose(object)[1]) @ np.asarray(axis, float)
+    world = rotations.quat_to_mat(env.body_pose(object)[1]) @ np.asarray(axis, float)
     return bool(world[2] >= np.cos(np.radians(max_deg)))
 
 
@@ -170,7 +170,9 @@ def count_above(env, prefix: str, z: float, min_count: int = 1) -> bool:
 def at_home(env, tol: float = 0.01, max_deg: float = 3.0) -> bool:
     """The hand is back at the home pose (within `tol` and `max_deg`) with the fingers open."""
     pos, quat = env.tcp_pose()
-    turn = np.linalg.norm(geo.rotvec_from_quat(geo.quat_mul(geo.quat_conj(quat), HOME_QUAT)))
+    turn = np.linalg.norm(
+        rotations.rotvec_from_quat(rotations.quat_mul(rotations.quat_conj(quat), HOME_QUAT))
+    )
     return bool(
         np.linalg.norm(pos - HOME_POS) <= tol and np.degrees(turn) <= max_deg and gripper_open(env)
     )

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from insight.sim import geometry as geo
+from insight import rotations
 from insight.sim.scene import HOME_QUAT
 
 
@@ -53,10 +53,10 @@ def _jit(rng, style: Style, n: int = 2) -> np.ndarray:
 def _aligned_quat(env, object: str, perpendicular_to) -> np.ndarray:
     """Top-down grasp yawed so the closing axis (gripper y) is horizontal and perpendicular to
     the object's `perpendicular_to` axis (for a block on its side: across the peg)."""
-    a = geo.quat_to_mat(env.body_pose(object)[1]) @ np.asarray(perpendicular_to, float)
+    a = rotations.quat_to_mat(env.body_pose(object)[1]) @ np.asarray(perpendicular_to, float)
     heading = math.atan2(a[1], a[0])
-    yaw = geo.wrap_angle(2 * heading) / 2  # closing axis is symmetric under a half turn
-    return geo.quat_mul(geo.quat_from_rotvec([0, 0, yaw]), HOME_QUAT)
+    yaw = rotations.wrap_angle(2 * heading) / 2  # closing axis is symmetric under a half turn
+    return rotations.quat_mul(rotations.quat_from_rotvec([0, 0, yaw]), HOME_QUAT)
 
 
 def reach(
@@ -82,7 +82,7 @@ def reach(
     if align:
         quat = _aligned_quat(env, align, perpendicular_to)
     else:
-        quat = geo.quat_mul(geo.quat_from_rotvec([0.0, pitch, 0.0]), HOME_QUAT)
+        quat = rotations.quat_mul(rotations.quat_from_rotvec([0.0, pitch, 0.0]), HOME_QUAT)
     pre = goal + np.asarray(approach, float)
     path = [Waypoint(pre, quat, grip, tol=0.01), Waypoint(goal, quat, grip, tol=0.003)]
     if clear_z is not None:
