@@ -25,11 +25,14 @@ def test_rerun_reuses_cache(tmp_path, tmp_store, load):
     assert [f.status for f in second.files] == ["cached", "cached"]
     assert {p: p.stat().st_mtime_ns for p in cache_dir(tmp_store.root).glob("*.npz")} == entries
     assert second.ref == "c@v2" and load(tmp_store, second.ref).num_episodes == 2
+    # the same files again: a new version whose content hash says it holds the same data
+    assert tmp_store.lineage("c@v2").content_hash == tmp_store.lineage("c@v1").content_hash
     third = ingest_files(
         [tmp_path / "moved"], "c", store=tmp_store, fps=10
     )  # other settings: decode
     assert [f.status for f in third.files] == ["decoded", "decoded"]
     assert load(tmp_store, third.ref).fps == 10
+    assert tmp_store.lineage(third.ref).content_hash != tmp_store.lineage("c@v1").content_hash
 
 
 def _artifact_rows(key: str) -> list[dict]:
