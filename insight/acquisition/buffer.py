@@ -66,6 +66,14 @@ class TrialBuffer:
     def reject(self, seed: int) -> Path:
         return self._move(seed, "failed")
 
+    def forget_halted(self) -> set[int]:
+        """Drop the records of trials a robot fault stopped (they did not run to an outcome), so
+        a rerun runs them again; returns their seeds."""
+        seeds = {r.seed for r in self.results("failed") if r.halted}
+        for seed in seeds:
+            shutil.rmtree(self._dir("failed", seed))
+        return seeds
+
     def discard_staged(self) -> None:
         """Drop staging left by an interrupted run (those trials re-run)."""
         for d in (self.root / "staged").iterdir():

@@ -236,12 +236,14 @@ def acquire(
     )
     buf = TrialBuffer(buffer_root)
     buf.discard_staged()
+    halted_before = buf.forget_halted()  # an earlier run's robot fault: those trials run again
     opts = task_options(
         st.root,
         retries=1,
         cache_policy=(NOT_KEYS - "buffer_root" - "checkpoint_dir") + TASK_SOURCE,
     )
     run = trial_task.with_options(**opts)
+    rerun = run.with_options(refresh_cache=True)  # past its cached (faulted) result
     remote = staged_trial_task.with_options(
         **{**opts, "cache_policy": NO_CACHE, "persist_result": False}
     )
@@ -279,7 +281,8 @@ def acquire(
                     why = "the robot faulted" if sched.halted else "it ran past the target"
                     log.info("trial %d (seed %d) discarded: %s", k, seed, why)
                     continue
-                r = _settled(run, fut, seed, shown, common, person, buf)
+                again = seed in halted_before
+                r = _settled(rerun if again else run, fut, seed, shown, common, person, buf)
                 sched.add(r)
                 log.info(
                     "trial %d/%d (seed %d): %s%s; %s",

@@ -98,3 +98,28 @@ def test_short_flywheel_through_xarm_env_is_judged_by_the_oracle(
     assert summary.oracle is not None and summary.oracle.judged == summary.trials  # vs the scene
     report = (base_store.path("fliptwin-report") / "report.md").read_text()
     assert "judged by VLM oracle" in report and "twin scene truth" in report
+
+
+def test_a_faulted_trial_runs_again_once_the_fault_is_cleared(
+    base_store, prefect_harness, tmp_path
+):
+    from insight.acquisition import runtime
+    from insight.acquisition.buffer import TrialBuffer
+    from insight.flows.acquire import acquire
+
+    robot = _twin_robot(tmp_path, "twin-clear", [{"kind": "disconnect", "after_moves": 3}])
+    skill = skill_file(
+        tmp_path,
+        vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0),
+        robot=robot,
+        name="fliptwinclear",
+        trial_seed_offset=41_000,
+    )
+    first = acquire(skill, store=str(base_store.root))
+    assert first.accepted == 0 and TrialBuffer(Path(first.buffer)).results("failed")[0].halted
+    _twin_robot(tmp_path, "twin-clear")  # the person clears the fault: same config, no fault
+    runtime._env.cache_clear()  # a new process would build a new connection
+    again = acquire(skill, store=str(base_store.root))
+    assert again.buffer == first.buffer  # same code and config: the same trial buffer
+    assert again.trials == 1 and again.accepted == 1  # not the cached, faulted result
+    assert TrialBuffer(Path(again.buffer)).results("failed") == []
