@@ -8,7 +8,8 @@ schedule: {interval: PT6H, active: false}                 # created paused
 `prefect.serve` re-applies every deployment on start, which replaces its schedules with the
 code's and unpauses it. `keep_user_state` turns that into: schedules and the pause flag set in
 the UI or with `prefect deployment schedule ...` stay; the preset's schedule (slug
-`skill-preset`) is written only when it is new or its timing changed, and removed with it.
+`skill-preset: <when>`, which the UI shows as its name) is written only when it is new or its
+timing changed, and removed with it.
 """
 
 from __future__ import annotations
@@ -26,6 +27,11 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from insight.config import PresetError, load_preset
 
 PRESET_SLUG = "skill-preset"
+
+
+def is_preset(slug: str | None) -> bool:
+    """The preset's schedule: `skill-preset: <when>` (plain `skill-preset` as written before)."""
+    return slug is not None and (slug == PRESET_SLUG or slug.startswith(f"{PRESET_SLUG}: "))
 
 
 class ScheduleConfig(BaseModel):
@@ -60,6 +66,17 @@ class ScheduleConfig(BaseModel):
             validate_cron_string(self.cron)
         return self
 
+    @property
+    def label(self) -> str:
+        """The slug, which the UI shows as its name: `skill-preset: cron 0 3 * * * (UTC)`."""
+        if self.cron is not None:
+            when = f"cron {self.cron} ({self.timezone or 'UTC'})"
+        else:
+            assert self.interval is not None  # one of the two, by validation
+            s = int(self.interval.total_seconds())
+            when = f"every {s // 3600} h" if s % 3600 == 0 else f"every {s} s"
+        return f"{PRESET_SLUG}: {when}"
+
     def to_prefect(self):
         """The `prefect.schedules.Schedule` for `to_deployment(schedule=...)`."""
         return Schedule(
@@ -67,7 +84,7 @@ class ScheduleConfig(BaseModel):
             interval=self.interval,
             timezone=self.timezone,
             active=self.active,
-            slug=PRESET_SLUG,
+            slug=self.label,
         )
 
 
@@ -100,8 +117,8 @@ def keep_user_state(deployments: list) -> None:
             except ObjectNotFound:
                 continue  # created as the code says
             d.paused = old.paused
-            preset = next((s for s in d.schedules or [] if s.slug == PRESET_SLUG), None)
-            current = next((s for s in old.schedules if s.slug == PRESET_SLUG), None)
+            preset = next((s for s in d.schedules or [] if is_preset(s.slug)), None)
+            current = next((s for s in old.schedules if is_preset(s.slug)), None)
             if preset is None and current is not None:  # dropped from the preset
                 client.delete_deployment_schedule(old.id, current.id)
             unchanged = (
@@ -109,7 +126,7 @@ def keep_user_state(deployments: list) -> None:
                 and current is not None
                 and _timing(current.schedule) == _timing(preset.schedule)
             )  # then the server's is kept: its active flag may have been toggled
-            kept = [s for s in old.schedules if s.slug != PRESET_SLUG or unchanged]
+            kept = [s for s in old.schedules if not is_preset(s.slug) or unchanged]
             d.schedules = ([] if unchanged or preset is None else [preset]) + [
                 DeploymentScheduleCreate(
                     schedule=s.schedule,

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from insight.config import PresetError, load_preset
-from insight.flows.schedules import PRESET_SLUG, skill_schedule
+from insight.flows.schedules import PRESET_SLUG, is_preset, skill_schedule
 from tests.flows.test_up import _basic, _free_port, _req, csrf
 
 
@@ -112,7 +112,7 @@ def test_up_schedules_runs_and_keeps_schedules_across_restart(tmp_path):
         dep = _wait(deployment, "flywheel/nightly")
         (sched,) = dep["schedules"]
         assert (
-            sched["slug"] == PRESET_SLUG
+            sched["slug"] == f"{PRESET_SLUG}: every 1 h"  # what the UI names it
             and sched["active"]
             and sched["schedule"]["interval"] == 3600
         )
@@ -174,11 +174,21 @@ def test_up_schedules_runs_and_keeps_schedules_across_restart(tmp_path):
             lambda: d if (d := deployment())["updated"] != before else None, "re-applied deployment"
         )
         assert dep["paused"] is False  # not paused on the previous exit
-        by_slug = {s["slug"]: s for s in dep["schedules"]}
-        assert set(by_slug) == {PRESET_SLUG, None}, dep["schedules"]
+        by_slug = {"preset" if is_preset(s["slug"]) else s["slug"]: s for s in dep["schedules"]}
+        assert set(by_slug) == {"preset", None}, dep["schedules"]
         assert (
-            by_slug[PRESET_SLUG]["active"] is False
+            by_slug["preset"]["active"] is False
             and by_slug[None]["schedule"]["cron"] == "0 4 * * *"
         )
     finally:
         stop(proc)
+
+
+def test_the_preset_schedule_is_named_by_when_it_runs():
+    from insight.flows.schedules import ScheduleConfig
+
+    cron = ScheduleConfig(cron="0 3 * * *", timezone="Europe/Berlin")
+    assert cron.label == "skill-preset: cron 0 3 * * * (Europe/Berlin)"
+    assert ScheduleConfig(interval=90).label == "skill-preset: every 90 s"
+    assert is_preset(cron.label) and is_preset(PRESET_SLUG) and not is_preset("nightly-extra")
+    assert not is_preset(None)
