@@ -29,12 +29,9 @@ from insight.acquisition.trial import TrialResult, run_trial
 from insight.acquisition.waves import TrialSchedule, settle
 from insight.flows.bootstrap import require_base
 from insight.flows.common import NOT_KEYS, instruction, policy_checkpoint, trial_version
-from insight.orchestration.artifacts import (
-    current_flow_run_id,
-    publish_ledger_artifact,
-    publish_lineage_artifact,
-)
+from insight.orchestration.artifacts import publish_ledger_artifact, publish_lineage_artifact
 from insight.orchestration.options import task_options
+from insight.orchestration.runs import current_flow_run_id
 from insight.orchestration.task_runners import process_slots, task_runner_scope
 from insight.robots.operator import make_operator
 from insight.schemas import GapAttempt, OracleVerdict

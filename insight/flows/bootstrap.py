@@ -16,8 +16,8 @@ from pydantic import BaseModel
 
 from insight import PROJECT_ROOT
 from insight.acquisition.skill import SkillConfig, load_skill
-from insight.orchestration.artifacts import current_flow_run_id
 from insight.orchestration.options import task_options
+from insight.orchestration.runs import current_flow_run_id
 from insight.sim.recording import RecordingSummary, record_demos
 from insight.storage import Store, StoreError, open_store
 from insight.storage.hashing import cache_version

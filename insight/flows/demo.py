@@ -16,7 +16,7 @@ from pydantic import BaseModel
 from insight.acquisition.report import FlywheelSummary
 from insight.flows.bootstrap import bootstrap, import_shipped_base, shipped_base
 from insight.flows.flywheel import flywheel
-from insight.orchestration.artifacts import current_flow_run_id
+from insight.orchestration.runs import current_flow_run_id
 from insight.storage import open_store
 
 

@@ -10,8 +10,8 @@ from insight.acquisition.evaluate import EvalReport, evaluate
 from insight.acquisition.runtime import completion_checks, runtime
 from insight.acquisition.skill import SkillConfig, load_skill
 from insight.flows.common import NOT_KEYS, eval_version, instruction, policy_checkpoint
-from insight.orchestration.artifacts import current_flow_run_id
 from insight.orchestration.options import task_options
+from insight.orchestration.runs import current_flow_run_id
 from insight.robots.operator import make_operator
 from insight.storage import open_store
 

@@ -37,13 +37,12 @@ from insight.flows.merge import merge_task
 from insight.flows.train import train_task
 from insight.orchestration.artifacts import (
     artifact_key,
-    current_flow_run_id,
-    earlier_attempts_s,
     publish_ledger_artifact,
     publish_lineage_artifact,
 )
 from insight.orchestration.cleanup import crash_orphaned_task_runs
 from insight.orchestration.options import task_options
+from insight.orchestration.runs import current_flow_run_id, earlier_attempts_s
 from insight.schemas import DatasetRef
 from insight.storage import Store, StoreError, open_store
 from insight.storage.hashing import cache_version

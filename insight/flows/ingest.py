@@ -31,13 +31,10 @@ from insight.ingest.pipeline import (
     refusal,
 )
 from insight.ingest.profile import Profile, load_profile
-from insight.orchestration.artifacts import (
-    artifact_key,
-    current_flow_run_id,
-    publish_lineage_artifact,
-)
+from insight.orchestration.artifacts import artifact_key, publish_lineage_artifact
 from insight.orchestration.options import task_options
 from insight.orchestration.progress import ProgressLog
+from insight.orchestration.runs import current_flow_run_id
 from insight.orchestration.task_runners import task_runner_scope
 from insight.schemas import SourceFile
 from insight.schemas.dataset import check_name

@@ -6,8 +6,9 @@ from prefect import flow, task
 from prefect.cache_policies import INPUTS, TASK_SOURCE
 
 from insight.acquisition.merge import merge_into
-from insight.orchestration.artifacts import current_flow_run_id, publish_lineage_artifact
+from insight.orchestration.artifacts import publish_lineage_artifact
 from insight.orchestration.options import task_options
+from insight.orchestration.runs import current_flow_run_id
 from insight.storage import open_store
 from insight.storage.hashing import cache_version
 

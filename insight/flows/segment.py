@@ -15,13 +15,10 @@ from prefect import flow, get_run_logger, task
 from prefect.artifacts import create_markdown_artifact
 from prefect.cache_policies import INPUTS, TASK_SOURCE
 
-from insight.orchestration.artifacts import (
-    artifact_key,
-    current_flow_run_id,
-    publish_lineage_artifact,
-)
+from insight.orchestration.artifacts import artifact_key, publish_lineage_artifact
 from insight.orchestration.options import task_options
 from insight.orchestration.progress import ProgressLog
+from insight.orchestration.runs import current_flow_run_id
 from insight.orchestration.task_runners import task_runner_scope
 from insight.schemas import Primitive
 from insight.schemas.dataset import check_name

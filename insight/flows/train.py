@@ -7,8 +7,9 @@ from typing import TYPE_CHECKING
 from prefect import flow, get_run_logger, task
 from pydantic import BaseModel
 
-from insight.orchestration.artifacts import current_flow_run_id, publish_lineage_artifact
+from insight.orchestration.artifacts import publish_lineage_artifact
 from insight.orchestration.options import task_options
+from insight.orchestration.runs import current_flow_run_id
 from insight.storage import open_store
 from insight.storage.hashing import cache_version
 

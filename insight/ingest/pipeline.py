@@ -156,8 +156,11 @@ def publish(
     """Write the kept episodes as one new version; returns the report with the ref and episodes."""
     on_episode = None
     if progress is not None:
-        task_id = progress.add_task("writing episodes", total=len(keep))
-        on_episode = lambda _: progress.advance(task_id)  # noqa: E731
+        bar, task_id = progress, progress.add_task("writing episodes", total=len(keep))
+
+        def on_episode(_: int) -> None:
+            bar.advance(task_id)
+
     config = {"profile": profile.model_dump(mode="json"), "fps": report.fps}
     with store.publish(report.dataset, kind="dataset", stage=STAGE, config=config) as pub:
         pub.path.rmdir()  # lerobot creates the dataset root itself

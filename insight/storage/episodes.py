@@ -7,7 +7,7 @@ LeRobot's own writer)."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +16,7 @@ from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
 def write_episodes(
     root: Path,
-    episodes: Iterable[Iterable[Mapping[str, Any]]],
+    episodes: Iterable[Iterable[dict[str, Any]]],
     *,
     repo_id: str,
     features: dict,
@@ -39,7 +39,7 @@ def write_episodes(
     n = 0
     for frames in episodes:
         for frame in frames:
-            ds.add_frame(dict(frame))
+            ds.add_frame(frame)
         ds.save_episode(parallel_encoding=parallel_encoding)
         n += 1
     ds.finalize()

@@ -120,9 +120,7 @@ class LocalStore(Store):
                 f"timed out after {LOCK_TIMEOUT_S:.0f}s waiting for the lock on {pub.name!r}"
             ) from e
         try:
-            self._check_kind(pub.name, pub.kind)
-            existing = self.versions(pub.name)
-            ref = DatasetRef(name=pub.name, version=(existing[-1] if existing else 0) + 1)
+            ref = self._next_ref(pub.name, pub.kind)
             record = self._record(pub, ref, stage, parents, config, flow_run_id, content_hash)
             (pub.path / "lineage.json").write_text(record.model_dump_json(indent=2))
             if pub.kind == "dataset":

@@ -206,9 +206,7 @@ class S3Store(Store):
         for rel in files:
             self._s3.upload_file(str(pub.path / rel), self.bucket, f"{objects}/{rel}")
         for _ in range(MAX_PUBLISH_ATTEMPTS):
-            self._check_kind(pub.name, pub.kind)
-            existing = self.versions(pub.name)
-            ref = DatasetRef(name=pub.name, version=(existing[-1] if existing else 0) + 1)
+            ref = self._next_ref(pub.name, pub.kind)
             record = self._record(pub, ref, stage, parents, config, flow_run_id, content_hash)
             if self.claim(
                 pub.name,

@@ -190,13 +190,15 @@ class Store(ABC):
     def _staging_dir(self) -> Path:
         return self.layout.staging / f"{os.getpid()}-{uuid.uuid4().hex[:12]}"
 
-    def _check_kind(self, name: str, kind: str) -> None:
-        """A name holds one kind of thing: publishing a checkpoint under a dataset's name fails."""
+    def _next_ref(self, name: str, kind: str) -> DatasetRef:
+        """`name`'s next version; a name holds one kind of thing (publishing a checkpoint under a
+        dataset's name fails)."""
         existing = self.versions(name)
         if existing:
             other = self.lineage(DatasetRef(name=name, version=existing[-1])).kind
             if other != kind:
                 raise StoreError(f"name {name!r} already holds {other}s, not {kind}s")
+        return DatasetRef(name=name, version=(existing[-1] if existing else 0) + 1)
 
     @staticmethod
     def _count(pub: Publication) -> None:

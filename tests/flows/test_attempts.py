@@ -6,7 +6,7 @@ import time
 
 from prefect import flow
 
-from insight.orchestration.artifacts import earlier_attempts_s
+from insight.orchestration.runs import earlier_attempts_s
 
 ATTEMPT_S = 1.5
 

@@ -6,7 +6,8 @@ import json
 
 from prefect import flow, task
 
-from insight.orchestration.artifacts import current_flow_run_id, publish_ledger_artifact
+from insight.orchestration.artifacts import publish_ledger_artifact
+from insight.orchestration.runs import current_flow_run_id
 from insight.vlm import make_vlm, summarize
 
 PLAN = {
