@@ -65,7 +65,7 @@ def preset_path(kind: str, name: str, what: str | None = None) -> Path:
     hint = f"; did you mean {close[0]!r}?" if close else ""
     searched = ", ".join(str(d / kind) for d in config_dirs())
     raise PresetError(
-        f"unknown {what or kind + ' preset'} {name!r} "
+        f"unknown {what or kind.removesuffix('s') + ' preset'} {name!r} "
         f"(known: {', '.join(sorted(files)) or 'none'}; "
         f"searched {searched}){hint}"
     )

@@ -7,6 +7,9 @@ objects:
     builder: bin
     place: {x: [-0.12, 0.12], y: [-0.1, 0.1]}
 success: {count_above: {prefix: bin_rock, z: 0.06, min_count: 1}}
+# the goal is rocks held out of the bin: the retreat home keeps the hand closed on them (released,
+# they fall back and the trial that scooped them scores a failure)
+release_at_home: false
 plan:
   - label: move gripper above the rocks
     dominant_axis: xy

@@ -83,10 +83,12 @@ def evaluate(
     ),
     operator: Operator | None = None,
     unknown_on_policy: bool = False,
+    release_at_home: bool = True,
 ) -> EvalReport:
     """`completion_check_for` (label -> check or None) ends known primitives early as in trials;
     `operator` (a person at a real robot) may override each oracle verdict; `unknown_on_policy`
-    prompts the policy with steps outside its vocabulary instead of failing (the base baseline)."""
+    prompts the policy with steps outside its vocabulary instead of failing (the base baseline);
+    `release_at_home` as in `run_trial`."""
     results = []
     for seed in seeds:
         out = run_trial(
@@ -99,6 +101,7 @@ def evaluate(
             allow_gaps=False,
             completion_check_for=completion_check_for,
             unknown_on_policy=unknown_on_policy,
+            release_at_home=release_at_home,
         )
         r = out.result
         if r.halted:  # later episodes could not run: no score rather than a wrong one

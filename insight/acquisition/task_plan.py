@@ -38,6 +38,7 @@ def run_task_plan(
             plan=Plan(primitive_sequence=labels),
             allow_gaps=False,
             judge=False,
+            release_at_home=spec.release_at_home,
         ).result
     finally:
         env.close()

@@ -137,6 +137,7 @@ def run_trial(
     judge: bool = True,
     failed_attempts: Mapping[str, Sequence[GapAttempt]] | None = None,
     unknown_on_policy: bool = False,
+    release_at_home: bool = True,
 ) -> TrialOutput:
     """Execute one trial from `env.reset(seed)`; gap episodes are returned, not committed.
 
@@ -150,6 +151,8 @@ def run_trial(
     (recorded as `looked_done`).
     `unknown_on_policy` runs steps outside the vocabulary on the policy too, prompted with a label
     it never learned: the base policy's baseline before acquisition.
+    `release_at_home=False` (the task's `TaskSpec.release_at_home`) keeps the gripper closed on the
+    final retreat home, for a task that ends holding what it took.
     """
     limits = limits or env.limits
     vlm_s = exec_s = 0.0
@@ -223,7 +226,7 @@ def run_trial(
         if grounding is not None:
             result.truth_before_home = bool(grounding.is_success())
         t = time.perf_counter()
-        obs = env.home()
+        obs = env.home(release=release_at_home)
         exec_s += time.perf_counter() - t
         if grounding is not None:
             result.truth_success = bool(grounding.is_success())

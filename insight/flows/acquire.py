@@ -28,7 +28,13 @@ from insight.acquisition.skill import SkillConfig, load_skill
 from insight.acquisition.trial import TrialResult, run_trial
 from insight.acquisition.waves import TrialSchedule, settle
 from insight.flows.bootstrap import require_base
-from insight.flows.common import NOT_KEYS, instruction, policy_checkpoint, trial_version
+from insight.flows.common import (
+    NOT_KEYS,
+    instruction,
+    policy_checkpoint,
+    release_at_home,
+    trial_version,
+)
 from insight.orchestration.artifacts import publish_ledger_artifact, publish_lineage_artifact
 from insight.orchestration.options import task_options
 from insight.orchestration.runs import current_flow_run_id
@@ -82,6 +88,7 @@ def _trial(
         completion_check_for=completion_checks(vlm, cfg.completion_check),
         judge=cfg.oracle,
         failed_attempts=(failed or {}) if cfg.failure_aware else None,
+        release_at_home=release_at_home(cfg.task),
     )
     if not cfg.oracle and out.result.error is None:
         out.result.verdict = OracleVerdict(

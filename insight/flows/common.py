@@ -57,3 +57,7 @@ def policy_checkpoint(st: Store, ref: str) -> tuple[DatasetRef, Path, list[str]]
 
 def instruction(task_name: str) -> str:
     return load_task_spec(task_name).instruction
+
+
+def release_at_home(task_name: str) -> bool:
+    return load_task_spec(task_name).release_at_home

@@ -9,7 +9,13 @@ from prefect.cache_policies import TASK_SOURCE
 from insight.acquisition.evaluate import EvalReport, evaluate
 from insight.acquisition.runtime import completion_checks, runtime
 from insight.acquisition.skill import SkillConfig, load_skill
-from insight.flows.common import NOT_KEYS, eval_version, instruction, policy_checkpoint
+from insight.flows.common import (
+    NOT_KEYS,
+    eval_version,
+    instruction,
+    policy_checkpoint,
+    release_at_home,
+)
 from insight.orchestration.options import task_options
 from insight.orchestration.runs import current_flow_run_id
 from insight.robots.operator import make_operator
@@ -44,6 +50,7 @@ def evaluate_task(
         completion_check_for=evaluation_checks(cfg, vlm, task_name),
         operator=None if operator == "auto" else make_operator(operator),
         unknown_on_policy=unknown_on_policy,
+        release_at_home=release_at_home(task_name),
     )
     if _checks_in_evaluation(cfg, task_name):
         report.completion_checked = list(cfg.completion_check.labels)

@@ -70,10 +70,11 @@ class RobotEnv(Protocol):
 
     def observe(self) -> Observation: ...
 
-    def home(self) -> Observation:
-        """Move to the canonical home pose (gripper open) and return the observation there.
+    def home(self, release: bool = True) -> Observation:
+        """Move to the canonical home pose and return the observation there.
 
-        Release, rise straight up, then return; raises `HomeBlocked` if the rise is held back."""
+        Release (unless `release=False`: the gripper keeps its command, holding what it took),
+        rise straight up, then return; raises `HomeBlocked` if the rise is held back."""
         ...
 
     def close(self) -> None: ...

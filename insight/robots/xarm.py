@@ -461,14 +461,16 @@ class XArmEnv:
             info={"clip_reasons": reasons, "frame_time_s": dict(self.frame_times)},
         )
 
-    def home(self) -> Observation:
-        """Open the gripper, rise straight up to the home height, then a straight line to
-        `home_mm_deg`, stepping at the control rate through `clip_action` like any command (box,
-        speed and rotation caps). A rise that ends short of the home height raises `HomeBlocked`
-        before any sideways move; so does a final approach that stops short."""
+    def home(self, release: bool = True) -> Observation:
+        """Open the gripper (unless `release=False`), rise straight up to the home height, then a
+        straight line to `home_mm_deg`, stepping at the control rate through `clip_action` like
+        any command (box, speed and rotation caps). A rise that ends short of the home height
+        raises `HomeBlocked` before any sideways move; so does a final approach that stops
+        short."""
         self._require_motion()
         with self._failsafe():
-            self._command_gripper(0.0, wait=True)
+            if release:
+                self._command_gripper(0.0, wait=True)
             pos, rpy = from_sdk_pose(self.config.home_mm_deg)
             now, now_rpy = self.read_pose()
             if now[2] < pos[2]:

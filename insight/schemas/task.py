@@ -34,6 +34,9 @@ class TaskSpec(BaseModel):
     name: str
     instruction: str
     plan: list[PrimitiveSpec] = Field(min_length=1)
+    # the retreat home at the end of a trial opens the gripper first (a hand still closed on a
+    # drawer handle would drag it); False for a task whose goal is to hold what it took (scoop)
+    release_at_home: bool = True
 
     def labels(self) -> list[str]:
         return [p.label for p in self.plan]

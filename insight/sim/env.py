@@ -143,7 +143,10 @@ class SimEnv:
         return Observation(state=state, images=self.render(), time_s=float(self.data.time))
 
     def home(
-        self, max_steps: int = 120, act: Callable[[np.ndarray], object] | None = None
+        self,
+        release: bool = True,
+        max_steps: int = 120,
+        act: Callable[[np.ndarray], object] | None = None,
     ) -> Observation:
         """Drive (not teleport) back to the home pose: release, rise straight up, then return.
 
@@ -152,9 +155,12 @@ class SimEnv:
         A rise that stalls below the home height raises `HomeBlocked` (open fingers hooked under
         a drawer bar once dragged the closed drawer 4 cm open on the way back). `act` issues each
         command (default `step`; the scripted demonstrator passes its own, to record them).
+        `release=False` keeps the gripper's command throughout (a task that ends holding what it
+        took).
         """
         act = act or self.step
-        for _ in range(max_steps // 4):  # release in place
+        grip = 0.0 if release else self.gripper_command
+        for _ in range(max_steps // 4 if release else 0):  # release in place
             if self.gripper_command <= 0.0 and self.gripper_state() < 0.05:
                 break
             act(np.zeros(7))
@@ -169,7 +175,7 @@ class SimEnv:
                     f"home: the rise is held back at z={z:.3f} m (home {HOME_POS[2]:.2f} m): "
                     f"stopped instead of moving sideways this low"
                 )
-            act(np.array([0.0, 0.0, HOME_POS[2] - z, 0.0, 0.0, 0.0, 0.0]))
+            act(np.array([0.0, 0.0, HOME_POS[2] - z, 0.0, 0.0, 0.0, grip]))
         for _ in range(max_steps):
             pos, quat = self.tcp_pose()
             dp = HOME_POS - pos
@@ -179,10 +185,10 @@ class SimEnv:
             if (
                 np.linalg.norm(dp) < 0.003
                 and np.linalg.norm(dr) < 0.02
-                and self.gripper_state() < 0.05
+                and (not release or self.gripper_state() < 0.05)
             ):
                 break
-            act(np.concatenate([dp, dr, [0.0]]))
+            act(np.concatenate([dp, dr, [grip]]))
         return self.observe()
 
     def close(self) -> None:

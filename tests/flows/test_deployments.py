@@ -26,7 +26,7 @@ def test_every_deployment_parameter_has_a_description():
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["flywheel", "nope"], "unknown skills preset 'nope'"),
+        (["flywheel", "nope"], "unknown skill preset 'nope'"),
         (["flywheel", "flip", "--runner", "nope"], "unknown runner preset 'nope'"),
         (["flywheel", "flip", "--vlm", "nope"], "nope"),
         (["flywheel", "flip"], "'pick_place-primitives-policy', which is not in store"),

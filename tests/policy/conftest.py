@@ -112,7 +112,7 @@ class PointEnv:
     def gripper_command(self) -> float:  # the fingers follow the command at once here
         return self.gripper
 
-    def home(self):
+    def home(self, release: bool = True):
         return self.reset(0)
 
     def close(self) -> None:

@@ -119,6 +119,30 @@ def test_home_releases_before_it_leaves():
         e.close()
 
 
+def test_home_can_keep_holding_what_the_task_took():
+    """Scoop ends with rocks in the closed hand: a retreat home that releases drops them back
+    (scoop retention scored 0/15 with every primitive done). `release=False` keeps the grip."""
+    from insight.sim.scripted import run_scripted
+    from insight.sim.tasks.registry import load_task_spec
+
+    assert load_task_spec("scoop").release_at_home is False
+    assert load_task_spec("pick_place").release_at_home is True
+    e = make_env("scoop", width=32, height=32)
+    try:
+        for release, kept in ((False, True), (True, False)):
+            roll = run_scripted(e, 2)
+            e.reset(2)
+            for action in roll.actions:
+                e.step(action)
+            assert e.is_success() and e.gripper_command == 1.0
+            e.home(release=release)
+            assert e.is_success() is kept
+            assert np.linalg.norm(e.tcp_pose()[0] - HOME_POS) < 0.005
+            assert (e.gripper_command == 1.0) is not release
+    finally:
+        e.close()
+
+
 def test_home_stops_when_fingers_are_hooked_under_the_bar():
     """A low push that runs the open hand under the handle bar hooks the fingers on it: the rise
     stalls at ~0.13 m and the old return home dragged the closed drawer 7 cm open (a learned push

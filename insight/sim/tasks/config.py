@@ -137,6 +137,7 @@ class TaskConfig(BaseModel):
     success: dict[str, Any]
     plan: list[StepConfig] = Field(min_length=1)
     workspace: Workspace | None = None  # default: the robot's box
+    release_at_home: bool = True  # see TaskSpec.release_at_home
     _file: Path | None = PrivateAttr(default=None)  # where it was loaded from, for error messages
 
     @model_validator(mode="after")
@@ -161,7 +162,10 @@ class TaskConfig(BaseModel):
 
     def task_spec(self) -> TaskSpec:
         return TaskSpec(
-            name=self.name, instruction=self.instruction, plan=[s.primitive() for s in self.plan]
+            name=self.name,
+            instruction=self.instruction,
+            plan=[s.primitive() for s in self.plan],
+            release_at_home=self.release_at_home,
         )
 
     def workspace_limits(
