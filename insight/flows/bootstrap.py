@@ -8,6 +8,7 @@ error naming the deployment or command that builds it.
 
 from __future__ import annotations
 
+import json
 import tempfile
 from pathlib import Path
 
@@ -18,6 +19,7 @@ from insight import PROJECT_ROOT
 from insight.acquisition.skill import SkillConfig, load_skill
 from insight.orchestration.options import task_options
 from insight.orchestration.runs import current_flow_run_id
+from insight.robots.config import camera_size, is_sim, load_robot_config
 from insight.sim.recording import RecordingSummary, record_demos
 from insight.storage import Store, StoreError, open_store
 from insight.storage.hashing import cache_version
@@ -82,7 +84,30 @@ def require_base(
                 f"{how_to_build(cfg)}"
             )
     ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
-    return ck, str(st.resolve(base or cfg.base_dataset_name)) if cfg.acquire else None
+    if not cfg.acquire:
+        return ck, None
+    ds = str(st.resolve(base or cfg.base_dataset_name))
+    _check_frame_size(st, cfg, ds)
+    return ck, ds
+
+
+def _check_frame_size(st: Store, cfg: SkillConfig, dataset: str) -> None:
+    """Acquired gap episodes are merged into the base dataset, so a simulated robot must render
+    at the dataset's frame size: checked before the first trial, not when publishing after the
+    last."""
+    robot = load_robot_config(cfg.robot)
+    if not is_sim(robot):  # a real arm's (or the twin's) cameras are checked when it connects
+        return
+    width, height = camera_size(robot)
+    info = json.loads((st.path(dataset) / "meta" / "info.json").read_text())
+    for key, ft in info["features"].items():
+        if ft["dtype"] in ("video", "image") and tuple(ft["shape"][:2]) != (height, width):
+            h, w = ft["shape"][:2]
+            raise StoreError(
+                f"base dataset {dataset} has {w}x{h} {key} frames, but robot {cfg.robot!r} "
+                f"renders {width}x{height}: its acquired episodes could not be merged into it "
+                "(record the base at the robot's camera size)"
+            )
 
 
 @task(name="record-demos", task_run_name="record {episodes} {task_name} demos on {robot}")

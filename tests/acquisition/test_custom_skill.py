@@ -1,4 +1,6 @@
-"""A skill and its task defined outside the package run the whole flywheel from the CLI."""
+"""Tasks and a skill defined outside the package, through the config search path, from the CLI:
+a custom base task recorded, ingested, segmented and trained on, then a custom acquisition task
+acquired on top of it by the flywheel."""
 
 from __future__ import annotations
 
@@ -7,24 +9,35 @@ import subprocess
 import sys
 
 import yaml
+from typer.testing import CliRunner
 
+from insight.cli.main import app
 from tests.acquisition.conftest import ROOT, vlm_file
+from tests.sim.test_config_path import LIFT
 
 
 def _config_dir(tmp_path):
-    """`tasks/tip_block.yaml` (flip's scene and plan under another name, instruction and
-    placement) and `skills/tip.yaml` (tiny budgets; an oracle that accepts everything)."""
+    """`tasks/lift_block.yaml` (a base task: reach, grasp, lift), `tasks/lift_turn.yaml` (lift,
+    then flip's rotation as the one new primitive), `skills/lift_turn.yaml` (tiny budgets; an
+    oracle that accepts everything) and the same skill on a robot rendering 224x224."""
     d = tmp_path / "my-configs"
     (d / "tasks").mkdir(parents=True)
     (d / "skills").mkdir()
-    task = yaml.safe_load((ROOT / "configs" / "tasks" / "flip.yaml").read_text())
-    task.update(name="tip_block", instruction="stand the red block up on its end")
-    task["objects"]["block"]["place"].update(x=[-0.05, 0.05], y=[-0.05, 0.0])
-    (d / "tasks" / "tip_block.yaml").write_text(yaml.safe_dump(task))
+    (d / "tasks" / "lift_block.yaml").write_text(LIFT)
+    flip = yaml.safe_load((ROOT / "configs" / "tasks" / "flip.yaml").read_text())
+    turn = yaml.safe_load(LIFT)
+    turn.update(
+        name="lift_turn",
+        kind="acquisition",
+        instruction="lift the red block and turn it peg up",
+        success={"axis_up": {"object": "block", "axis": [0, 0, 1], "max_deg": 20}},
+    )
+    turn["plan"].append(next(s for s in flip["plan"] if s["label"] == "rotate the block upright"))
+    (d / "tasks" / "lift_turn.yaml").write_text(yaml.safe_dump(turn))
     skill = {
-        "name": "tip",
-        "task": "tip_block",
-        "base_tasks": ["pick_place"],
+        "name": "lift_turn",
+        "task": "lift_turn",
+        "base_tasks": ["lift_block"],
         "target_successes": 1,
         "max_trials": 1,
         "eval_episodes": 1,
@@ -33,7 +46,11 @@ def _config_dir(tmp_path):
         "max_primitive_steps": 5,
         "vlm": vlm_file(tmp_path, oracle_false_positive_rate=1.0),
     }
-    (d / "skills" / "tip.yaml").write_text(yaml.safe_dump(skill))
+    (d / "skills" / "lift_turn.yaml").write_text(yaml.safe_dump(skill))
+    (d / "robot").mkdir()
+    (d / "robot" / "sim-224.yaml").write_text("type: sim\ncamera: 224x224\n")
+    skill.update(name="lift_turn_224", robot="sim-224")
+    (d / "skills" / "lift_turn_224.yaml").write_text(yaml.safe_dump(skill))
     return d
 
 
@@ -49,22 +66,38 @@ def _insight(*args: str) -> subprocess.CompletedProcess:
     )
 
 
-def test_custom_skill_runs_the_flywheel_through_the_config_dir(
-    base_store, prefect_harness, tmp_path
-):
-    d = _config_dir(tmp_path)
-    args = ["flywheel", "tip", "--store", str(base_store.root)]
-    args += ["--checkpoint", "pick_place-primitives-policy", "--base", "pick_place-primitives"]
-    lost = _insight(*args)  # not on the search path: a one-line error naming the preset
-    assert lost.returncode == 2 and "unknown skill preset 'tip'" in lost.stderr, lost.stderr
+def _ok(res):
+    assert res.exit_code == 0, res.output
 
-    res = _insight("--config-dir", str(d), *args)
+
+def test_custom_tasks_and_skill_go_from_record_to_flywheel(tmp_path, tmp_store, prefect_harness):
+    d = _config_dir(tmp_path)
+    demos, store = tmp_path / "demos", str(tmp_store.root)
+    cli = CliRunner()
+    dirs = ["--config-dir", str(d)]
+    record = ["sim", "record", "--task", "lift_block", "--episodes", "2", "--out", str(demos)]
+    _ok(cli.invoke(app, [*dirs, *record]))  # the sim robot's 64x64
+    _ok(cli.invoke(app, ["ingest", str(demos), "--dataset", "lift-demos", "--no-prefect"]))
+    segment = ["segment", "lift-demos", "--out", "lift_block-primitives", "--no-prefect"]
+    _ok(cli.invoke(app, [*dirs, *segment]))
+    _ok(cli.invoke(app, ["train", "lift_block-primitives", "--steps", "2", "--no-prefect"]))
+
+    args = ["flywheel", "lift_turn", "--store", store]
+    lost = _insight(*args)  # not on the search path: a one-line error naming the preset
+    assert lost.returncode == 2 and "unknown skill preset 'lift_turn'" in lost.stderr, lost.stderr
+
+    other = _insight(*dirs, "flywheel", "lift_turn_224", "--store", store)
+    assert other.returncode == 2 and "renders 224x224" in other.stderr, other.stderr  # no trial
+
+    res = _insight(*dirs, *args)  # the base is found by the skill's base_tasks
     assert res.returncode == 0, res.stderr[-3000:]
-    lineage = base_store.lineage("tip-acquired")
-    assert lineage.extra["labels"] == ["rotate the block upright"]
-    merged = base_store.lineage("tip-train")
-    assert {str(p) for p in merged.parents} >= {str(base_store.resolve("tip-acquired"))}
-    assert base_store.versions("tip-policy")
-    report = (base_store.path("tip-report") / "report.md").read_text()
-    assert "end-to-end success (tip_block, 1 held-out seeds" in report  # the custom task
-    assert "retention (pick_place, 1 seeds" in report
+    assert tmp_store.lineage("lift_turn-acquired").extra["labels"] == ["rotate the block upright"]
+    parents = {str(p) for p in tmp_store.lineage("lift_turn-train").parents}
+    assert parents == {
+        str(tmp_store.resolve("lift_block-primitives")),
+        str(tmp_store.resolve("lift_turn-acquired")),
+    }
+    assert tmp_store.versions("lift_turn-policy")
+    report = (tmp_store.path("lift_turn-report") / "report.md").read_text()
+    assert "end-to-end success (lift_turn, 1 held-out seeds" in report
+    assert "retention (lift_block, 1 seeds" in report
