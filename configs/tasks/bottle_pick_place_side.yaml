@@ -1,18 +1,21 @@
-# Base skill: pick the bottle up with a side grasp (gripper horizontal) and place it on the target.
+# Base skill: pick the open bottle (no cap, beans inside) up with a side grasp (gripper
+# horizontal) and place it beside the bowl (see bottle_pick_place_top.yaml). Open here and capped
+# in the top-grasp demos: the bottle is seen both ways before acquisition, as pour (open) and
+# twist (capped) find it; held upright, the beans stay in.
 name: bottle_pick_place_side
-instruction: pick up the yellow bottle from the side and place it on the green target
+instruction: pick up the open yellow bottle from the side and place it beside the bowl
 kind: base
 objects:
   bottle:
     builder: bottle
+    params: {cap: false, beans: 12}
     place: {x: [-0.12, 0.1], y: [-0.12, 0.05], yaw: [-3.14159, 3.14159]}
-  target:
-    builder: target
-    params: {radius: 0.04}
-    place: {x: [-0.15, 0.15], y: [-0.15, 0.1], min_dist: {bottle: 0.12}}
+  bowl:
+    builder: bowl
+    place: {x: [-0.02, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
 success:
   all:
-    - object_at: {object: bottle, target: target, tol: 0.03}
+    - object_at: {object: bottle, target: bowl, offset: [-0.115, 0], tol: 0.03}
     - resting: {object: bottle}
     - axis_up: {object: bottle}
 plan:
@@ -29,10 +32,10 @@ plan:
     direction: 1
     done: {lifted: {object: bottle, height: 0.05}}
     script: {move: {delta: [0, 0, 0.08]}}
-  - label: move gripper to the target
+  - label: move gripper to the side of the bowl
     dominant_axis: xy
-    done: {near_xy: {site: target, tol: 0.03, min_z: 0.09}}  # what the success check allows
-    script: {move_to: {site: target}}
+    done: {near_xy: {site: bowl, offset: [-0.115, 0], tol: 0.03, min_z: 0.09}}  # what success allows
+    script: {move_to: {site: bowl, offset: [-0.115, 0, 0]}}
   - label: lower gripper
     dominant_axis: z
     direction: -1

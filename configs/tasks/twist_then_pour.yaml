@@ -55,7 +55,7 @@ plan:
     direction: 1
     done: {any: [{lifted: {object: bottle_cap, height: 0.04}}, {lifted: {object: bottle, height: 0.05}}]}
     script: {move: {delta: [0, 0, 0.08]}}
-  - label: move gripper to the target
+  - label: move gripper to the side of the bowl
     dominant_axis: xy
     done: {near_xy: {site: bowl, offset: [-0.115, 0], tol: 0.02, min_z: 0.1}}
     script: {move_to: {site: bowl, offset: [-0.115, 0, 0], z: 0.13}}  # beside the bowl

@@ -235,7 +235,7 @@ def test_pour_tilts_are_pitches_about_gripper_y_and_pour_the_beans(task):
     if task != "pour":
         return  # the same steps (checked above); the physics is exercised on pour
     drv = _play_scripts_until(env, 3, FORWARD)
-    assert env.is_primitive_done("move gripper to the target")
+    assert env.is_primitive_done("move gripper to the side of the bowl")
     g = env.gap_motion(FORWARD)
     assert g.axis == "dry" and 100 <= abs(math.degrees(g.magnitude)) <= 130
     pitch_axis = rotations.quat_to_mat(env.tcp_pose()[1])[:, 1]  # gripper y in the world

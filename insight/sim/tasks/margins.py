@@ -75,10 +75,9 @@ def tcp_below(env, z: float) -> float:
     return _slack(z - env.tcp_pose()[0][2], z)
 
 
-def object_at(env, object: str, target: str, tol: float = 0.03) -> float:
-    return _slack(
-        tol - np.linalg.norm(env.body_pose(object)[0][:2] - env.site_pos(target)[:2]), tol
-    )
+def object_at(env, object: str, target: str, tol: float = 0.03, offset=(0.0, 0.0)) -> float:
+    where = env.site_pos(target)[:2] + np.asarray(offset, float)[:2]
+    return _slack(tol - np.linalg.norm(env.body_pose(object)[0][:2] - where), tol)
 
 
 def resting(env, object: str, tol: float = 0.01) -> float:

@@ -65,8 +65,11 @@ def tcp_below(env, z: float) -> bool:
     return bool(env.tcp_pose()[0][2] <= z)
 
 
-def object_at(env, object: str, target: str, tol: float = 0.03) -> bool:
-    return bool(np.linalg.norm(env.body_pose(object)[0][:2] - env.site_pos(target)[:2]) <= tol)
+def object_at(env, object: str, target: str, tol: float = 0.03, offset=(0.0, 0.0)) -> bool:
+    """The object is within `tol` of a site in xy, plus a world-frame xy `offset` (beside a
+    bowl, say)."""
+    where = env.site_pos(target)[:2] + np.asarray(offset, float)[:2]
+    return bool(np.linalg.norm(env.body_pose(object)[0][:2] - where) <= tol)
 
 
 def resting(env, object: str, tol: float = 0.01) -> bool:
