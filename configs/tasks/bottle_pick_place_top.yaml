@@ -8,10 +8,10 @@ kind: base
 objects:
   bottle:
     builder: bottle
-    place: {x: [-0.12, 0.1], y: [-0.12, 0.05], yaw: [-3.14159, 3.14159]}
+    place: {x: [-0.12, 0.02], y: [-0.12, 0.05], yaw: [-3.14159, 3.14159]}
   bowl:
     builder: bowl
-    place: {x: [-0.02, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
+    place: {x: [0.02, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
 success:
   all:
     - object_at: {object: bottle, target: bowl, offset: [-0.115, 0], tol: 0.03}

@@ -7,10 +7,10 @@ objects:
   bottle:
     builder: bottle
     params: {unlock_angle: 1.3}
-    place: {x: [-0.12, 0.12], y: [-0.12, 0.08], yaw: [-3.14159, 3.14159]}
+    place: {x: [-0.12, 0.02], y: [-0.12, 0.08], yaw: [-3.14159, 3.14159]}
   bowl:  # on the table as in the bottle demos and the pour (not used here)
     builder: bowl
-    place: {x: [-0.02, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
+    place: {x: [0.02, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
 success:
   all:
     - unlocked: {equality: bottle_cap_weld}
