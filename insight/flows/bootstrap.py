@@ -84,17 +84,22 @@ def require_base(
                 f"{how_to_build(cfg)}"
             )
     ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
+    trained_on = [str(p) for p in st.lineage(ck).parents if st.versions(p.name)]
+    for ds in trained_on[:1]:
+        _check_frame_size(st, cfg, ds, f"checkpoint {ck} was trained on")
     if not cfg.acquire:
         return ck, None
-    ds = str(st.resolve(base or cfg.base_dataset_name))
-    _check_frame_size(st, cfg, ds)
-    return ck, ds
+    base_ds = str(st.resolve(base or cfg.base_dataset_name))
+    _check_frame_size(
+        st, cfg, base_ds, f"base dataset {base_ds} (where acquired episodes merge) has"
+    )
+    return ck, base_ds
 
 
-def _check_frame_size(st: Store, cfg: SkillConfig, dataset: str) -> None:
-    """Acquired gap episodes are merged into the base dataset, so a simulated robot must render
-    at the dataset's frame size: checked before the first trial, not when publishing after the
-    last."""
+def _check_frame_size(st: Store, cfg: SkillConfig, dataset: str, what: str) -> None:
+    """A simulated robot must render at the frame size of the data: the policy was trained on it
+    and acquired gap episodes are merged into it. Checked before the first trial (a mismatch
+    failed when publishing, after the last)."""
     robot = load_robot_config(cfg.robot)
     if not is_sim(robot):  # a real arm's (or the twin's) cameras are checked when it connects
         return
@@ -104,9 +109,9 @@ def _check_frame_size(st: Store, cfg: SkillConfig, dataset: str) -> None:
         if ft["dtype"] in ("video", "image") and tuple(ft["shape"][:2]) != (height, width):
             h, w = ft["shape"][:2]
             raise StoreError(
-                f"base dataset {dataset} has {w}x{h} {key} frames, but robot {cfg.robot!r} "
-                f"renders {width}x{height}: its acquired episodes could not be merged into it "
-                "(record the base at the robot's camera size)"
+                f"{what} {w}x{h} {key} frames ({dataset}), but robot {cfg.robot!r} renders "
+                f"{width}x{height}: use a robot config with that camera or record the base at "
+                "the robot's size"
             )
 
 
