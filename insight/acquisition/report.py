@@ -158,16 +158,23 @@ def plot_curve(points: list[CurvePoint], path: Path, skill: str = "") -> Path:
 
 
 def plot_funnel(report: EvalReport, path: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(6, 0.4 * max(3, len(report.funnel)) + 1))
-    labels = [f"{i + 1}. {f.label}" for i, f in enumerate(report.funnel)][::-1]
-    rates = [100 * f.succeeded / max(report.episodes, 1) for f in report.funnel][::-1]
-    ax.barh(labels, rates, color="#9f1c1f")
-    for y, rate in enumerate(rates):
+    """The strict per-step checks, cumulative, with the task's own score as the last bar: a
+    'move to' step that ends 1.2 cm off fails its 1 cm check yet often leads to success."""
+    fig, ax = plt.subplots(figsize=(7.5, 0.4 * max(3, len(report.funnel) + 1) + 1.3))
+    labels = [f"{i + 1}. {f.label}" for i, f in enumerate(report.funnel)]
+    rates = [100 * f.succeeded / max(report.episodes, 1) for f in report.funnel]
+    labels.append("task success (end state)")
+    rates.append(100 * report.success_rate)
+    colors = ["#9f1c1f"] * len(report.funnel) + ["#5a5a5a"]
+    ax.barh(labels[::-1], rates[::-1], color=colors[::-1])
+    for y, rate in enumerate(rates[::-1]):
         ax.text(rate + 1, y, f"{rate:.0f}%", va="center", fontsize=8)
     ax.set_xlim(0, 110)
-    ax.set_xlabel(f"episodes with this and every earlier step done (%, of {report.episodes})")
+    ax.set_xlabel(f"% of {report.episodes} episodes (task success judged by {report.judged_by})")
     ax.set_title(
-        f"Per-primitive funnel: {report.task} (sim done check right after each step)", fontsize=9
+        f"Per-primitive funnel: {report.task}\nsteps: this and every earlier step's strict sim "
+        "check right after it; last: the task's score",
+        fontsize=9,
     )
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -37,3 +37,22 @@ def test_curve_plot_with_the_paper_points_and_upper_bound(tmp_path):
     points = [_point(0, None), _point(40, "a", 40, 25), _point(90, "a", 90, 50)]
     path = plot_curve(points, tmp_path / "curve.png", "flip")
     assert path.stat().st_size > 5000
+
+
+def test_funnel_plot_ends_with_the_task_score(tmp_path, monkeypatch):
+    import matplotlib.axes
+
+    from insight.acquisition.evaluate import EvalReport, FunnelStep
+    from insight.acquisition.report import plot_funnel
+
+    drawn = {}
+    barh = matplotlib.axes.Axes.barh
+    monkeypatch.setattr(
+        matplotlib.axes.Axes,
+        "barh",
+        lambda self, y, w, **kw: drawn.update(zip(y, w, strict=True)) or barh(self, y, w, **kw),
+    )
+    steps = [FunnelStep(label="move gripper to the block", attempted=4, succeeded=1)]
+    report = EvalReport(task="flip", seeds=[0, 1, 2, 3], episodes=4, successes=3, funnel=steps)
+    assert plot_funnel(report, tmp_path / "funnel.png").stat().st_size > 5000
+    assert drawn == {"1. move gripper to the block": 25.0, "task success (end state)": 75.0}
