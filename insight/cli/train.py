@@ -104,6 +104,9 @@ def run_plan(
         Path | None, typer.Option(help="Write a rerun recording (.rrd) here.")
     ] = None,
     max_steps: Annotated[int, typer.Option(help="Step limit per primitive.")] = 200,
+    robot: Annotated[
+        str, typer.Option(help="Sim robot.type: sim (= sim-gripper) or sim-panda (the arm).")
+    ] = "sim",
     store: StoreOpt = None,
 ) -> None:
     """Execute a task's primitive plan with a trained policy on the sim; print per-primitive
@@ -115,7 +118,7 @@ def run_plan(
 
     st = get_store(store)
     policy = load_policy(resolve_checkpoint(st, checkpoint).parent)
-    result = run_task_plan(policy, task, seed=seed, max_steps=max_steps, record=record)
+    result = run_task_plan(policy, task, seed=seed, max_steps=max_steps, record=record, robot=robot)
     for o in result.primitives:
         typer.echo(
             f"{o.label:28s} {o.ended_by:16s} {o.steps:4d} steps  progress {o.final_progress:.2f}  "

@@ -175,3 +175,17 @@ def test_run_plan_in_sim_with_recording(trained, tmp_path, tmp_store):
         assert label in r.output
     assert "task pick_place seed 0:" in r.output
     assert rrd.stat().st_size > 1000
+
+
+def test_run_plan_on_the_arm_and_an_unknown_robot(trained, tmp_store):
+    from typer.testing import CliRunner
+
+    from insight.cli.main import app
+
+    args = ["run-plan", "--checkpoint", str(trained), "--task", "pick_place", "--max-steps", "2"]
+    r = CliRunner().invoke(app, [*args, "--robot", "sim-panda"])
+    assert r.exit_code == 0 and "task pick_place seed 0:" in r.output, r.output
+    bad = CliRunner().invoke(app, [*args, "--robot", "panda"])
+    assert (
+        bad.exit_code == 2 and "sim robot must be one of sim, sim-gripper, sim-panda" in bad.output
+    )
