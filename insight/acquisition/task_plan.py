@@ -25,14 +25,13 @@ def run_task_plan(
 ) -> TrialResult:
     """Reset `task`'s scene at `seed`, run every plan label on `policy`, return home; scored by the
     sim. `robot`: a sim `robot.type` (`sim` = `sim-gripper`, or `sim-panda`)."""
-    from insight.robots.config import SIM_TYPES
+    from insight.robots.config import sim_robot
     from insight.sim.tasks.registry import load_task_spec, make_env
 
-    if robot not in SIM_TYPES:
-        raise ValueError(f"sim robot must be one of {', '.join(SIM_TYPES)}, got {robot!r}")
+    kind = sim_robot(robot)
     spec = load_task_spec(task)
     size = policy.image_size or 64
-    env = make_env(task, width=size, height=size, robot=SIM_TYPES[robot])
+    env = make_env(task, width=size, height=size, robot=kind)
     rec = _Recorder(record) if record else None
     try:
         known = PolicyRunner(policy, max_steps=max_steps, on_rollout=rec.rollout if rec else None)

@@ -84,32 +84,33 @@ def require_base(
                 f"{how_to_build(cfg)}"
             )
     ck = str(st.resolve(checkpoint or cfg.base_checkpoint_name))
-    trained_on = [str(p) for p in st.lineage(ck).parents if st.versions(p.name)]
-    for ds in trained_on[:1]:
-        _check_frame_size(st, cfg, ds, f"checkpoint {ck} was trained on")
+    robot = load_robot_config(cfg.robot)
+    camera = camera_size(robot) if is_sim(robot) else None  # a real arm's: checked on connect
+    for p in st.lineage(ck).parents:  # its training data, where this store has it
+        if camera and p.version in st.versions(p.name) and st.lineage(p).kind == "dataset":
+            _check_frame_size(st, str(p), camera, cfg.robot, f"checkpoint {ck} was trained on")
     if not cfg.acquire:
         return ck, None
     base_ds = str(st.resolve(base or cfg.base_dataset_name))
-    _check_frame_size(
-        st, cfg, base_ds, f"base dataset {base_ds} (where acquired episodes merge) has"
-    )
+    if camera:
+        what = f"base dataset {base_ds} (where acquired episodes merge) has"
+        _check_frame_size(st, base_ds, camera, cfg.robot, what)
     return ck, base_ds
 
 
-def _check_frame_size(st: Store, cfg: SkillConfig, dataset: str, what: str) -> None:
+def _check_frame_size(
+    st: Store, dataset: str, camera: tuple[int, int], robot: str, what: str
+) -> None:
     """A simulated robot must render at the frame size of the data: the policy was trained on it
     and acquired gap episodes are merged into it. Checked before the first trial (a mismatch
     failed when publishing, after the last)."""
-    robot = load_robot_config(cfg.robot)
-    if not is_sim(robot):  # a real arm's (or the twin's) cameras are checked when it connects
-        return
-    width, height = camera_size(robot)
+    width, height = camera
     info = json.loads((st.path(dataset) / "meta" / "info.json").read_text())
     for key, ft in info["features"].items():
         if ft["dtype"] in ("video", "image") and tuple(ft["shape"][:2]) != (height, width):
             h, w = ft["shape"][:2]
             raise StoreError(
-                f"{what} {w}x{h} {key} frames ({dataset}), but robot {cfg.robot!r} renders "
+                f"{what} {w}x{h} {key} frames ({dataset}), but robot {robot!r} renders "
                 f"{width}x{height}: use a robot config with that camera or record the base at "
                 "the robot's size"
             )

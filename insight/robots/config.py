@@ -17,6 +17,14 @@ ROBOT_TYPES = (*SIM_TYPES, "xarm")
 CAMERA_PRESETS = {"64x64": (64, 64), "224x224": (224, 224)}  # (width, height); 64x64 the default
 
 
+def sim_robot(robot_type: str) -> str:
+    """The `make_env` robot ("gripper" | "panda") of a sim `robot.type`; anything else is an
+    error naming the choices."""
+    if robot_type not in SIM_TYPES:
+        raise ValueError(f"sim robot must be one of {', '.join(SIM_TYPES)}, got {robot_type!r}")
+    return SIM_TYPES[robot_type]
+
+
 def is_sim(config: Mapping[str, Any]) -> bool:
     """A simulated robot (its scene is built from a task, so it takes `task=`)."""
     return config.get("type") in SIM_TYPES

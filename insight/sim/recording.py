@@ -35,14 +35,12 @@ def record_demos(
     Franka Panda arm); each file's metadata names it. Ground-truth primitive segments go to the
     `/insight/ground_truth` channel for scoring only.
     """
-    from insight.robots.config import SIM_TYPES
+    from insight.robots.config import sim_robot
     from insight.robots.recorder import DemoRecorder
     from insight.sim.scripted import run_scripted
     from insight.sim.tasks.registry import make_env
 
-    if robot not in SIM_TYPES:
-        raise ValueError(f"sim robot must be one of {', '.join(SIM_TYPES)}, got {robot!r}")
-    env = make_env(task, width=width, height=height, robot=SIM_TYPES[robot])
+    env = make_env(task, width=width, height=height, robot=sim_robot(robot))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     limit = max_attempts or 2 * episodes
