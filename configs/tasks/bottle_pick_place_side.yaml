@@ -45,3 +45,10 @@ plan:
     gripper_event: open
     done: {gripper_open: {}}
     script: {gripper: {close: false}}
+robots:
+  # a level hand pointing +x this near the base runs the Panda's joints 4 and 6 into their limits:
+  # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x)
+  panda:
+    plan:
+      move gripper to the side of the bottle:
+        script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}

@@ -40,3 +40,11 @@ plan:
     gripper_event: open
     done: {gripper_open: {}}
     script: {gripper: {close: false}}
+robots:
+  # the rotation upright ends with the hand level, pointing along the peg. The Panda, standing at
+  # x = -0.5, cannot point the hand level towards +x this near its base (joint 4 at its limit, the
+  # hand 40-70 deg off the target) and points it towards -x 20-30 deg off in some seeds; pointing
+  # along +-y it ends within 1 deg. So on the arm the peg points within 35 deg of +y or -y.
+  panda:
+    objects:
+      block: {place: {yaw: [[0.96, 2.18], [-2.18, -0.96]]}}

@@ -56,3 +56,14 @@ plan:
     gripper_event: open
     done: {gripper_open: {}}
     script: {gripper: {close: false}}
+robots:
+  # a level hand pointing +x this near the base runs the Panda's joints 4 and 6 into their limits:
+  # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x)
+  # and the tilts are a roll about the approach axis (drz, now world y), which swings the mouth
+  # towards +x, over the bowl, as dry does for the gripper's grasp
+  panda:
+    plan:
+      move gripper to the side of the bottle:
+        script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
+      tilt bottle forward to pour: {gap: {tilt_toward: {about: drz}}}
+      tilt bottle back upright: {gap: {rotate_upright: {about: drz}}}

@@ -29,3 +29,10 @@ plan:
     direction: 1
     done: {count_above: {prefix: bin_rock, z: 0.06, min_count: 1}}
     script: {move: {delta: [0, 0, 0.1]}}
+robots:
+  # the Panda's finger pads are rounded (capsules, the lowest at the tcp): closed with the tcp at
+  # 1.7 cm they press on the rocks above their middle and lost them on the lift in 8 of 50 seeds;
+  # 4 mm lower they close across the rocks' middle
+  panda:
+    plan:
+      lower gripper: {script: {lower_to: {z: 0.013}}}

@@ -40,7 +40,8 @@ class Placement(BaseModel):
     x: tuple[float, float] = (0.0, 0.0)
     y: tuple[float, float] = (0.0, 0.0)
     z: float | None = None  # default: the builder's resting height
-    yaw: tuple[float, float] = (0.0, 0.0)
+    # one range, or several sampled uniformly over their union (headings an arm can reach)
+    yaw: tuple[float, float] | list[tuple[float, float]] = (0.0, 0.0)
     side: bool = False  # lay the object on its side (local +z horizontal, then yawed)
     min_dist: dict[str, float] = Field(
         default_factory=dict
@@ -127,6 +128,17 @@ class Workspace(BaseModel):
         return self
 
 
+class RobotVariant(BaseModel):
+    """What a task changes for one sim robot, where that robot cannot do what the others do (the
+    YAML says why): merged into the task as loaded for it, dicts key by key, anything else
+    replaced. `objects` by object name; `plan` by step label (every step of that label), only its
+    script and gap, so the primitives (labels, motion signatures, done checks) stay the task's."""
+
+    model_config = ConfigDict(extra="forbid")
+    objects: dict[str, dict[str, Any]] = Field(default_factory=dict)
+    plan: dict[str, dict[Literal["script", "gap"], dict[str, Any]]] = Field(default_factory=dict)
+
+
 class TaskConfig(BaseModel):
     model_config = ConfigDict(extra="forbid")
     name: str
@@ -138,6 +150,7 @@ class TaskConfig(BaseModel):
     plan: list[StepConfig] = Field(min_length=1)
     workspace: Workspace | None = None  # default: the robot's box
     release_at_home: bool = True  # see TaskSpec.release_at_home
+    robots: dict[str, RobotVariant] = Field(default_factory=dict)  # sim robot name -> its variant
     _file: Path | None = PrivateAttr(default=None)  # where it was loaded from, for error messages
 
     @model_validator(mode="after")
@@ -208,11 +221,47 @@ class TaskConfig(BaseModel):
         )
 
 
-def load_task_file(path: Path) -> TaskConfig:
+def load_task_file(path: Path, robot: str | None = None) -> TaskConfig:
+    """The task in `path`, with its variant for sim robot `robot` merged in if it has one."""
     data = load_yaml(path)
-    try:
-        cfg = TaskConfig.model_validate(data)
-    except ValidationError as e:
-        raise PresetError(f"{path}: field {first_error(e, '(top level)')}") from None
+    cfg = _validate(data, path)
+    variant = cfg.robots.get(robot) if robot else None
+    if variant is not None:
+        cfg = _validate(_with_variant(data, variant, f"{path}: field robots.{robot}"), path)
     cfg._file = Path(path)
     return cfg
+
+
+def _validate(data: Any, path: Path) -> TaskConfig:
+    try:
+        return TaskConfig.model_validate(data)
+    except ValidationError as e:
+        raise PresetError(f"{path}: field {first_error(e, '(top level)')}") from None
+
+
+def _with_variant(data: dict, variant: RobotVariant, where: str) -> dict:
+    out = dict(data)
+    objects = dict(out.get("objects") or {})
+    for name, obj_change in variant.objects.items():
+        if name not in objects:
+            raise PresetError(f"{where}.objects: the task has no object {name!r}")
+        objects[name] = _merged(objects[name], obj_change)
+    out["objects"] = objects
+    plan = list(out.get("plan") or [])
+    for label, step_change in variant.plan.items():
+        hits = [i for i, step in enumerate(plan) if step.get("label") == label]
+        if not hits:
+            raise PresetError(f"{where}.plan: the task has no step {label!r}")
+        for i in hits:
+            plan[i] = _merged(plan[i], step_change)
+    out["plan"] = plan
+    return out
+
+
+def _merged(base: Any, change: Any) -> Any:
+    if not isinstance(base, dict) or not isinstance(change, dict):
+        return change
+    out = dict(base)
+    for k, v in change.items():
+        out[k] = _merged(out.get(k), v)
+    return out

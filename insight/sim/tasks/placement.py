@@ -29,7 +29,7 @@ def place_objects(env, rng: np.random.Generator) -> None:
             raise ValueError(
                 f"task {env.task.name!r}: cannot place {name!r} with min_dist {p.min_dist}"
             )
-        yaw = rng.uniform(*p.yaw)
+        yaw = _uniform(rng, p.yaw)
         quat = rotations.quat_from_rotvec([0.0, 0.0, yaw])
         if p.side:  # local +z onto world +x first, then yaw about world z
             quat = rotations.quat_mul(quat, rotations.quat_from_rotvec([0.0, math.pi / 2, 0.0]))
@@ -45,6 +45,21 @@ def place_objects(env, rng: np.random.Generator) -> None:
         rot = rotations.quat_to_mat(quat)
         for body, offset in env.parts[name].followers.items():
             _set_free(m, d, body, pos + rot @ np.asarray(offset), quat)
+
+
+def _uniform(
+    rng: np.random.Generator, ranges: tuple[float, float] | list[tuple[float, float]]
+) -> float:
+    """Uniform over one (lo, hi) range, or over the union of a list of them."""
+    if not isinstance(ranges, list):
+        return float(rng.uniform(*ranges))
+    lengths = [hi - lo for lo, hi in ranges]
+    u = float(rng.uniform(0.0, sum(lengths)))
+    for (lo, _), n in zip(ranges, lengths, strict=True):
+        if u <= n:
+            return lo + u
+        u -= n
+    return ranges[-1][1]
 
 
 def _set_free(m, d, body: str, pos: np.ndarray, quat: np.ndarray) -> None:

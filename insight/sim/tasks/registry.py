@@ -31,22 +31,27 @@ def task_path(name: str) -> Path:
 
 
 @lru_cache(maxsize=64)
-def _load(path: Path, mtime: float) -> TaskConfig:
-    cfg = load_task_file(path)
+def _load(path: Path, mtime: float, robot: str | None) -> TaskConfig:
+    cfg = load_task_file(path, robot)
     if cfg.name != path.stem:
         raise PresetError(
             f"{path}: field name: {cfg.name!r} must match the file name {path.stem!r}"
         )
+    unknown = sorted(set(cfg.robots) - set(SIM_ROBOTS))
+    if unknown:
+        known = ", ".join(SIM_ROBOTS)
+        raise PresetError(f"{path}: field robots: unknown sim robot {unknown[0]!r} ({known})")
     return cfg
 
 
-def load_task_config(name_or_path: str | Path) -> TaskConfig:
-    """A task by registry name, or any YAML file path (for custom tasks outside configs/)."""
+def load_task_config(name_or_path: str | Path, robot: str | None = None) -> TaskConfig:
+    """A task by registry name, or any YAML file path (for custom tasks outside configs/), as
+    loaded for sim robot `robot` (its `robots` variant merged in, if the task has one)."""
     p = Path(name_or_path)
     path = p if p.suffix in (".yaml", ".yml") else task_path(str(name_or_path))
     if not path.is_file():
         raise FileNotFoundError(f"task file not found: {path}")
-    return _load(path.resolve(), path.stat().st_mtime)
+    return _load(path.resolve(), path.stat().st_mtime, robot)
 
 
 def load_task_spec(name: str) -> TaskSpec:
@@ -94,4 +99,4 @@ def make_env(
     if robot not in SIM_ROBOTS:
         raise ValueError(f"sim robot must be one of {', '.join(SIM_ROBOTS)}, got {robot!r}")
     cls = PandaEnv if robot == "panda" else SimEnv
-    return cls(load_task_config(task_name or task or DEFAULT_TASK), **opts)
+    return cls(load_task_config(task_name or task or DEFAULT_TASK, robot), **opts)

@@ -69,20 +69,25 @@ def reach(
     align: str | None = None,
     perpendicular_to=(0.0, 0.0, 1.0),
     pitch: float = 0.0,
+    yaw: float = 0.0,
     clear_z: float | None = None,
     grip: float = 0.0,
 ) -> list[Waypoint]:
     """To a pre-grasp point `approach` away from the site, then straight in onto it.
 
     `pitch` tips the top-down grasp about world y (-pi/2: gripper horizontal, pointing +x, a
-    side grasp); `align` yaws a top-down grasp to an object instead. With `clear_z` the hand
-    first travels at that height, so a sideways approach does not sweep through the object.
+    side grasp), then `yaw` turns it about world z (pi/2: pointing +y, where an arm standing at
+    -x reaches a low side grasp); `align` yaws a top-down grasp to an object instead. With
+    `clear_z` the hand first travels at that height, so a sideways approach does not sweep
+    through the object.
     """
     goal = env.site_pos(site) + np.asarray(offset, float) + _jit(rng, style)
     if align:
         quat = _aligned_quat(env, align, perpendicular_to)
     else:
         quat = rotations.quat_mul(rotations.quat_from_rotvec([0.0, pitch, 0.0]), HOME_QUAT)
+        if yaw:
+            quat = rotations.quat_mul(rotations.quat_from_rotvec([0.0, 0.0, yaw]), quat)
     pre = goal + np.asarray(approach, float)
     path = [Waypoint(pre, quat, grip, tol=0.01), Waypoint(goal, quat, grip, tol=0.003)]
     if clear_z is not None:
