@@ -47,8 +47,11 @@ plan:
     script: {gripper: {close: false}}
 robots:
   # a level hand pointing +x this near the base runs the Panda's joints 4 and 6 into their limits:
-  # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x)
+  # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x).
+  # Its fingers then open towards the bowl: set down 3 mm higher, the +x one clears the bowl's
+  # rim (at 5.8 cm it caught on it in 1 of 50 seeds and held the bottle)
   panda:
     plan:
       move gripper to the side of the bottle:
         script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
+      lower gripper: {script: {lower_to: {z: 0.061}}}
