@@ -4,7 +4,7 @@ The raw loop does exactly the physics substeps and camera renders an env step ne
 controller, safety clip or observation assembly: the ratio is the env's own overhead.
 
     .venv/bin/python benchmarks/sim_speed.py [--task pick_place] [--size 64] [--steps 300]
-        [--robot gripper|panda]
+        [--robot gripper|panda|xarm7]
 
 With `--robot panda` the env step also runs the arm's differential IK (5 solves per step) and
 its servos; the raw loop steps and renders the same arm scene with the servo targets held.
@@ -19,6 +19,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from insight.sim import make_env  # first: it picks the headless GL backend before mujoco loads
+from insight.sim.tasks.registry import SIM_ROBOTS  # noqa: E402
 
 
 def main() -> None:
@@ -26,7 +27,7 @@ def main() -> None:
     ap.add_argument("--task", default="pick_place")
     ap.add_argument("--size", type=int, default=64)
     ap.add_argument("--steps", type=int, default=300)
-    ap.add_argument("--robot", default="gripper", choices=("gripper", "panda"))
+    ap.add_argument("--robot", default="gripper", choices=SIM_ROBOTS)
     args = ap.parse_args()
     env = make_env(args.task, width=args.size, height=args.size, robot=args.robot)
     rng = np.random.default_rng(0)

@@ -1,7 +1,7 @@
 """Scripted success over many seeds: base demos (target >= 95%) and acquisition oracles (>= 90%).
 
 .venv/bin/python benchmarks/sim_tasks.py [--seeds 50] [--tasks flip drawer_close]
-    [--robot gripper|panda]
+    [--robot gripper|panda|xarm7]
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ import time
 
 from insight.sim import list_tasks, make_env
 from insight.sim.scripted import run_scripted
+from insight.sim.tasks.registry import SIM_ROBOTS
 
 TARGET = {"base": 0.95, "acquisition": 0.90}
 
@@ -19,7 +20,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=50)
     ap.add_argument("--tasks", nargs="*", default=None)
-    ap.add_argument("--robot", default="gripper", choices=("gripper", "panda"))
+    ap.add_argument("--robot", default="gripper", choices=SIM_ROBOTS)
     args = ap.parse_args()
     print(f"robot: {args.robot}")
     print(

@@ -1,8 +1,9 @@
 # The xArm SDK twin: XArmEnv's real code path (insight/robots/xarm.py) on a simulated controller,
 # arm and cameras (insight/sim/xarm_twin.py), to rehearse before connecting the real one
-# (README "Real robot" > rehearsing on the twin). The arm is the sim's 7-DoF Franka Panda in the
-# tabletop scene behind the xArm SDK's calls and units (no xArm arm is built into the scene yet:
-# README); its base frame is the scene's world frame. For a real cell copy configs/robot/xarm.yaml.
+# (README "Real robot" > rehearsing on the twin). The arm is a 7-DoF UFactory xArm7 (robot.type
+# sim-xarm7: robosuite's MJCF, the sim's hand on the flange) in the tabletop scene behind the xArm
+# SDK's calls and units; its base frame is the scene's world frame. For a real cell copy
+# configs/robot/xarm.yaml.
 type: xarm
 twin:                        # true, or these keys
   task: pick_place           # the scene when no skill names one (insight robot check / record)

@@ -77,8 +77,7 @@ def run_check(env: XArmEnv, out_dir: Path) -> list[str]:
     lo, hi = np.asarray(c.workspace_mm.min), np.asarray(c.workspace_mm.max)
     inside = bool(np.all(pos * 1000 >= lo) and np.all(pos * 1000 <= hi))
     lines = [
-        f"pose: x,y,z = {np.round(pos * 1000, 1).tolist()} mm  "
-        f"roll,pitch,yaw = {np.round(np.rad2deg(rpy), 1).tolist()} deg",
+        f"pose: x,y,z = {_shown(pos * 1000)} mm  roll,pitch,yaw = {_shown(np.rad2deg(rpy))} deg",
         f"gripper: {env.read_gripper():.2f} (0 open .. 1 closed)",
         "controller: " + " ".join(f"{k}={v}" for k, v in env.controller_status().items()),
         f"workspace_mm: {lo.tolist()} .. {hi.tolist()}  (TCP {'inside' if inside else 'OUTSIDE'})",
@@ -144,3 +143,8 @@ def record(
         ) as rec:
             frames = record_teach_demo(env, rec, max_frames=max_frames)
     typer.echo(f"wrote {path} ({frames} frames at {cfg.control_hz} Hz)")
+
+
+def _shown(values: np.ndarray) -> list[float]:
+    """Rounded to 0.1 for a person to read (a reading of -0.04 shows as 0.0, not -0.0)."""
+    return (np.round(values, 1) + 0.0).tolist()

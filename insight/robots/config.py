@@ -11,15 +11,16 @@ from typing import Any
 from insight.config import load_preset, load_yaml
 
 # sim: the floating mocap gripper (what shipped checkpoints and the README figures used), also
-# named sim-gripper; sim-panda: the Franka Panda arm in the same scene (insight/sim/panda_env.py).
-SIM_TYPES = {"sim": "gripper", "sim-gripper": "gripper", "sim-panda": "panda"}
+# named sim-gripper; sim-panda: the Franka Panda arm in the same scene (insight/sim/panda_env.py);
+# sim-xarm7: the UFactory xArm7 arm (insight/sim/xarm7_model.py), the xArm twin's.
+SIM_TYPES = {"sim": "gripper", "sim-gripper": "gripper", "sim-panda": "panda", "sim-xarm7": "xarm7"}
 ROBOT_TYPES = (*SIM_TYPES, "xarm")
 CAMERA_PRESETS = {"64x64": (64, 64), "224x224": (224, 224)}  # (width, height); 64x64 the default
 
 
 def sim_robot(robot_type: str) -> str:
-    """The `make_env` robot ("gripper" | "panda") of a sim `robot.type`; anything else is an
-    error naming the choices."""
+    """The `make_env` robot ("gripper" | "panda" | "xarm7") of a sim `robot.type`; anything else
+    is an error naming the choices."""
     if robot_type not in SIM_TYPES:
         raise ValueError(f"sim robot must be one of {', '.join(SIM_TYPES)}, got {robot_type!r}")
     return SIM_TYPES[robot_type]

@@ -11,18 +11,14 @@ SDK only logs it) but not executed. Behind it, the controller's online trajector
 a commanded TCP pose towards the last target at that call's `speed` (rotation at 180 deg/s), and
 the arm in the MuJoCo scene follows it.
 
-The arm is the Franka Panda of `robot.type: sim-panda` (`insight.sim.panda_env`: the tabletop
-scene, differential IK, servos and cameras reused as they are), not an xArm. Offline sources of an
-xArm model on PyPI, checked 2026-12-15: `gym-xarm` 0.1.1 (Apache-2.0) ships an xArm7 MJCF with
-meshes (`gym_xarm/tasks/assets/xarm.xml`) but requires `mujoco<3` (pip cannot resolve it beside
-mujoco 4.0) and hangs link 7 from a mocap weld, with no joint actuators; `robosuite` 1.5.2 (MIT,
-`mujoco>=3.3`) ships `robosuite/models/assets/robots/xarm7/robot.xml` (7 torque-driven joints,
-meshes under `xarm7/assets/`, gripper `grippers/xarm7_gripper.xml`), a 157 MB wheel pulling numba,
-mink, qpsolvers, pynput and `opencv-python` beside this stack's `opencv-python-headless`: not
-pinned, and an xArm7 arm in the scene (the sim's slide-finger gripper on its link 7, servos, IK
-through `insight.sim.panda_ik.DiffIK`) is not built yet. Either way an xArm7 is 7-DoF where the
-paper's xArm has 6: the twin checks the SDK path, units, limits and faults, not the xArm's reach
-or joint limits; `mujoco-menagerie` and `robot_descriptions` download at run time.
+The arm is a UFactory xArm7 (`robot.type: sim-xarm7`, `insight.sim.xarm7_model`: robosuite
+1.5.2's xArm7 MJCF and meshes, MIT, read from the package installed without its dependencies) in
+the tabletop scene, driven by the same differential IK, servos and cameras as the sim's arms
+(`insight.sim.panda_env`), with the sim's slide-finger hand on its flange in place of the xArm
+gripper's linkage. The paper's arm is a 6-DoF xArm; an xArm7 has one joint more, so the twin checks
+the SDK path, units, limits and faults on an xArm's links and joint ranges, not a 6-DoF arm's
+reach. Other offline sources checked 2026-12-15: `gym-xarm` 0.1.1 requires `mujoco<3` (pip cannot
+resolve it beside mujoco 4.0); `mujoco-menagerie` and `robot_descriptions` download at run time.
 Its base frame (the frame of `get_position`) is the scene's world frame, so policies trained in
 the sim see the states they were trained on.
 
@@ -145,7 +141,7 @@ class XArmTwin:
         width, height = sizes.get("scene", DEFAULT_FRAME)
         self.sim: SimEnv = make_env(
             task or self.twin_config.task,
-            robot="panda",
+            robot="xarm7",
             width=width,
             height=height,
             control_hz=config.control_hz,

@@ -187,5 +187,6 @@ def test_run_plan_on_the_arm_and_an_unknown_robot(trained, tmp_store):
     assert r.exit_code == 0 and "task pick_place seed 0:" in r.output, r.output
     bad = CliRunner().invoke(app, [*args, "--robot", "panda"])
     assert (
-        bad.exit_code == 2 and "sim robot must be one of sim, sim-gripper, sim-panda" in bad.output
+        bad.exit_code == 2
+        and "sim robot must be one of sim, sim-gripper, sim-panda, sim-xarm7" in bad.output
     )

@@ -65,7 +65,8 @@ def test_make_robot_xarm_uses_injected_backend(config, arm, cams, clock):
 
 def test_make_robot_unknown_type():
     with pytest.raises(
-        ValueError, match="robot.type must be one of sim, sim-gripper, sim-panda, xarm, got 'ur5'"
+        ValueError,
+        match="robot.type must be one of sim, sim-gripper, sim-panda, sim-xarm7, xarm, got 'ur5'",
     ):
         make_robot({"type": "ur5"})
 

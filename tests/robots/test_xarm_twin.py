@@ -85,6 +85,29 @@ def test_xarm_env_runs_on_the_twin(twin_env):
     np.testing.assert_allclose(back.state[:3], [0.0, -0.05, 0.22], atol=0.005)
 
 
+@pytest.mark.parametrize("seed", [10, 12, 13, 14])
+def test_random_commands_never_set_the_arm_whipping(seed):
+    """Wandering commands as an untrained policy sends them (measured pose + delta, every 50 ms):
+    the arm follows within the speed caps, never jumps, stays in the box, and homes. Before the
+    xArm7's joint speed caps these seeds ended in pose jumps, a stalled home or a TCP out of the
+    box."""
+    env = make_robot("xarm-twin", task="flip")
+    rng = np.random.default_rng(seed)
+    try:
+        env.reset(seed)
+        for k in range(100):
+            if k % 10 == 0:
+                a = rng.normal(0, 1, 7) * np.array([0.008, 0.008, 0.008, 0.05, 0.05, 0.05, 0])
+                a[6] = float(rng.random() < 0.5)
+                if rng.random() < 0.3:
+                    a[:6] = 0
+            env.step(a.astype(np.float32))  # a jump or leaving the box raises SafetyError
+        back = env.home()
+        np.testing.assert_allclose(back.state[:3], [0.0, -0.05, 0.22], atol=0.005)
+    finally:
+        env.close()
+
+
 def test_read_only_check_moves_nothing():
     env = make_robot("xarm-twin", enable_motion=False)
     try:

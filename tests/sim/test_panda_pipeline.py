@@ -47,6 +47,7 @@ def test_cli_record_on_the_arm_names_it(tmp_path):
     meta = _meta(path)
     assert (meta["robot"], meta["task_name"], meta["seed"]) == ("sim-panda", "drawer_open", "3")
     res = CliRunner().invoke(app, [*args, "--robot", "panda"])
-    assert res.exit_code != 0 and "sim robot must be one of sim, sim-gripper, sim-panda" in (
-        res.output
+    assert (
+        res.exit_code != 0
+        and "sim robot must be one of sim, sim-gripper, sim-panda, sim-xarm7" in (res.output)
     )

@@ -11,7 +11,7 @@ from pathlib import Path
 from insight.config import PresetError, list_presets, preset_files, preset_path
 from insight.schemas import TaskSpec
 from insight.sim.env import SimEnv
-from insight.sim.panda_env import PandaEnv
+from insight.sim.panda_env import PandaEnv, XArm7Env
 from insight.sim.tasks.config import TaskConfig, load_task_file
 
 KIND = "tasks"
@@ -79,7 +79,8 @@ def spec_for_instruction(text: str) -> TaskSpec | None:
 DEFAULT_TASK = "pick_place"
 
 
-SIM_ROBOTS = ("gripper", "panda")  # the floating mocap gripper; the Franka Panda arm
+# the floating mocap gripper; the Franka Panda arm; the UFactory xArm7 arm (the xArm twin's)
+SIM_ROBOTS = ("gripper", "panda", "xarm7")
 
 
 def make_env(
@@ -90,7 +91,8 @@ def make_env(
     **opts,
 ):
     """`SimEnv` for a task name or YAML path (`task=` is an alias, for robot configs), with the
-    floating gripper (`robot="gripper"`) or the Panda arm (`robot="panda"`, a `PandaEnv`).
+    floating gripper (`robot="gripper"`), the Panda arm (`robot="panda"`, a `PandaEnv`) or the
+    xArm7 arm (`robot="xarm7"`, an `XArm7Env`).
 
     opts go to SimEnv: width, height, cameras, limits, control_hz.
     """
@@ -98,5 +100,5 @@ def make_env(
         raise ValueError(f"make_env got two tasks: {task_name!r} and task={task!r}")
     if robot not in SIM_ROBOTS:
         raise ValueError(f"sim robot must be one of {', '.join(SIM_ROBOTS)}, got {robot!r}")
-    cls = PandaEnv if robot == "panda" else SimEnv
+    cls = {"gripper": SimEnv, "panda": PandaEnv, "xarm7": XArm7Env}[robot]
     return cls(load_task_config(task_name or task or DEFAULT_TASK, robot), **opts)

@@ -1,4 +1,5 @@
-"""The Franka Panda arm (`robot.type: sim-panda`): the floating gripper's RobotEnv contract."""
+"""The sim's arms, the Franka Panda (`robot.type: sim-panda`) and the UFactory xArm7 (`sim-xarm7`,
+the xArm twin's): the floating gripper's RobotEnv contract, each."""
 
 from __future__ import annotations
 
@@ -10,15 +11,15 @@ import pytest
 from insight import rotations
 from insight.robot_factory import make_robot
 from insight.robots.base import GroundingSource, HomeBlocked, RobotEnv
-from insight.sim import make_env
-from insight.sim.panda_env import PandaEnv
+from insight.sim import make_env, xarm7_model
+from insight.sim.panda_env import PandaEnv, XArm7Env
 from insight.sim.scene import HOME_POS
 from insight.sim.scripted import run_scripted
 
 
-@pytest.fixture(scope="module")
-def env():
-    e = make_env("pick_place", robot="panda", width=32, height=32)
+@pytest.fixture(scope="module", params=["panda", "xarm7"])
+def env(request):
+    e = make_env("pick_place", robot=request.param, width=32, height=32)
     yield e
     e.close()
 
@@ -118,8 +119,9 @@ def test_home_raises_when_the_rise_is_held_back(env):
         env.limits = keep
 
 
-def test_camera_preset_224():
-    e = make_robot({"type": "sim-panda", "camera": "224x224"}, task="pick_place")
+@pytest.mark.parametrize("robot_type", ["sim-panda", "sim-xarm7"])
+def test_camera_preset_224(robot_type):
+    e = make_robot({"type": robot_type, "camera": "224x224"}, task="pick_place")
     try:
         assert {k: v.shape for k, v in e.observe().images.items()} == {
             "scene": (224, 224, 3),
@@ -132,7 +134,10 @@ def test_camera_preset_224():
 @pytest.mark.parametrize(
     "cfg, match",
     [
-        ({"type": "sim-pandas"}, "robot.type must be one of sim, sim-gripper, sim-panda, xarm"),
+        (
+            {"type": "sim-pandas"},
+            "robot.type must be one of sim, sim-gripper, sim-panda, sim-xarm7, xarm",
+        ),
         ({"type": "sim-panda", "camera": "100x100"}, "robot camera must be one of 64x64, 224x224"),
         ({"type": "sim", "width": 96, "height": 96}, "camera size 96x96 is not a preset"),
     ],
@@ -146,3 +151,26 @@ def test_bad_config_is_one_line(cfg, match):
 def test_unknown_sim_robot():
     with pytest.raises(ValueError, match="sim robot must be one of gripper, panda"):
         make_env("pick_place", robot="ur5")
+
+
+def test_xarm7_is_the_packaged_model():
+    """Joint ranges and link count are robosuite's xArm7 file's; the hand is the sim's."""
+    import xml.etree.ElementTree as ET
+
+    e = make_env("pick_place", robot="xarm7", cameras=())
+    try:
+        assert type(e) is XArm7Env
+        tree = ET.parse(xarm7_model.asset_dir() / "robot.xml")
+        ranges = [[float(v) for v in j.get("range").split()] for j in tree.getroot().iter("joint")]
+        lo, hi = e.joint_limits()
+        np.testing.assert_allclose(np.c_[lo, hi], ranges)
+        assert e.model.body("hand").parentid == e.model.body("xarm_link7").id
+    finally:
+        e.close()
+
+
+def test_xarm7_without_its_package_is_one_line(monkeypatch):
+    monkeypatch.setattr(xarm7_model.importlib.util, "find_spec", lambda name: None)
+    with pytest.raises(xarm7_model.XArm7AssetsMissing, match="robosuite==1.5.2") as err:
+        xarm7_model.asset_dir()
+    assert "\n" not in str(err.value)
