@@ -1,8 +1,11 @@
-"""Per-file episode cache under `<store>/cache/ingest/`: decode a recording once, reuse it on
-re-runs.
+"""Per-file episode cache under `<store>/cache/ingest/`: decode a recording (and encode its
+videos) once, reuse it on re-runs.
 
-The key is the content of the recording (and its sidecar), not its path, plus the code version and
-the decoding settings, so a moved file is still a hit and any change to how it is read is a miss.
+The key is the content of the recording (and its sidecar), not its path, plus the code version, the
+decoding settings and lerobot's video encoder settings, so a moved file is still a hit and any
+change to how it is read or encoded is a miss. An entry holds the episode's state and action and
+each camera's encoded video with its image stats (`insight.ingest.media`), not the frames: writing
+them out cost as much as parsing the file, and only the encoder needed them.
 """
 
 from __future__ import annotations
@@ -16,8 +19,10 @@ from pathlib import Path
 import numpy as np
 from pydantic import BaseModel, ValidationError
 
-from insight.ingest.decode import Episode, decode_file
+from insight.ingest.decode import decode_file
+from insight.ingest.media import CameraMedia, camera_media, encoder_settings
 from insight.ingest.profile import Profile
+from insight.ingest.stats import STAT_KEYS
 from insight.schemas import SourceFile
 from insight.storage.hashing import cache_version, file_sha256
 from insight.storage.layout import StoreLayout
@@ -52,7 +57,7 @@ def source_files(path: Path, profile: Profile) -> list[SourceFile]:
 
 
 def decode_version(profile: Profile, fps: int, task: str | None) -> str:
-    return cache_version(profile, {"fps": fps, "task": task})
+    return cache_version(profile, {"fps": fps, "task": task, "video": encoder_settings()})
 
 
 def decode_cached(
@@ -77,15 +82,16 @@ def decode_cached(
     if (m := _read_entry(npz, meta)) is not None:
         return m.model_copy(update={"path": str(path), "sources": sources, "decoded": False})
     ep = decode_file(path, profile, fps=fps, task=task)
+    media = {n: camera_media(im, fps) for n, im in ep.images.items()}
     root.mkdir(parents=True, exist_ok=True)
     tmp = npz.with_suffix(f".{_writer_id()}.tmp.npz")
-    np.savez(
-        tmp,
-        state=ep.state,
-        action=ep.action,
-        clock_ns=ep.clock_ns,
-        **{f"image.{n}": im for n, im in ep.images.items()},  # type: ignore[arg-type]  # numpy's stub
-    )
+    arrays: dict[str, np.ndarray] = {
+        "state": ep.state,
+        "action": ep.action,
+        **{f"video.{n}": np.frombuffer(c.video, np.uint8) for n, c in media.items()},
+        **{f"stats.{n}.{k}": v for n, c in media.items() for k, v in c.stats.items()},
+    }
+    np.savez(tmp, **arrays)  # type: ignore[arg-type]  # numpy's stub
     os.replace(tmp, npz)
     m = FileManifest(
         path=str(path),
@@ -147,16 +153,19 @@ def prune_cache(store_root: Path) -> list[Path]:
     return removed
 
 
-def load_episode(m: FileManifest, fps: int) -> Episode:
+def load_columns(m: FileManifest) -> tuple[np.ndarray, np.ndarray]:
+    """The cached episode's (state, action)."""
     with np.load(m.cache_path) as z:
-        images = {k.split(".", 1)[1]: z[k] for k in z.files if k.startswith("image.")}
-        return Episode(
-            Path(m.path),
-            m.task,
-            fps,
-            z["clock_ns"],
-            m.frame_offset,
-            z["state"],
-            z["action"],
-            images,
-        )
+        return z["state"], z["action"]
+
+
+def load_media(m: FileManifest) -> dict[str, CameraMedia]:
+    """Each camera's cached mp4 and image stats."""
+    with np.load(m.cache_path) as z:
+        return {
+            n: CameraMedia(
+                z[f"video.{n}"].tobytes(),
+                {k: z[f"stats.{n}.{k}"] for k in STAT_KEYS},
+            )
+            for n in m.cameras
+        }

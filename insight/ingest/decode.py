@@ -440,8 +440,8 @@ def _vec(v: Any, names: tuple[str, ...]) -> list[float]:
 
 
 def _imdecode(data: bytes) -> np.ndarray | None:
-    img = cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR)
-    return None if img is None else cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+    """RGB straight from the decoder (no BGR copy to convert)."""
+    return cv2.imdecode(np.frombuffer(data, np.uint8), cv2.IMREAD_COLOR_RGB)
 
 
 def _raw(msg: Any) -> np.ndarray:

@@ -244,7 +244,9 @@ def ingest_files(
     results: list[FileManifest | str] = []
     with progress_bar(show_progress) as bar:
         tid = bar.add_task("decoding files", total=len(files)) if bar else None
-        with ThreadPoolExecutor(os.cpu_count() or 1) as pool:  # JPEG decoding releases the GIL
+        # MCAP parsing holds the GIL, video encoding releases it: one file's parse runs beside
+        # another's encode
+        with ThreadPoolExecutor(os.cpu_count() or 1) as pool:
             for r in pool.map(decode, files):
                 results.append(r)
                 if bar is not None and tid is not None:

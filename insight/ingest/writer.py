@@ -1,29 +1,26 @@
-"""Write cached episodes as a LeRobot v3 dataset: episodes encoded in parallel, each file written
-once.
+"""Write cached episodes as a LeRobot v3 dataset, each file written once.
 
 lerobot's own recording writer (`add_frame`/`save_episode`) is built for live capture: per frame it
 validates and queues, per episode it runs a per-row `datasets.map`, and it re-muxes the growing
 video file on every episode, so an offline ingest ran at a fifth of the encoder's speed. Here each
-episode's cameras are encoded straight from the cached arrays on a thread pool (PyAV releases the
-GIL) with lerobot's encoder settings, each video file is concatenated once with lerobot's
+episode's videos and image stats come from the cache, made with lerobot's encoder settings when the
+file was decoded (`insight.ingest.media`); each video file is concatenated once with lerobot's
 `concatenate_video_files`, each parquet file written once, and the metadata (episodes, tasks,
 stats, info) goes through `LeRobotDatasetMetadata` as lerobot's writer does it.
 """
 
 from __future__ import annotations
 
-import os
 import shutil
 import tempfile
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
 
-from insight.ingest.cache import FileManifest, load_episode
+from insight.ingest.cache import FileManifest, load_columns, load_media
 from insight.robots.base import ACTION_NAMES, STATE_NAMES
 
 ROBOT_TYPE = "insight_ee"
@@ -48,9 +45,8 @@ def dataset_features(cameras: dict[str, list[int]]) -> dict:
 
 
 @dataclass
-class _Encoded:
-    """One episode after its worker: frame columns, per-feature stats, one temporary mp4 per
-    camera."""
+class _Episode:
+    """One episode to write: frame columns, per-feature stats, one temporary mp4 per camera."""
 
     columns: dict[str, np.ndarray]
     task: str
@@ -58,59 +54,18 @@ class _Encoded:
     videos: dict[str, Path]
 
 
-def _encode_video(frames: np.ndarray, path: Path, fps: int, encoder) -> None:
-    """Encode (N, H, W, 3) uint8 frames as lerobot's streaming encoder does (same codec options,
-    pts)."""
-    import av
-
-    with av.open(str(path), "w") as out:
-        stream = out.add_stream(
-            encoder.vcodec, fps, options=encoder.get_codec_options(as_strings=True)
-        )
-        stream.pix_fmt = encoder.pix_fmt
-        stream.height, stream.width = frames.shape[1:3]
-        stream.time_base = Fraction(1, fps)
-        for k, img in enumerate(frames):
-            frame = av.VideoFrame.from_ndarray(img, format="rgb24")
-            frame.pts, frame.time_base = k, Fraction(1, fps)
-            out.mux(stream.encode(frame))
-        out.mux(stream.encode())
-
-
-def _image_stats(frames: np.ndarray) -> dict:
-    """Per-channel stats in [0, 1] over sampled frames, as lerobot's `compute_episode_stats` for
-    videos."""
-    from lerobot.datasets.compute_stats import (
-        auto_downsample_height_width,
-        get_feature_stats,
-        sample_indices,
-    )
-
-    picked = sample_indices(len(frames))
-    imgs = np.stack([auto_downsample_height_width(frames[i].transpose(2, 0, 1)) for i in picked])
-    stats = get_feature_stats(imgs, axis=(0, 2, 3), keepdims=True)
-    return {k: v if k == "count" else np.squeeze(v / 255.0, axis=0) for k, v in stats.items()}
-
-
-def _encode_episode(
-    m: FileManifest,
-    index: int,
-    start: int,
-    task_index: int,
-    fps: int,
-    features: dict,
-    tmp: Path,
-    encoder,
-) -> _Encoded:
+def _episode(
+    m: FileManifest, index: int, start: int, task_index: int, fps: int, features: dict, tmp: Path
+) -> _Episode:
     """Episode `index`, whose first frame is dataset frame `start`: its columns, stats and
     videos."""
     from lerobot.datasets.compute_stats import compute_episode_stats
 
-    ep = load_episode(m, fps)
-    n = ep.num_frames
+    state, action = load_columns(m)
+    n = len(state)
     columns = {
-        "observation.state": ep.state,
-        "action": ep.action,
+        "observation.state": state,
+        "action": action,
         "timestamp": (np.arange(n) / fps).astype(np.float32),
         "frame_index": np.arange(n),
         "episode_index": np.full(n, index),
@@ -119,12 +74,12 @@ def _encode_episode(
     }
     stats = compute_episode_stats(columns, features)
     videos = {}
-    for cam, frames in ep.images.items():
+    for cam, media in load_media(m).items():
         key = image_key(cam)
-        videos[key] = Path(tempfile.mkdtemp(dir=tmp)) / f"{cam}.mp4"
-        _encode_video(frames, videos[key], fps, encoder)
-        stats[key] = _image_stats(frames)
-    return _Encoded(columns, ep.task, stats, videos)
+        videos[key] = tmp / f"{index:06d}.{cam}.mp4"
+        videos[key].write_bytes(media.video)
+        stats[key] = media.stats
+    return _Episode(columns, m.task, stats, videos)
 
 
 def _files(sizes: list[float], limit_mb: float, chunks_size: int) -> list[tuple[int, int]]:
@@ -172,20 +127,28 @@ def _write_videos(meta, key: str, paths: list[Path]) -> list[dict]:
     return rows
 
 
-def _write_data(meta, episodes: list[_Encoded]) -> list[dict]:
+def _table(columns: dict[str, np.ndarray], schema) -> pa.Table:
+    """One episode's frame table in the dataset's arrow schema (the one `datasets` gives it, its
+    features in the metadata), built straight from the arrays: `datasets.Dataset.from_dict`
+    fingerprints every column with dill, a tenth of a second per ten episodes."""
+    arrays = []
+    for f in schema:
+        v = columns[f.name]
+        arrays.append(
+            pa.FixedSizeListArray.from_arrays(pa.array(v.ravel()), type=f.type)
+            if v.ndim == 2
+            else pa.array(v, type=f.type)
+        )
+    return pa.Table.from_arrays(arrays, schema=schema)
+
+
+def _write_data(meta, episodes: list[_Episode]) -> list[dict]:
     """Write the frame table, one parquet file per (chunk, file); each episode's data metadata."""
-    import datasets
-    import pyarrow as pa
     import pyarrow.parquet as pq
     from lerobot.datasets.feature_utils import get_hf_features_from_features
 
-    hf_features = get_hf_features_from_features(meta.features)
-    tables = [
-        datasets.Dataset.from_dict(
-            {k: e.columns[k] for k in hf_features}, features=hf_features
-        ).with_format("arrow")[:]
-        for e in episodes
-    ]
+    schema = get_hf_features_from_features(meta.features).arrow_schema
+    tables = [_table(e.columns, schema) for e in episodes]
     where = _files([t.nbytes / 2**20 for t in tables], meta.data_files_size_in_mb, meta.chunks_size)
     for chunk, file in dict.fromkeys(where):
         path = meta.root / meta.data_path.format(chunk_index=chunk, file_index=file)
@@ -211,12 +174,10 @@ def write_dataset(
     fps: int,
     manifests: list[FileManifest],
     on_episode: Callable[[int], None] | None = None,
-    workers: int | None = None,
 ) -> Path:
     """One episode per manifest, in order, into `root` (which must not exist); returns `root`.
 
-    Episodes are encoded `workers` at a time (default: one per core); an error removes nothing
-    here, the caller's staging directory is discarded whole.
+    An error removes nothing here, the caller's staging directory is discarded whole.
     """
     from lerobot.configs import rgb_encoder_defaults
     from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
@@ -235,20 +196,13 @@ def write_dataset(
     numeric = {k: ft for k, ft in meta.features.items() if ft["dtype"] != "video"}
     starts = np.cumsum([0] + [m.frames for m in manifests]).tolist()
     task_index = [meta.get_task_index(m.task) for m in manifests]
-    tmp = Path(tempfile.mkdtemp(dir=root, prefix=".encode-"))
-
-    def encode(i: int) -> _Encoded:
-        return _encode_episode(
-            manifests[i], i, starts[i], task_index[i], fps, numeric, tmp, encoder
-        )
-
+    tmp = Path(tempfile.mkdtemp(dir=root, prefix=".videos-"))
     try:
-        episodes: list[_Encoded] = []
-        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-            for i, e in enumerate(pool.map(encode, range(len(manifests)))):
-                episodes.append(e)
-                if on_episode:
-                    on_episode(i)
+        episodes: list[_Episode] = []
+        for i, m in enumerate(manifests):
+            episodes.append(_episode(m, i, starts[i], task_index[i], fps, numeric, tmp))
+            if on_episode:
+                on_episode(i)
         rows = _write_data(meta, episodes)
         for key in meta.video_keys:
             for row, r in zip(

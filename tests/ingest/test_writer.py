@@ -9,13 +9,16 @@ import numpy as np
 from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
 from insight.ingest import ingest_files
-from insight.ingest.cache import FileManifest, cache_dir, load_episode
+from insight.ingest.cache import FileManifest, cache_dir
+from insight.ingest.decode import decode_file
+from insight.ingest.profile import load_profile
 from insight.ingest.writer import ROBOT_TYPE, _files, dataset_features, image_key, write_dataset
 from tests.ingest import recordings as rec
 
 
 def _lerobot_reference(root, manifests: list[FileManifest], fps: int) -> LeRobotDataset:
-    """The same episodes through add_frame/save_episode, as a live recording writes them."""
+    """The same episodes (decoded again: the cache keeps their videos, not their frames) through
+    add_frame/save_episode, as a live recording writes them."""
     ds = LeRobotDataset.create(
         repo_id="insight/ref",
         fps=fps,
@@ -25,7 +28,7 @@ def _lerobot_reference(root, manifests: list[FileManifest], fps: int) -> LeRobot
         use_videos=True,
     )
     for m in manifests:
-        ep = load_episode(m, fps)
+        ep = decode_file(m.path, load_profile("insight"), fps=fps)
         for k in range(ep.num_frames):
             ds.add_frame(
                 {
@@ -54,10 +57,10 @@ def test_same_dataset_as_lerobots_writer(tmp_path, tmp_store):
         key=lambda m: m.path,
     )
     ref = _lerobot_reference(tmp_path / "ref", manifests, 20)
-    write_dataset(tmp_path / "ours", "insight/ref", 20, manifests, workers=2)
+    write_dataset(tmp_path / "ours", "insight/ref", 20, manifests)
     ours = LeRobotDataset("insight/ref", root=tmp_path / "ours")
 
-    assert not list((tmp_path / "ours").glob(".encode-*"))
+    assert not list((tmp_path / "ours").glob(".videos-*"))
     info = [
         json.loads((p / "meta/info.json").read_text())
         for p in (tmp_path / "ref", tmp_path / "ours")
