@@ -50,8 +50,9 @@ robots:
   # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x).
   # Its fingers then open towards the bowl: set down 3 mm higher, the +x one clears the bowl's
   # rim (at 5.8 cm it caught on it in 1 of 50 seeds and held the bottle)
-  panda:
+  panda: &arm
     plan:
       move gripper to the side of the bottle:
         script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
       lower gripper: {script: {lower_to: {z: 0.061}}}
+  xarm7: *arm  # the same base position, the same reach problem

@@ -45,6 +45,7 @@ robots:
   # x = -0.5, cannot point the hand level towards +x this near its base (joint 4 at its limit, the
   # hand 40-70 deg off the target) and points it towards -x 20-30 deg off in some seeds; pointing
   # along +-y it ends within 1 deg. So on the arm the peg points within 35 deg of +y or -y.
-  panda:
+  panda: &arm
     objects:
       block: {place: {yaw: [[0.96, 2.18], [-2.18, -0.96]]}}
+  xarm7: *arm  # the same base position, the same reach problem

@@ -61,9 +61,10 @@ robots:
   # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x)
   # and the tilts are a roll about the approach axis (drz, now world y), which swings the mouth
   # towards +x, over the bowl, as dry does for the gripper's grasp
-  panda:
+  panda: &arm
     plan:
       move gripper to the side of the bottle:
         script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
       tilt bottle forward to pour: {gap: {tilt_toward: {about: drz}}}
       tilt bottle back upright: {gap: {rotate_upright: {about: drz}}}
+  xarm7: *arm  # the same base position, the same reach problem
