@@ -9,3 +9,11 @@ base_checkpoint: twist-policy
 target_successes: 20
 max_trials: 40
 eval_episodes: 25
+# The OOD approaches (to the bottle's side, to the bowl's side) run with the VLM completion check,
+# and learned progress ends them only when the check agrees (beyond the paper, whose check only
+# ends a primitive early): the twist policy's side approach read "done" 1-3 cm short of the
+# bottle. Same pour checkpoint (61ef025, 25 held-out seeds, fallible `sim`): learned
+# termination 15/25, with the paper's early-ending check 13/25, with the confirming check 18/25.
+completion_check:
+  labels: ["move gripper to the side of"]
+  confirms_progress: true

@@ -37,6 +37,7 @@ class EvalReport(BaseModel):
     completion_checked: list[str] = Field(
         default_factory=list
     )  # label prefixes a VLM check could end
+    check_confirms_progress: bool = False  # ... and whose learned end needed the check's agreement
     judged_by: str = TRUTH  # what `successes` counts: TRUTH, ORACLE or ORACLE_OPERATOR
     oracle_successes: int | None = None  # the oracle's verdicts (beside the truth, in sim)
     undone_by_home: int = (

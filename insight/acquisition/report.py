@@ -236,6 +236,11 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         e = s.evaluation
         checked = (
             f"; VLM completion check on: {', '.join(e.completion_checked)}"
+            + (
+                " (learned progress ends them only if it agrees)"
+                if e.check_confirms_progress
+                else ""
+            )
             if e.completion_checked
             else ""
         )

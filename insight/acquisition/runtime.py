@@ -10,7 +10,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from insight.acquisition.skill import CompletionCheckConfig, SkillConfig
 from insight.acquisition.trial import KnownOutcome
@@ -40,11 +40,18 @@ class PolicyRunner:
         from insight.policy.runner import run_primitive  # heavy: torch + LeRobot (several s)
 
         check = (lambda _label, o: completion_check(o)) if completion_check else None
+        confirm = (
+            completion_check.agrees
+            if isinstance(completion_check, VlmCompletionCheck)
+            and completion_check.confirms_progress
+            else None
+        )
         rollout = run_primitive(
             self.policy,
             env,
             label,
             completion_check=check,
+            confirm_progress=confirm,
             max_steps=self.max_steps,
             progress_threshold=self.progress_threshold,
             keep_observations=self.on_rollout is not None,
@@ -59,25 +66,40 @@ class PolicyRunner:
         ), env.observe()
 
 
+@dataclass
+class VlmCompletionCheck:
+    """One primitive's VLM completion check: called every control step, it asks the VLM when
+    the voter's schedule says so and fires after its consecutive "done" votes. `agrees` is one
+    immediate, unvoted question (for `confirms_progress`)."""
+
+    label: str
+    vlm: Any
+    voter: CompletionVoter
+    confirms_progress: bool = False
+    steps: int = 0
+
+    def __call__(self, obs: Observation) -> bool:
+        self.steps += 1
+        return self.voter.step(self.steps, lambda: self._ask(obs))
+
+    def agrees(self, obs: Observation) -> bool:
+        return self._ask(obs).done
+
+    def _ask(self, obs: Observation):
+        return self.vlm.primitive_done(self.label, obs.images["scene"], obs.images["wrist"])
+
+
 def completion_checks(
     vlm, config: CompletionCheckConfig
 ) -> Callable[[str], Callable[[Observation], bool] | None]:
     """For labels the skill names, a VLM completion check with temporal voting; else None."""
 
-    def for_label(label: str):
+    def for_label(label: str) -> VlmCompletionCheck | None:
         if not any(label.startswith(prefix) for prefix in config.labels):
             return None
-        voter = CompletionVoter(config)
-        step = {"n": 0}
-
-        def check(obs: Observation) -> bool:
-            step["n"] += 1
-            return voter.step(
-                step["n"],
-                lambda: vlm.primitive_done(label, obs.images["scene"], obs.images["wrist"]),
-            )
-
-        return check
+        return VlmCompletionCheck(
+            label, vlm, CompletionVoter(config), confirms_progress=config.confirms_progress
+        )
 
     return for_label
 

@@ -14,10 +14,14 @@ class CompletionCheckConfig(CompletionConfig):
     one of `labels` (the paper uses it for OOD "move to" primitives, in trials and in the final
     evaluation of the skill's task; `in_evaluation: false` leaves evaluation to learned
     termination). Retention on the base tasks never uses it: there the primitives run in
-    distribution."""
+    distribution. The paper's check only ends a primitive early; `confirms_progress: true`
+    (beyond the paper) also makes learned progress at its threshold need the VLM's agreement
+    (one immediate question), so an approach whose progress head reads "done" short of the
+    object runs on until the check fires, the arm stalls or the step limit."""
 
     labels: list[str] = Field(default_factory=list)
     in_evaluation: bool = True
+    confirms_progress: bool = False
 
 
 class SkillConfig(BaseModel):

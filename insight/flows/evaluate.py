@@ -54,6 +54,7 @@ def evaluate_task(
     )
     if _checks_in_evaluation(cfg, task_name):
         report.completion_checked = list(cfg.completion_check.labels)
+        report.check_confirms_progress = cfg.completion_check.confirms_progress
     return report
 
 

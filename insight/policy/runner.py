@@ -136,6 +136,7 @@ def run_primitive(
     stall_rot: float = 5e-3,
     stall_steps: int = 10,
     completion_check: CompletionCheck | None = None,
+    confirm_progress: Callable[[Observation], bool] | None = None,
     max_steps: int = 200,
     keep_observations: bool = False,
 ) -> Rollout:
@@ -146,7 +147,10 @@ def run_primitive(
     `stall_speed` [m/step], rotation below `stall_rot` [rad/step] and an unchanged gripper for
     `stall_steps` consecutive steps (a rotation in place is motion: turning a held block upright
     moves no position);
-    `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`.
+    `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`. With
+    `confirm_progress`, learned progress at the threshold ends the primitive only if
+    `confirm_progress(obs)` agrees; otherwise that step runs and the primitive goes on (an OOD
+    approach whose progress head reads "done" short of the object).
     """
     policy.reset()
     obs = env.observe()
@@ -157,8 +161,8 @@ def run_primitive(
         for _ in range(max_steps):
             action, prog = policy.act(obs, label)
             last_prog = prog
-            if prog >= progress_threshold:  # this step is past the primitive's end: do not run it
-                ended = "progress"
+            if prog >= progress_threshold and (confirm_progress is None or confirm_progress(obs)):
+                ended = "progress"  # this step is past the primitive's end: do not run it
                 break
             obs = env.step(action).observation
             actions.append(action)

@@ -33,3 +33,30 @@ def test_turning_in_place_is_not_a_stall_but_standing_still_is():
         )  # 10 still steps, once settled
     finally:
         env.close()
+
+
+class _SaysDone(_Constant):
+    """A policy whose progress head reads "done" from the first step (an OOD approach)."""
+
+    def act(self, obs, label):
+        return self.action, 1.0
+
+
+def test_a_confirming_check_lets_a_premature_progress_end_run_on():
+    env = make_env("pick_place", width=32, height=32)
+    try:
+        env.reset(0)
+        policy = _SaysDone([0.01, 0, 0, 0, 0, 0, 0])
+        alone = run_primitive(policy, env, "move", max_steps=30)
+        assert alone.outcome.ended_by == "progress" and alone.outcome.steps == 0
+        asked = []
+
+        def agrees(obs) -> bool:
+            asked.append(obs.state[0])
+            return len(asked) > 4
+
+        confirmed = run_primitive(policy, env, "move", max_steps=30, confirm_progress=agrees)
+        assert confirmed.outcome.ended_by == "progress" and confirmed.outcome.steps == 4
+        assert asked[-1] > asked[0] + 0.03  # it ran on, moving, while the check disagreed
+    finally:
+        env.close()

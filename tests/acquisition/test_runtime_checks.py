@@ -1,0 +1,57 @@
+"""The skill's completion check reaches the policy runner: with `confirms_progress` the runner
+asks the VLM before learned progress may end a checked primitive, otherwise it never does."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from insight.acquisition.runtime import PolicyRunner, VlmCompletionCheck, completion_checks
+from insight.acquisition.skill import CompletionCheckConfig
+from insight.schemas.primitive import PrimitiveDone
+from insight.sim.tasks.registry import make_env
+
+
+class _Vlm:
+    def __init__(self, answers: list[bool]) -> None:
+        self.answers, self.asked = list(answers), 0
+
+    def primitive_done(self, label, scene, wrist) -> PrimitiveDone:
+        self.asked += 1
+        return PrimitiveDone(done=self.answers.pop(0) if self.answers else True, reasoning="")
+
+
+class _Policy:
+    """Progress "done" from the first step, a small move every step."""
+
+    def reset(self) -> None:
+        pass
+
+    def act(self, obs, label):
+        return np.array([0.01, 0, 0, 0, 0, 0, 0], np.float32), 1.0
+
+
+def _run(confirms: bool, vlm: _Vlm):
+    cfg = CompletionCheckConfig(labels=["move"], confirms_progress=confirms)
+    check = completion_checks(vlm, cfg)("move gripper to the block")
+    assert isinstance(check, VlmCompletionCheck) and check.confirms_progress is confirms
+    assert completion_checks(vlm, cfg)("lift upward") is None  # not a checked label
+    env = make_env("pick_place", width=32, height=32)
+    try:
+        env.reset(0)
+        return PolicyRunner(_Policy(), max_steps=30)(
+            env, "move gripper to the block", env.observe(), check
+        )[0]
+    finally:
+        env.close()
+
+
+def test_without_confirmation_learned_progress_ends_at_once():
+    vlm = _Vlm([False] * 10)
+    out = _run(False, vlm)
+    assert out.ended_by == "progress" and out.steps == 0 and vlm.asked == 0
+
+
+def test_a_confirming_check_keeps_the_approach_going_while_it_says_not_done():
+    vlm = _Vlm([False, False, False, True])
+    out = _run(True, vlm)
+    assert out.ended_by == "progress" and out.steps == 3 and vlm.asked == 4
