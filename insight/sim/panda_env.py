@@ -1,4 +1,6 @@
-"""`PandaEnv`: the tabletop with a Franka Panda arm in place of the floating gripper (`sim-panda`).
+"""`PandaEnv`: the tabletop with a Franka Panda arm in place of the floating gripper (`sim-panda`);
+`XArm7Env`: the same with a UFactory xArm7 (`sim-xarm7`, the xArm twin's arm). What differs
+between arms (model, joints, rest posture, servo gains, joint speed caps) is an `ArmModel`.
 
 Same `RobotEnv` contract as `SimEnv` (it is one): EE-delta actions in the base frame, rotations in
 the gripper frame, every command through `clip_action` (same box and caps), the same home routine
@@ -6,8 +8,7 @@ the gripper frame, every command through `clip_action` (same box and caps), the 
 moves a commanded TCP pose as in `SimEnv`; every 10 ms the interpolated pose, leashed to a few cm
 of the measured TCP, goes through differential IK (`insight.sim.panda_ik`) to joint targets inside
 the joint limits and speed limits, which stiff, torque-limited position servos track (gravity
-compensated). The arm's links
-collide with the scene and with each other; a pose the arm cannot reach is approached as closely as
+compensated). The arm's links collide with the scene and with each other; a pose the arm cannot reach is approached as closely as
 the joints allow. The wrist camera rides on the hand.
 """
 
