@@ -8,8 +8,8 @@ the gripper frame, every command through `clip_action` (same box and caps), the 
 moves a commanded TCP pose as in `SimEnv`; every 10 ms the interpolated pose, leashed to a few cm
 of the measured TCP, goes through differential IK (`insight.sim.panda_ik`) to joint targets inside
 the joint limits and speed limits, which stiff, torque-limited position servos track (gravity
-compensated). The arm's links collide with the scene and with each other; a pose the arm cannot reach is approached as closely as
-the joints allow. The wrist camera rides on the hand.
+compensated). The arm's links collide with the scene and with each other; a pose the arm cannot
+reach is approached as closely as the joints allow. The wrist camera rides on the hand.
 """
 
 from __future__ import annotations
