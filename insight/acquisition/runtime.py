@@ -69,21 +69,26 @@ class PolicyRunner:
 @dataclass
 class VlmCompletionCheck:
     """One primitive's VLM completion check: called every control step, it asks the VLM when
-    the voter's schedule says so and fires after its consecutive "done" votes. `agrees` is one
-    immediate, unvoted question (for `confirms_progress`)."""
+    the voter's schedule says so and fires after its consecutive "done" votes. `agrees` (for
+    `confirms_progress`) is one unvoted question, asked at most every `check_every` steps while
+    learned progress stays at its threshold; in between, the last answer stands."""
 
     label: str
     vlm: Any
     voter: CompletionVoter
     confirms_progress: bool = False
     steps: int = 0
+    _agreed_at: tuple[int, bool] | None = None  # (step asked, answer)
 
     def __call__(self, obs: Observation) -> bool:
         self.steps += 1
         return self.voter.step(self.steps, lambda: self._ask(obs))
 
     def agrees(self, obs: Observation) -> bool:
-        return self._ask(obs).done
+        last = self._agreed_at
+        if last is None or self.steps - last[0] >= self.voter.config.check_every:
+            self._agreed_at = last = (self.steps, self._ask(obs).done)
+        return last[1]
 
     def _ask(self, obs: Observation):
         return self.vlm.primitive_done(self.label, obs.images["scene"], obs.images["wrist"])

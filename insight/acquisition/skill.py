@@ -16,8 +16,9 @@ class CompletionCheckConfig(CompletionConfig):
     termination). Retention on the base tasks never uses it: there the primitives run in
     distribution. The paper's check only ends a primitive early; `confirms_progress: true`
     (beyond the paper) also makes learned progress at its threshold need the VLM's agreement
-    (one immediate question), so an approach whose progress head reads "done" short of the
-    object runs on until the check fires, the arm stalls or the step limit."""
+    (one question, repeated at most every `check_every` steps), so an approach whose progress
+    head reads "done" short of the object runs on until the VLM agrees, the voted check fires,
+    the arm stalls or the step limit."""
 
     labels: list[str] = Field(default_factory=list)
     in_evaluation: bool = True

@@ -52,6 +52,8 @@ def test_without_confirmation_learned_progress_ends_at_once():
 
 
 def test_a_confirming_check_keeps_the_approach_going_while_it_says_not_done():
+    """Asked when progress first reads done (step 0), then every `check_every` (5) steps; the
+    voter's own first vote falls at step 10 (its warm-up) and says no: no, no, no, yes."""
     vlm = _Vlm([False, False, False, True])
     out = _run(True, vlm)
-    assert out.ended_by == "progress" and out.steps == 3 and vlm.asked == 4
+    assert out.ended_by == "progress" and out.steps == 10 and vlm.asked == 4
