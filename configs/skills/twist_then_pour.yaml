@@ -11,7 +11,7 @@ eval_episodes: 25
 # and learned progress ends them only when the check agrees (beyond the paper, whose check only
 # ends a primitive early): the twist policy's side approach read "done" 1-3 cm short of the
 # bottle. Same pour checkpoint (61ef025, 25 held-out seeds, fallible `sim`): learned
-# termination 15/25, with the paper's early-ending check 13/25, with the confirming check 18/25.
+# termination 15/25, with the paper's early-ending check 13/25, with the confirming check 20/25.
 completion_check:
   labels: ["move gripper to the side of"]
   confirms_progress: true
