@@ -46,7 +46,9 @@ def record(
     out: Path = typer.Option(..., "--out", help="Directory for the .mcap files."),
     seed: int = typer.Option(0, "--seed", help="First seed; episode i uses seed + i (+ retries)."),
     robot: str = typer.Option(
-        "sim", "--robot", help="Sim robot.type: sim (= sim-gripper) or sim-panda (the arm)."
+        "sim",
+        "--robot",
+        help="Sim robot.type: sim (= sim-gripper), sim-panda or sim-xarm7 (the arms).",
     ),
     width: int = typer.Option(64, help="Camera width."),
     height: int = typer.Option(64, help="Camera height."),

@@ -105,7 +105,10 @@ def run_plan(
     ] = None,
     max_steps: Annotated[int, typer.Option(help="Step limit per primitive.")] = 200,
     robot: Annotated[
-        str, typer.Option(help="Sim robot.type: sim (= sim-gripper) or sim-panda (the arm).")
+        str,
+        typer.Option(
+            help="Sim robot.type: sim (= sim-gripper), sim-panda or sim-xarm7 (the arms)."
+        ),
     ] = "sim",
     store: StoreOpt = None,
 ) -> None:
