@@ -122,9 +122,10 @@ def run_plan(
     st = get_store(store)
     policy = load_policy(resolve_checkpoint(st, checkpoint).parent)
     result = run_task_plan(policy, task, seed=seed, max_steps=max_steps, record=record, robot=robot)
-    for o in result.primitives:
+    for o in result.primitives:  # a home step or a gap has no learned progress
+        prog = "-" if o.final_progress is None else f"{o.final_progress:.2f}"
         typer.echo(
-            f"{o.label:28s} {o.ended_by:16s} {o.steps:4d} steps  progress {o.final_progress:.2f}  "
+            f"{o.label:28s} {o.ended_by:16s} {o.steps:4d} steps  progress {prog:>5s}  "
             f"{'done' if o.truth_done else 'not done'}"
         )
     if result.error:

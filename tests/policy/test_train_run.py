@@ -190,3 +190,18 @@ def test_run_plan_on_the_arm_and_an_unknown_robot(trained, tmp_store):
         bad.exit_code == 2
         and "sim robot must be one of sim, sim-gripper, sim-panda, sim-xarm7" in bad.output
     )
+
+
+def test_run_plan_prints_a_home_step_without_progress(trained, tmp_store):
+    """twist_then_pour homes between its sub-skills: that step has no learned progress to print
+    (it raised a TypeError in the formatting)."""
+    from typer.testing import CliRunner
+
+    from insight.cli.main import app
+    from insight.schemas import HOME_STEP
+
+    args = ["run-plan", "--checkpoint", str(trained), "--task", "twist_then_pour"]
+    r = CliRunner().invoke(app, [*args, "--max-steps", "1"])
+    assert r.exit_code == 0, r.output
+    home = next(line for line in r.output.splitlines() if line.startswith(HOME_STEP))
+    assert "progress     -" in home and "task twist_then_pour seed 0:" in r.output
