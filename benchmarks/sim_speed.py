@@ -18,11 +18,13 @@ from __future__ import annotations
 import argparse
 import time
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-
+# isort: off
 from insight.sim import make_env  # first: it picks the headless GL backend before mujoco loads
-from insight.sim.tasks.registry import SIM_ROBOTS  # noqa: E402
+import mujoco
+import numpy as np
+# isort: on
+
+from insight.sim.tasks.registry import SIM_ROBOTS
 
 
 def main() -> None:
