@@ -27,7 +27,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from insight.sim.scene import FINGER_TRAVEL, RobotXml
+from insight.sim.scene import RobotXml, arm_robot
 
 PACKAGE = "gymnasium_robotics"
 ASSET_DIR = "envs/assets/kitchen_franka/franka_assets"
@@ -105,21 +105,14 @@ def panda_robot() -> tuple[RobotXml, dict[str, bytes]]:
         f'<body name="panda_base" pos="{" ".join(map(str, BASE_POS))}" euler="0 0 {BASE_EULER_Z}">'
         f"{chain}</body>"
     )
-    servos = "\n".join(
-        f'<position name="{j}" joint="{j}" kp="{kp}" forcerange="{-f} {f}" ctrlrange="-10 10"/>'
-        for j, kp, f in zip(ARM_JOINTS, KP, FORCE, strict=True)
-    )
-    robot = RobotXml(
-        top=top,
-        body=base,
-        equality=(
-            '<joint name="finger_couple" joint1="finger_r" joint2="finger_l" polycoef="0 1 0 0 0"/>'
-        ),
-        # the fingers' actuator first: the env drives ctrl[0] as the gripper, ctrl[1:8] as the arm
-        actuator=(
-            f'<position name="fingers" joint="finger_l" kp="1000" ctrlrange="0 {FINGER_TRAVEL}" '
-            f'forcerange="-20 20"/>\n{servos}'
-        ),
+    robot = arm_robot(
+        top,
+        base,
+        ARM_JOINTS,
+        KP,
+        tuple((-f, f) for f in FORCE),
+        ctrl_limit=10,
+        finger_force=20,
         excludes=(("finger_l", "finger_r"), ("hand", "finger_l"), ("hand", "finger_r")),
     )
     return robot, dict(meshes)

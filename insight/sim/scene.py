@@ -101,6 +101,38 @@ def gripper_robot() -> RobotXml:
     )
 
 
+def arm_robot(
+    top: str,
+    body: str,
+    joints: tuple[str, ...],
+    kp: tuple[float, ...],
+    force: tuple[tuple[float, float], ...],
+    ctrl_limit: float,
+    finger_force: float,
+    excludes: tuple[tuple[str, str], ...],
+) -> RobotXml:
+    """An arm's share of the scene: its bodies (ending in the fingers `finger_l`/`finger_r`), the
+    coupled fingers' actuator first (the env drives ctrl[0] as the gripper, ctrl[1:8] as the arm),
+    then one torque-limited position servo per joint."""
+    servos = "\n".join(
+        f'<position name="{j}" joint="{j}" kp="{k}" forcerange="{lo:g} {hi:g}" '
+        f'ctrlrange="{-ctrl_limit:g} {ctrl_limit:g}"/>'
+        for j, k, (lo, hi) in zip(joints, kp, force, strict=True)
+    )
+    return RobotXml(
+        top=top,
+        body=body,
+        equality=(
+            '<joint name="finger_couple" joint1="finger_r" joint2="finger_l" polycoef="0 1 0 0 0"/>'
+        ),
+        actuator=(
+            f'<position name="fingers" joint="finger_l" kp="1000" ctrlrange="0 {FINGER_TRAVEL}" '
+            f'forcerange="{-finger_force:g} {finger_force:g}"/>\n{servos}'
+        ),
+        excludes=excludes,
+    )
+
+
 def build_mjcf(
     parts: dict[str, ObjectPart], width: int, height: int, robot: RobotXml | None = None
 ) -> str:

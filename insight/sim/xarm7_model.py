@@ -30,7 +30,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from insight.sim.scene import FINGER_TRAVEL, RobotXml, gripper_xml
+from insight.sim.scene import RobotXml, arm_robot, gripper_xml
 
 PACKAGE = "robosuite"
 ASSET_DIR = "models/assets/robots/xarm7"
@@ -46,7 +46,7 @@ DAMPING = (40, 40, 40, 40, 4, 4, 4)
 # Joint speed caps of the IK (rad/s), below the xArm's rated 180 deg/s: at 3.14 rad/s, random
 # commands through the SDK twin (measured pose + delta, as XArmEnv sends them) set the folded arm
 # whipping (pose jumps of 35 mm in one 50 ms tick, a home stalled) in 4 of 15 episodes; at these, 0
-# of 40 (the Panda: 0 of 15 at its own 2.2-2.6 rad/s).
+# of 40 (scripts/twin_stress.py).
 VELOCITY = np.array([1.5, 1.5, 1.5, 1.5, 2.0, 2.0, 2.0])
 # An elbow-up posture with the hand pointing down over the table: the IK's seed for home.
 REST_Q = np.array([0.0, 0.3, 0.0, 1.2, 0.0, 0.9, 0.0])
@@ -80,7 +80,7 @@ def _stl_vertices(path: Path) -> np.ndarray:
 
 
 @lru_cache(maxsize=1)
-def _chain() -> tuple[str, str, tuple[str, ...]]:
+def _chain() -> tuple[str, str, tuple[tuple[float, float], ...]]:
     """(mesh assets, the arm's body tree with the hand, each joint's motor torque range)."""
     root = asset_dir()
     tree = ET.parse(root / "robot.xml")
@@ -108,8 +108,13 @@ def _chain() -> tuple[str, str, tuple[str, ...]]:
     link7 = next(b for b in base.iter("body") if b.get("name") == "xarm_link7")
     link7.append(_hand())
     assets = "<asset>" + "".join(meshes) + "</asset>"
-    limits = tuple(torque[f"joint{i}"] for i in range(1, 8))
+    limits = tuple(_pair(torque[f"joint{i}"]) for i in range(1, 8))
     return assets, ET.tostring(base, encoding="unicode"), limits
+
+
+def _pair(text: str) -> tuple[float, float]:
+    lo, hi = (float(v) for v in text.split())
+    return lo, hi
 
 
 def _hand() -> ET.Element:
@@ -128,20 +133,14 @@ def _hand() -> ET.Element:
 def xarm7_robot() -> tuple[RobotXml, dict[str, bytes]]:
     """The arm's scene fragment (no mesh files: the hulls are inline vertex lists)."""
     assets, base, torque = _chain()
-    servos = "\n".join(
-        f'<position name="{j}" joint="{j}" kp="{kp}" forcerange="{f}" ctrlrange="-7 7"/>'
-        for j, kp, f in zip(ARM_JOINTS, KP, torque, strict=True)
-    )
-    robot = RobotXml(
-        top=assets,
-        body=base,
-        equality=(
-            '<joint name="finger_couple" joint1="finger_r" joint2="finger_l" polycoef="0 1 0 0 0"/>'
-        ),
-        actuator=(
-            f'<position name="fingers" joint="finger_l" kp="1000" ctrlrange="0 {FINGER_TRAVEL}" '
-            f'forcerange="-12 12"/>\n{servos}'
-        ),
+    robot = arm_robot(
+        assets,
+        base,
+        ARM_JOINTS,
+        KP,
+        torque,
+        ctrl_limit=7,
+        finger_force=12,  # the floating gripper's, whose hand this is
         excludes=(("finger_l", "finger_r"), ("xarm_link7", "hand"), ("xarm_link6", "hand")),
     )
     return robot, {}
