@@ -66,6 +66,12 @@ def main() -> None:
     ap.add_argument(
         "--failure-aware", action="store_true", help="rejected attempts feed the next proposal"
     )
+    ap.add_argument(
+        "--keeps-checked",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="train on accepted trials' checked known runs too (default: the skill preset's)",
+    )
     ap.add_argument("--eval-seeds", type=int, default=None, help="first held-out evaluation seed")
     ap.add_argument(
         "--curve",
@@ -84,10 +90,12 @@ def main() -> None:
         oracle=False if a.no_oracle else None,
         failure_aware=True if a.failure_aware else None,
         eval_seed_offset=a.eval_seeds,
+        keeps_checked=a.keeps_checked,
     )
     if not a.base and any(v is not None for v in variant.values()):
         ap.error(
-            "--vlm, --no-oracle, --failure-aware and --eval-seeds need --base and --checkpoint"
+            "--vlm, --no-oracle, --failure-aware, --keeps-checked and --eval-seeds need --base "
+            "and --checkpoint"
         )
     size = demo_flows.DemoSize(
         demos=a.demos,
@@ -142,7 +150,8 @@ def main() -> None:
         f"\n{a.skill} [vlm {summary.vlm}{'' if summary.oracle_used else ', no oracle'}"
         f"{', failure-aware' if summary.failure_aware else ''}]: trials {summary.trials}, accepted "
         f"{summary.accepted} (yield {100 * summary.yield_rate:.0f}%), {pr}, acquired episodes "
-        f"{summary.acquired_episodes}, end-to-end {e.successes}/{e.episodes} "
+        f"{summary.acquired_episodes} (+{summary.kept_known_episodes} kept known), "
+        f"end-to-end {e.successes}/{e.episodes} "
         f"({100 * e.success_rate:.0f}%, "
         f"seeds {e.seeds[0]}-{e.seeds[-1]}, judged by {e.judged_by}; "
         f"oracle said {e.oracle_successes}; "

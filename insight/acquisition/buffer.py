@@ -1,8 +1,9 @@
-"""On-disk staging of a trial's gap episodes until the oracle accepts (commit) or rejects it.
+"""On-disk staging of a trial's episodes until the oracle accepts (commit) or rejects it.
 
-A trial's episodes are written into `staged/seed-<n>/` and then moved as one directory (an
-atomic rename) into `accepted/` or `failed/`, so a trial's gap episodes land together or not
-at all, and failed ones never reach training data.
+A trial's episodes (its gaps', and the known runs `keeps_checked` keeps) are written into
+`staged/seed-<n>/` and then moved as one directory (an atomic rename) into `accepted/` or
+`failed/`, so a trial's episodes land together or not at all, and failed ones never reach
+training data.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ class TrialBuffer:
             np.savez_compressed(
                 d / f"episode-{k:02d}.npz",
                 label=np.array(ep.label),
+                known=np.array(ep.known),
                 **arrays,  # type: ignore[arg-type]  # numpy's stub: a key could be allow_pickle
             )
         (d / "trial.json").write_text(result.model_dump_json(indent=2))
@@ -91,7 +93,9 @@ class TrialBuffer:
         for d in sorted((self.root / where).iterdir()):
             for f in sorted(d.glob("episode-*.npz")):
                 z = np.load(f)
-                ep = PrimitiveEpisode(label=str(z["label"]))
+                ep = PrimitiveEpisode(
+                    label=str(z["label"]), known="known" in z.files and bool(z["known"])
+                )
                 ep.states = list(z["states"])
                 ep.actions = list(z["actions"])
                 ep.images = {

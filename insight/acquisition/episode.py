@@ -14,6 +14,7 @@ class PrimitiveEpisode:
     """Frames of one primitive: observation before each action, the action, and progress."""
 
     label: str
+    known: bool = False  # a known primitive's run kept for its label (`keeps_checked`), not a gap
     states: list[np.ndarray] = field(default_factory=list)
     actions: list[np.ndarray] = field(default_factory=list)
     images: dict[str, list[np.ndarray]] = field(default_factory=dict)
@@ -23,6 +24,14 @@ class PrimitiveEpisode:
         self.actions.append(np.asarray(action, dtype=np.float32).copy())
         for name, img in obs.images.items():
             self.images.setdefault(name, []).append(img.copy())
+
+    @classmethod
+    def of_rollout(cls, label: str, observations: list[Observation], actions) -> PrimitiveEpisode:
+        """A policy rollout's frames (its observations before each action) as a known episode."""
+        ep = cls(label=label, known=True)
+        for obs, action in zip(observations, actions, strict=False):
+            ep.add(obs, action)
+        return ep
 
     def __len__(self) -> int:
         return len(self.actions)

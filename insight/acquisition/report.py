@@ -89,6 +89,7 @@ class FlywheelSummary(BaseModel):
     accepted: int
     acquired_episodes: int
     acquired_primitives: list[str]
+    kept_known_episodes: int = 0  # checked known runs of accepted trials trained on (keeps_checked)
     vlm_calls: int
     vlm_cache_hits: int
     wall_s: float
@@ -212,6 +213,7 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         f"| acquisition yield | {100 * s.yield_rate:.0f}% |",
         f"| acquired gap episodes | {s.acquired_episodes} |",
         f"| acquired primitives | {', '.join(s.acquired_primitives) or '-'} |",
+        f"| kept known episodes (checked approaches) | {s.kept_known_episodes} |",
         f"| VLM calls (cache hits) | {s.vlm_calls} ({s.vlm_cache_hits}) |",
         f"| wall time | {s.wall_s:.0f} s |",
         f"| VLM preset | {s.vlm}"

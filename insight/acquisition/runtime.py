@@ -12,6 +12,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from insight.acquisition.episode import PrimitiveEpisode
 from insight.acquisition.skill import CompletionCheckConfig, SkillConfig
 from insight.acquisition.trial import KnownOutcome
 from insight.robots.base import Observation, RobotEnv, world_of
@@ -23,12 +24,15 @@ if TYPE_CHECKING:
 
 @dataclass
 class PolicyRunner:
-    """Runs vocabulary primitives with the steerable policy (learned termination)."""
+    """Runs vocabulary primitives with the steerable policy (learned termination).
+    `keeps_checked`: a primitive run with a VLM completion check that ended where the VLM said
+    it was done comes back with its frames (`KnownOutcome.episode`)."""
 
     policy: LoadedPolicy
     max_steps: int = 120
     progress_threshold: float = 0.95
     on_rollout: Callable | None = None  # gets each Rollout with its observations (e.g. a recorder)
+    keeps_checked: bool = False
 
     def __call__(
         self,
@@ -46,6 +50,7 @@ class PolicyRunner:
             and completion_check.confirms_progress
             else None
         )
+        keep = self.keeps_checked and isinstance(completion_check, VlmCompletionCheck)
         rollout = run_primitive(
             self.policy,
             env,
@@ -54,15 +59,26 @@ class PolicyRunner:
             confirm_progress=confirm,
             max_steps=self.max_steps,
             progress_threshold=self.progress_threshold,
-            keep_observations=self.on_rollout is not None,
+            keep_observations=self.on_rollout is not None or keep,
         )
         if self.on_rollout is not None:
             self.on_rollout(rollout)
         out = rollout.outcome
         if out.ended_by == "error":
             raise RuntimeError(f"primitive '{label}' failed: {out.error}")
+        said_done = out.ended_by == "completion_check" or (
+            confirm is not None and out.ended_by == "progress"
+        )
+        episode = (
+            PrimitiveEpisode.of_rollout(label, rollout.observations, rollout.actions)
+            if keep and said_done and out.steps > 0
+            else None
+        )
         return KnownOutcome(
-            ended_by=out.ended_by, steps=out.steps, final_progress=out.final_progress
+            ended_by=out.ended_by,
+            steps=out.steps,
+            final_progress=out.final_progress,
+            episode=episode,
         ), env.observe()
 
 
@@ -143,5 +159,9 @@ def runtime(
         flow_run_id=flow_run_id,
         grounding=world_of(env),  # the sim, the xArm twin's scene, or None on a real arm
     )
-    known = PolicyRunner(_policy(checkpoint_dir), max_steps=skill.max_primitive_steps)
+    known = PolicyRunner(
+        _policy(checkpoint_dir),
+        max_steps=skill.max_primitive_steps,
+        keeps_checked=skill.completion_check.keeps_checked,
+    )
     return env, vlm, known

@@ -15,7 +15,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Protocol
 
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 
 from insight.acquisition.controller import ControllerConfig, GapOutcome, execute_gap
 from insight.acquisition.episode import PrimitiveEpisode
@@ -29,9 +29,13 @@ DEFAULT_CONTROLLER = ControllerConfig()
 
 
 class KnownOutcome(BaseModel):
+    model_config = ConfigDict(arbitrary_types_allowed=True)
+
     ended_by: str
     steps: int
     final_progress: float | None = None  # the policy's last predicted progress, if it predicts one
+    # the run's frames, where the runner keeps them (a checked primitive the VLM said was done)
+    episode: PrimitiveEpisode | None = Field(default=None, exclude=True)
 
 
 class KnownRunner(Protocol):
@@ -113,6 +117,12 @@ class TrialResult(BaseModel):
 class TrialOutput:
     result: TrialResult
     gap_episodes: list[PrimitiveEpisode] = field(default_factory=list)
+    known_episodes: list[PrimitiveEpisode] = field(default_factory=list)  # kept by the runner
+
+    @property
+    def episodes(self) -> list[PrimitiveEpisode]:
+        """What the trial stages: its gap episodes, then the known runs its runner kept."""
+        return self.gap_episodes + self.known_episodes
 
 
 def _images(obs: Observation) -> list:
@@ -146,6 +156,8 @@ def run_trial(
     `judge=False` no oracle call is made. A `HOME_STEP` in the plan runs `env.home()` (in every
     mode: it is neither in the policy's vocabulary nor a gap). `previous` reaches a gap's proposal
     only from the gap right before it (a known primitive or a home step in between resets it).
+    A known primitive's frames are kept (`TrialOutput.known_episodes`) where the runner returns
+    them (`PolicyRunner.keeps_checked`).
     `failed_attempts` (label -> earlier rejected attempts; failure-aware proposals) goes to each
     gap's proposal, and the VLM is then also asked whether the step looks done right after it
     (recorded as `looked_done`).
@@ -188,6 +200,8 @@ def run_trial(
                     label=label, known=label in vocabulary, **outcome.model_dump()
                 )
                 previous = None  # a chain of gaps ends at a known primitive
+                if outcome.episode is not None:
+                    out.known_episodes.append(outcome.episode)
             elif not allow_gaps:
                 raise RuntimeError(f"plan step '{label}' is not in the policy's vocabulary")
             else:
@@ -238,5 +252,6 @@ def run_trial(
         result.error = f"{type(e).__name__}: {e}"
         result.halted = isinstance(e, RobotFault)
         out.gap_episodes.clear()
+        out.known_episodes.clear()
     result.vlm_s, result.exec_s = vlm_s, exec_s
     return out

@@ -40,6 +40,8 @@ def show_summary(summary, store_root) -> None:
         )
     table.add_row("acquired gap episodes", str(summary.acquired_episodes))
     table.add_row("acquired primitives", ", ".join(summary.acquired_primitives) or "-")
+    if summary.kept_known_episodes:
+        table.add_row("kept known episodes", str(summary.kept_known_episodes))
     if summary.before:
         b = summary.before
         table.add_row(
@@ -95,6 +97,11 @@ def flywheel(
         False, "--failure-aware", help="Rejected attempts feed the next proposal."
     ),
     eval_seeds: int = typer.Option(None, "--eval-seeds", help="First held-out evaluation seed."),
+    keeps_checked: bool = typer.Option(
+        None,
+        "--keeps-checked/--no-keeps-checked",
+        help="Train on accepted trials' VLM-checked known runs too (default: the skill's).",
+    ),
     store: StoreOpt = None,
 ) -> None:
     """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
@@ -130,6 +137,7 @@ def flywheel(
             oracle=False if no_oracle else None,
             failure_aware=True if failure_aware else None,
             eval_seed_offset=eval_seeds,
+            keeps_checked=keeps_checked,
         )
     show_summary(summary, st.root)
 

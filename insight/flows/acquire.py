@@ -94,7 +94,7 @@ def _trial(
         out.result.verdict = OracleVerdict(
             completed=True, reasoning="no oracle (ablation): ran without error"
         )
-    TrialBuffer(Path(buffer_root)).stage(out.result, out.gap_episodes)
+    TrialBuffer(Path(buffer_root)).stage(out.result, out.episodes)
     txn = get_transaction()
     if txn is not None:
         txn.set("buffer", buffer_root)
@@ -158,7 +158,9 @@ def publish_episodes_task(
         pub.extra.update(
             {
                 "trials": len(trials),
-                "labels": sorted({e.label for e in episodes}),
+                "labels": sorted({e.label for e in episodes if not e.known}),  # the gaps
+                "gap_episodes": sum(not e.known for e in episodes),
+                "known_episodes": sum(e.known for e in episodes),  # `keeps_checked`
                 "vlm_preset": vlm,
             }
         )

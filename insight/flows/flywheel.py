@@ -106,6 +106,7 @@ def flywheel(
     oracle: bool | None = None,
     failure_aware: bool | None = None,
     eval_seed_offset: int | None = None,
+    keeps_checked: bool | None = None,
 ) -> FlywheelSummary:
     """Acquire the skill's gaps, merge, retrain and evaluate; publish a report.
 
@@ -125,6 +126,8 @@ def flywheel(
         oracle: False: the no-oracle ablation, every trial that ran without error is accepted.
         failure_aware: Rejected attempts at a gap feed its next proposal.
         eval_seed_offset: First held-out evaluation seed (default: the preset's).
+        keeps_checked: Train on the checked known runs of accepted trials too (default: the
+            preset's `completion_check.keeps_checked`).
     """
     t0 = time.perf_counter() - earlier_attempts_s()  # wall time over every attempt of this run
     st = open_store(store, flow_run_id=current_flow_run_id())
@@ -140,6 +143,9 @@ def flywheel(
         failure_aware=failure_aware,
         eval_seed_offset=eval_seed_offset,
     )
+    if keeps_checked is not None:
+        check = cfg.completion_check.model_copy(update={"keeps_checked": keeps_checked})
+        cfg = cfg.model_copy(update={"completion_check": check})
     ck, _ = require_base(st, cfg, checkpoint, base)
     if crashed := crash_orphaned_task_runs():  # left Running by an earlier, killed attempt
         get_run_logger().info("marked %d task run(s) of ended flow runs Crashed", crashed)
@@ -169,7 +175,7 @@ def flywheel(
                 success_rate=before.success_rate,
             )
         ]
-    manifest, trials, acquired_labels, acquired_eps = None, [], [], 0
+    manifest, trials, acquired_labels, acquired_eps, kept_known = None, [], [], 0, 0
     if cfg.acquire:
         manifest = acquire(
             skill,
@@ -192,7 +198,9 @@ def flywheel(
             )
         else:
             rec = st.lineage(manifest.acquired)
-            acquired_labels, acquired_eps = rec.extra.get("labels", []), rec.num_episodes
+            acquired_labels = rec.extra.get("labels", [])
+            acquired_eps = rec.extra.get("gap_episodes", rec.num_episodes)
+            kept_known = rec.extra.get("known_episodes", 0)
             base_ref = str(st.resolve(base or cfg.base_dataset_name))
             merged = merge_task.with_options(**opts)(
                 base=base_ref,
@@ -239,6 +247,7 @@ def flywheel(
         accepted=manifest.accepted if manifest else 0,
         acquired_episodes=acquired_eps,
         acquired_primitives=acquired_labels,
+        kept_known_episodes=kept_known,
         vlm_calls=sum(not r.cached for r in records) + (manifest.vlm_calls if manifest else 0),
         vlm_cache_hits=sum(r.cached for r in records)
         + (manifest.vlm_cache_hits if manifest else 0),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -57,6 +58,32 @@ def test_accepted_trial_commits_and_merges(base_store, prefect_harness, tmp_path
     }
     parents = {str(p) for p in base_store.lineage(merged).parents}
     assert parents == {str(base_store.resolve("pick_place-primitives")), m.acquired}
+
+
+def test_keeps_checked_trains_on_the_checked_approach_too(base_store, prefect_harness, tmp_path):
+    """An accepted trial's approach that the VLM's check ended joins the acquired dataset under
+    its known label; the gap list and count name only the gap."""
+    from insight.acquisition.buffer import TrialBuffer
+    from insight.flows.acquire import acquire
+
+    check = dict(labels=["move gripper to"], consecutive=1, check_every=1, warmup_steps=1)
+    skill = skill_file(
+        tmp_path,
+        vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0, done_false_positive_rate=1.0),
+        trial_seed_offset=21_000,
+        completion_check={**check, "keeps_checked": True},
+    )
+    m = acquire(skill, store=str(base_store.root))
+    assert m.accepted == 1 and m.acquired is not None
+    [trial] = TrialBuffer(Path(m.buffer)).results("accepted")
+    checked = [p for p in trial.primitives if p.ended_by == "completion_check"]
+    assert [p.label for p in checked] == ["move gripper to the block"]
+    rec = base_store.lineage(m.acquired)
+    assert rec.extra["labels"] == ["rotate the block upright"]
+    assert rec.extra["known_episodes"] == 1 and rec.extra["gap_episodes"] == 1
+    assert _labels(base_store, m.acquired) == {"rotate the block upright", checked[0].label}
+    frames = base_store.open_dataset(m.acquired).meta.episodes["length"]
+    assert checked[0].steps in list(frames)  # every step the approach ran, as one episode
 
 
 def test_no_oracle_ablation_accepts_a_trial_that_ran(base_store, prefect_harness, tmp_path):

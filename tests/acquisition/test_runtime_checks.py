@@ -57,3 +57,40 @@ def test_a_confirming_check_keeps_the_approach_going_while_it_says_not_done():
     vlm = _Vlm([False, False, False, True])
     out = _run(True, vlm)
     assert out.ended_by == "progress" and out.steps == 10 and vlm.asked == 4
+
+
+class _SlowPolicy(_Policy):
+    """Never reads "done" itself: only the check (or the step limit) ends its primitive."""
+
+    def act(self, obs, label):
+        return np.array([0.005, 0, 0, 0, 0, 0, 0], np.float32), 0.1
+
+
+def _keeping(keeps: bool, vlm: _Vlm, check_given: bool = True, max_steps: int = 40):
+    cfg = CompletionCheckConfig(labels=["move"], keeps_checked=keeps)
+    check = completion_checks(vlm, cfg)("move gripper to the block") if check_given else None
+    env = make_env("pick_place", width=32, height=32)
+    try:
+        env.reset(0)
+        runner = PolicyRunner(_SlowPolicy(), max_steps=max_steps, keeps_checked=keeps)
+        return runner(env, "move gripper to the block", env.observe(), check)[0]
+    finally:
+        env.close()
+
+
+def test_keeps_checked_returns_the_frames_of_a_run_the_vlm_ended():
+    out = _keeping(True, _Vlm([True] * 20))
+    assert out.ended_by == "completion_check"
+    ep = out.episode
+    assert ep is not None and ep.known and ep.label == "move gripper to the block"
+    assert len(ep) == out.steps == len(ep.images["scene"]) == len(ep.states)
+    assert np.allclose(ep.actions[0], [0.005, 0, 0, 0, 0, 0, 0])
+    assert ep.progress[0, 0] == 0 and ep.progress[-1, 0] < 1
+    assert "episode" not in out.model_dump()  # frames never reach the trial's JSON record
+
+
+def test_no_frames_without_the_setting_a_vlm_check_or_the_vlms_word():
+    assert _keeping(False, _Vlm([True] * 20)).episode is None
+    assert _keeping(True, _Vlm([True] * 20), check_given=False).episode is None
+    never = _keeping(True, _Vlm([False] * 40), max_steps=20)  # the VLM never said done
+    assert never.ended_by == "step_limit" and never.episode is None
