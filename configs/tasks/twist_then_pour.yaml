@@ -2,6 +2,11 @@
 # "return to home" step, then the pour plan. That step is the robot's own homing routine
 # (`RobotEnv.home()`, in trials and in the scripted rollouts alike): no script, no gap motion,
 # never run by the policy nor trained on; done when the hand is at the home pose, fingers open.
+# The unscrewed cap is carried to the side of the bowl and dropped there before homing: released
+# above the bottle it settled back on the rim (scripted, seeds 0-11: in 10 of the 11 that
+# uncapped), and the pour policy, which has seen a cap on a bottle only in the top-grasp demos,
+# then ran its side approach to the step limit with negative progress (5 of 8 seeds at 3e8a5e1).
+# Dropped beside the bowl it lies 8-18 cm from the bottle (the same 11 seeds).
 name: twist_then_pour
 instruction: unscrew the bottle cap and pour the beans into the bowl
 kind: acquisition
@@ -37,6 +42,12 @@ plan:
     # one check for both lifts (checks look a step up by its label): the cap off the bottle, then the bottle
     done: {any: [{lifted: {object: bottle_cap, height: 0.04}}, {lifted: {object: bottle, height: 0.05}}]}
     script: {move: {delta: [0, 0, 0.06]}}
+  # set the cap aside (see the header): carried with the top grasp as the capped bottle is in
+  # bottle_pick_place_top, dropped beside the bowl
+  - label: move gripper to the side of the bowl
+    dominant_axis: xy
+    done: {near_xy: {site: bowl, offset: [-0.115, 0], tol: 0.02, min_z: 0.1}}
+    script: {move_to: {site: bowl, offset: [-0.115, 0, 0]}}
   - label: open gripper
     gripper_event: open
     done: {gripper_open: {}}

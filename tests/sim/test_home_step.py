@@ -19,7 +19,14 @@ from insight.sim.tasks.registry import task_path
 def test_twist_then_pour_oracle_homes_between_the_parts_and_succeeds(seed):
     env = make_env("twist_then_pour", cameras=())
     states: list[np.ndarray] = []
-    r = run_oracle(env, seed, on_step=lambda obs, action: states.append(obs.state.copy()))
+    apart: list[float] = []  # cap to bottle, xy
+
+    def on_step(obs, action):
+        states.append(obs.state.copy())
+        cap, bottle = env.body_pose("bottle_cap")[0], env.body_pose("bottle")[0]
+        apart.append(float(np.linalg.norm(cap[:2] - bottle[:2])))
+
+    r = run_oracle(env, seed, on_step=on_step)
     assert r.success, f"seed {seed}"
     labels = [s.label for s in r.segments]
     i = labels.index(HOME_STEP)
@@ -28,6 +35,7 @@ def test_twist_then_pour_oracle_homes_between_the_parts_and_succeeds(seed):
         and labels[i + 1] == "move gripper to the side of the bottle"
     )
     home = r.segments[i]
+    assert apart[home.start_frame] > 0.07  # the cap was set aside by the bowl, not on the rim
     assert home.end_frame > home.start_frame  # the routine's commands are recorded like any step's
     assert (
         np.linalg.norm(states[home.start_frame][:3] - HOME_POS) > 0.05
