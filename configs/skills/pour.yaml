@@ -14,6 +14,9 @@ eval_episodes: 25
 # ends a primitive early): the twist policy's side approach read "done" 1-3 cm short of the
 # bottle. Same pour checkpoint (61ef025, 25 held-out seeds, fallible `sim`): learned
 # termination 15/25, with the paper's early-ending check 13/25, with the confirming check 20/25.
+# `keeps_checked` (beyond the paper): the accepted trials' approaches that the VLM judged done
+# are trained on as well, so the retrained policy learns them from the pour's scenes.
 completion_check:
   labels: ["move gripper to the side of"]
   confirms_progress: true
+  keeps_checked: true
