@@ -75,9 +75,14 @@ class SkillConfig(BaseModel):
         return self.base_checkpoint or f"{self.base_dataset_name}-policy"
 
 
-def load_skill(name: str, **overrides) -> SkillConfig:
+def load_skill(name: str, *, keeps_checked: bool | None = None, **overrides) -> SkillConfig:
     """A preset from configs/skills by name, or a skill YAML file path; None overrides are
-    ignored."""
+    ignored (`keeps_checked` sets `completion_check.keeps_checked`)."""
     data = load_preset("skills", name)
     data.update({k: v for k, v in overrides.items() if v is not None})
+    if keeps_checked is not None:
+        data["completion_check"] = {
+            **data.get("completion_check", {}),
+            "keeps_checked": keeps_checked,
+        }
     return SkillConfig.model_validate(data)

@@ -197,6 +197,7 @@ def acquire(
     vlm: str | None = None,
     oracle: bool | None = None,
     failure_aware: bool | None = None,
+    keeps_checked: bool | None = None,
 ) -> AcquireManifest:
     """Run trials of `skill` until `target_successes` accepted or `max_trials`, then publish.
 
@@ -217,6 +218,8 @@ def acquire(
         vlm: VLM preset (configs/vlm; default: the preset's).
         oracle: False: the no-oracle ablation, every trial that ran without error is accepted.
         failure_aware: Rejected attempts at a gap feed its next proposal.
+        keeps_checked: Keep accepted trials' checked known runs as episodes (default: the
+            preset's `completion_check.keeps_checked`).
     """
     log = get_run_logger()
     st = open_store(store, flow_run_id=current_flow_run_id())
@@ -227,6 +230,7 @@ def acquire(
         vlm=vlm,
         oracle=oracle,
         failure_aware=failure_aware,
+        keeps_checked=keeps_checked,
     )
     ck, base_ref = require_base(st, cfg, checkpoint, base)
     ck_ref, ck_dir, vocab = policy_checkpoint(st, ck)

@@ -142,10 +142,8 @@ def flywheel(
         oracle=oracle,
         failure_aware=failure_aware,
         eval_seed_offset=eval_seed_offset,
+        keeps_checked=keeps_checked,
     )
-    if keeps_checked is not None:
-        check = cfg.completion_check.model_copy(update={"keeps_checked": keeps_checked})
-        cfg = cfg.model_copy(update={"completion_check": check})
     ck, _ = require_base(st, cfg, checkpoint, base)
     if crashed := crash_orphaned_task_runs():  # left Running by an earlier, killed attempt
         get_run_logger().info("marked %d task run(s) of ended flow runs Crashed", crashed)
@@ -189,6 +187,7 @@ def flywheel(
             vlm=cfg.vlm,
             oracle=cfg.oracle,
             failure_aware=cfg.failure_aware,
+            keeps_checked=cfg.completion_check.keeps_checked,
         )
         buffer = TrialBuffer(Path(manifest.buffer))
         trials = buffer.results("accepted") + buffer.results("failed")

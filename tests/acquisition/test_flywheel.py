@@ -71,9 +71,9 @@ def test_keeps_checked_trains_on_the_checked_approach_too(base_store, prefect_ha
         tmp_path,
         vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0, done_false_positive_rate=1.0),
         trial_seed_offset=21_000,
-        completion_check={**check, "keeps_checked": True},
+        completion_check=check,  # keeps_checked off in the preset, on by the flow's argument
     )
-    m = acquire(skill, store=str(base_store.root))
+    m = acquire(skill, store=str(base_store.root), keeps_checked=True)
     assert m.accepted == 1 and m.acquired is not None
     [trial] = TrialBuffer(Path(m.buffer)).results("accepted")
     checked = [p for p in trial.primitives if p.ended_by == "completion_check"]
