@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/completion_check_eval.py --store S --checkpoint pour-policy@v1 \
         --task pour --labels "move gripper to the side of" --mode none|early|confirm \
-        [--episodes 25] [--vlm sim] [--consecutive 2 --check-every 5 --warmup 10]
+        [--episodes 25] [--vlm sim] [--consecutive 2 --check-every 5 --warmup 10] [--failures]
 
 `none`: learned termination only; `early`: the paper's VLM completion check may end the labelled
 primitives early; `confirm`: also, learned progress ends them only if the VLM agrees
@@ -39,6 +39,7 @@ def main() -> None:
     ap.add_argument("--consecutive", type=int, default=2)
     ap.add_argument("--check-every", type=int, default=5)
     ap.add_argument("--warmup", type=int, default=10)
+    ap.add_argument("--failures", action="store_true", help="print each failed episode's steps")
     a = ap.parse_args()
 
     policy = load_policy(resolve_checkpoint(open_store(a.store), a.checkpoint).parent)
@@ -60,11 +61,21 @@ def main() -> None:
         vocabulary=set(policy.vocabulary) - {HOME_STEP},
         seeds=list(range(900_000, 900_000 + a.episodes)),
         completion_check_for=completion_checks(vlm, cfg) if a.mode != "none" else lambda _: None,
+        on_episode=_show_failure if a.failures else None,
     )
     print(
         f"{a.mode}: {report.successes}/{report.episodes} (oracle {report.oracle_successes}; "
         f"{report.undone_by_home} undone by the retreat home)"
     )
+
+
+def _show_failure(r) -> None:
+    if r.truth_success:
+        return
+    steps = ", ".join(
+        f"{p.label} [{p.ended_by} {p.steps}, done {p.truth_done}]" for p in r.primitives
+    )
+    print(f"seed {r.seed} failed: {r.error or steps} (before home: {r.truth_before_home})")
 
 
 if __name__ == "__main__":
