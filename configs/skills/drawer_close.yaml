@@ -14,12 +14,11 @@ retention_episodes: 10
 # approach from an open drawer and where it ends. Same base and trials (`benchmarks/flywheel.py
 # --keeps-checked / --no-keeps-checked`, fallible `sim`): 24/25 against 21/25 without, and no
 # episode undone by the retreat home (2 without).
-# `confirms_progress` (as for pour): learned progress ends the approach only where the VLM agrees
-# (evaluating the keeps_checked checkpoint, one approach read "done" 4 cm below the handle).
+# `confirms_progress` as well (pour's setting) was measured and left off: the same run with it,
+# trials and evaluation, 96 trials to 70 and 23/25 (a dropped plan step, one undone by the retreat).
 completion_check:
   labels: ["move gripper to"]
   keeps_checked: true
-  confirms_progress: true
   consecutive: 3
   check_every: 2
   warmup_steps: 4
