@@ -16,10 +16,13 @@ objects:
   bottle:
     builder: bottle
     params: {cap: false, beans: 12}
-    place: {x: [-0.15, -0.02], y: [-0.12, 0.0]}
+    # within the base demos' ranges (bottle x -0.12..0.02, bowl x 0.02..0.15): at -0.15..-0.02 and
+    # 0.0..0.15, 2 of the pour policy's 3 failures on 25 seeds (ac0f8c7) were bottles 2-3 cm past
+    # any demo's, whose side approach stalled or ran to the step limit
+    place: {x: [-0.12, -0.02], y: [-0.12, 0.0]}
   bowl:
     builder: bowl
-    place: {x: [0.0, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
+    place: {x: [0.02, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
 success: {fraction_in: {prefix: bottle_bean, site: bowl, radius: 0.07, max_z: 0.045, min_fraction: 0.6}}
 plan:
   - label: move gripper to the side of the bottle

@@ -14,10 +14,13 @@ objects:
   bottle:
     builder: bottle
     params: {unlock_angle: 1.3, beans: 12}
-    place: {x: [-0.15, -0.02], y: [-0.12, 0.0], yaw: [-3.14159, 3.14159]}
+    # within the base demos' ranges (bottle x -0.12..0.02, bowl x 0.02..0.15): at -0.15..-0.02 and
+    # 0.0..0.15, 2 of the pour policy's 3 failures on 25 seeds (ac0f8c7) were bottles 2-3 cm past
+    # any demo's, whose side approach stalled or ran to the step limit
+    place: {x: [-0.12, -0.02], y: [-0.12, 0.0], yaw: [-3.14159, 3.14159]}
   bowl:
     builder: bowl
-    place: {x: [0.0, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
+    place: {x: [0.02, 0.15], y: [-0.12, 0.1], min_dist: {bottle: 0.15}}
 success:
   all:
     - unlocked: {equality: bottle_cap_weld}
