@@ -10,8 +10,10 @@ target_successes: 20
 max_trials: 40
 eval_episodes: 25
 retention_episodes: 10
+# keeps_checked as in drawer_close.yaml; the arm's README row (17/25, 3f99149) predates it
 completion_check:
   labels: ["move gripper to"]
+  keeps_checked: true
   consecutive: 3
   check_every: 2
   warmup_steps: 4
