@@ -86,18 +86,15 @@ class PolicyRunner:
 class VlmCompletionCheck:
     """One primitive's VLM completion check: called every control step, it asks the VLM when
     the voter's schedule says so and fires after its consecutive "done" votes. `agrees` (for
-    `confirms_progress`) is voted too: asked at most every `check_every` steps while learned
-    progress stays at its threshold, it agrees once `consecutive` answers in a row said done (one
-    lucky "yes" from a fallible VLM near the object does not end an approach short); in between,
-    the last verdict stands."""
+    `confirms_progress`) is one unvoted question, asked at most every `check_every` steps while
+    learned progress stays at its threshold; in between, the last answer stands."""
 
     label: str
     vlm: Any
     voter: CompletionVoter
     confirms_progress: bool = False
     steps: int = 0
-    _agreed_at: tuple[int, bool] | None = None  # (step asked, verdict)
-    _agree_streak: int = 0  # "done" answers in a row to the confirming question
+    _agreed_at: tuple[int, bool] | None = None  # (step asked, answer)
 
     def __call__(self, obs: Observation) -> bool:
         self.steps += 1
@@ -105,10 +102,8 @@ class VlmCompletionCheck:
 
     def agrees(self, obs: Observation) -> bool:
         last = self._agreed_at
-        c = self.voter.config
-        if last is None or self.steps - last[0] >= c.check_every:
-            self._agree_streak = self._agree_streak + 1 if self._ask(obs).done else 0
-            self._agreed_at = last = (self.steps, self._agree_streak >= c.consecutive)
+        if last is None or self.steps - last[0] >= self.voter.config.check_every:
+            self._agreed_at = last = (self.steps, self._ask(obs).done)
         return last[1]
 
     def _ask(self, obs: Observation):

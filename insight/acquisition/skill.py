@@ -16,14 +16,14 @@ class CompletionCheckConfig(CompletionConfig):
     termination). Retention on the base tasks never uses it: there the primitives run in
     distribution. The paper's check only ends a primitive early; `confirms_progress: true`
     (beyond the paper) also makes learned progress at its threshold need the VLM's agreement
-    (`consecutive` "done" answers in a row, asked at most every `check_every` steps), so an
-    approach whose progress head reads "done" short of the object runs on until the VLM agrees,
-    the voted check fires, the arm stalls or the step limit. `keeps_checked: true` (beyond the
-    paper, which adds only gap segments) keeps, from every accepted trial, each checked known
-    primitive that ended where the VLM said it was done (its check fired, or it confirmed
-    learned progress) as a training episode of its own label: the retrained policy then learns
-    that approach from the out-of-distribution start it ran from, with progress reaching 1 where
-    the VLM judged it done, instead of only from the base demos' starts."""
+    (one question, repeated at most every `check_every` steps), so an approach whose progress
+    head reads "done" short of the object runs on until the VLM agrees, the voted check fires,
+    the arm stalls or the step limit. `keeps_checked: true` (beyond the paper, which adds only
+    gap segments) keeps, from every accepted trial, each checked known primitive that ended
+    where the VLM said it was done (its check fired, or it confirmed learned progress) as a
+    training episode of its own label: the retrained policy then learns that approach from the
+    out-of-distribution start it ran from, with progress reaching 1 where the VLM judged it
+    done, instead of only from the base demos' starts."""
 
     labels: list[str] = Field(default_factory=list)
     in_evaluation: bool = True

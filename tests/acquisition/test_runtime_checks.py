@@ -30,8 +30,8 @@ class _Policy:
         return np.array([0.01, 0, 0, 0, 0, 0, 0], np.float32), 1.0
 
 
-def _run(confirms: bool, vlm: _Vlm, **voting):
-    cfg = CompletionCheckConfig(labels=["move"], confirms_progress=confirms, **voting)
+def _run(confirms: bool, vlm: _Vlm):
+    cfg = CompletionCheckConfig(labels=["move"], confirms_progress=confirms)
     check = completion_checks(vlm, cfg)("move gripper to the block")
     assert isinstance(check, VlmCompletionCheck) and check.confirms_progress is confirms
     assert completion_checks(vlm, cfg)("lift upward") is None  # not a checked label
@@ -52,19 +52,11 @@ def test_without_confirmation_learned_progress_ends_at_once():
 
 
 def test_a_confirming_check_keeps_the_approach_going_while_it_says_not_done():
-    """Asked when progress first reads done (step 0), then every `check_every` (5) steps (the
-    voter's own checks start after the run: warm-up 100); it agrees after `consecutive` (2)
-    "done" answers in a row: no, yes, no, yes, yes ends at step 20, where one yes would have ended
-    it at step 5."""
-    vlm = _Vlm([False, True, False, True, True, False])
-    out = _run(True, vlm, warmup_steps=100)
-    assert out.ended_by == "progress" and out.steps == 20 and vlm.asked == 5
-
-
-def test_one_agreeing_answer_confirms_with_consecutive_one():
-    vlm = _Vlm([False, True, False])
-    out = _run(True, vlm, warmup_steps=100, consecutive=1)
-    assert out.ended_by == "progress" and out.steps == 5 and vlm.asked == 2
+    """Asked when progress first reads done (step 0), then every `check_every` (5) steps; the
+    voter's own first vote falls at step 10 (its warm-up) and says no: no, no, no, yes."""
+    vlm = _Vlm([False, False, False, True])
+    out = _run(True, vlm)
+    assert out.ended_by == "progress" and out.steps == 10 and vlm.asked == 4
 
 
 class _SlowPolicy(_Policy):
