@@ -19,10 +19,7 @@ plan:
   - label: move gripper above the bottle cap
     dominant_axis: xy
     done: {near: {site: bottle_cap, tol: 0.01}}
-    # 4 mm above the cap's centre: the learned approach lands within about 5 mm of the demos'
-    # point, and a grasp 3-6 mm low touched the rim, so the twist turned the whole bottle (5 of 5
-    # probed twist failures at ac0f8c7); scripted twist 46/50 -> 49/50
-    script: {reach: {site: bottle_cap, offset: [0, 0, 0.004]}}
+    script: {reach: {site: bottle_cap}}
   - label: close gripper
     gripper_event: close
     done: {gripper_closed: {}}
@@ -41,10 +38,3 @@ plan:
     gripper_event: open
     done: {gripper_open: {}}
     script: {gripper: {close: false}}
-robots:
-  # the arms grasp the cap at its centre: with the 4 mm the Panda's scripted twist fell from 18/20
-  # to 16/20 (seeds 0-19)
-  panda: &arm
-    plan:
-      move gripper above the bottle cap: {script: {reach: {offset: [0, 0, 0]}}}
-  xarm7: *arm

@@ -29,10 +29,7 @@ plan:
   - label: move gripper above the bottle cap
     dominant_axis: xy
     done: {near: {site: bottle_cap, tol: 0.01}}
-    # 4 mm above the cap's centre: the learned approach lands within about 5 mm of the demos'
-    # point, and a grasp 3-6 mm low touched the rim, so the twist turned the whole bottle (5 of 5
-    # probed twist failures at ac0f8c7); scripted twist 46/50 -> 49/50
-    script: {reach: {site: bottle_cap, offset: [0, 0, 0.004]}}
+    script: {reach: {site: bottle_cap}}
   - label: close gripper
     gripper_event: close
     done: {gripper_closed: {}}
@@ -100,7 +97,6 @@ robots:
   # towards +x, over the bowl, as dry does for the gripper's grasp
   panda: &arm
     plan:
-      move gripper above the bottle cap: {script: {reach: {offset: [0, 0, 0]}}}  # see twist.yaml
       move gripper to the side of the bottle:
         script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
       tilt bottle forward to pour: {gap: {tilt_toward: {about: drz}}}
