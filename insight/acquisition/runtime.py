@@ -149,9 +149,11 @@ def runtime(
     checkpoint_dir: str,
     store_root: str,
     flow_run_id: str | None = None,
+    keeps_checked: bool = False,
 ):
     """(env, vlm, known-runner) for this worker; env and policy are built once per process.
-    The VLM's calls are filed under `flow_run_id` (the flow run the caller works for)."""
+    The VLM's calls are filed under `flow_run_id` (the flow run the caller works for);
+    `keeps_checked` (acquisition trials only) makes the runner return checked runs' frames."""
     env = _env(task, skill.robot)
     vlm = make_vlm(
         load_vlm_preset(skill.vlm),
@@ -162,6 +164,6 @@ def runtime(
     known = PolicyRunner(
         _policy(checkpoint_dir),
         max_steps=skill.max_primitive_steps,
-        keeps_checked=skill.completion_check.keeps_checked,
+        keeps_checked=keeps_checked,
     )
     return env, vlm, known

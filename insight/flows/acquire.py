@@ -76,7 +76,14 @@ def _trial(
 
     `failed`: earlier rejected attempts per gap (failure-aware proposals only)."""
     set_seed(seed)  # the policy samples noise: a result must not depend on its worker's history
-    env, vlm, known = runtime(cfg, cfg.task, checkpoint_dir, store_root, current_flow_run_id())
+    env, vlm, known = runtime(
+        cfg,
+        cfg.task,
+        checkpoint_dir,
+        store_root,
+        current_flow_run_id(),
+        keeps_checked=cfg.completion_check.keeps_checked,
+    )
     out = run_trial(
         env,
         vlm,
