@@ -195,9 +195,11 @@ def bottle(
   <freejoint name="{name}_free"/>
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
   <site name="{name}_side" pos="0 0 {height * 0.55}" size="0.004" rgba="0 0 0 0"/>
+  <!-- condim 4: torsional friction on the table, so a twist of the cap does not spin the
+       bottle about its one contact point -->
   <geom name="{name}_base" type="cylinder" size="{radius + wall} {wall}" pos="0 0 {wall}" \
 mass="{mass * 0.6}"
-        rgba="0.95 0.75 0.1 1" friction="1.5 0.05 0.001"/>
+        rgba="0.95 0.75 0.1 1" friction="1.5 0.03 0.001" condim="4"/>
   {_ring(name, radius, 2 * wall, height, wall, 12, (0.95, 0.8, 0.2, 1), mass * 0.4)}"""
     ]
     excludes, followers, unlocks, eq, pairs = [], {}, [], "", ""

@@ -311,3 +311,26 @@ def test_a_label_repeated_with_two_done_checks_is_rejected(tmp_path):
     lifts[1]["done"] = {"lifted": {"object": "bottle", "height": 0.05}}
     with pytest.raises(ValueError, match="'lift upward' appears twice with different done checks"):
         TaskConfig.model_validate(spec)
+
+
+def test_twisting_the_cap_does_not_spin_the_bottle_on_the_table():
+    """The bottle's base has torsional friction on the table (condim 4): without it the bottle,
+    resting on one contact point, turned with the cap (29 deg on seed 5) and the thread got less
+    of the twist; a learned twist that grasped low on the cap spun the whole bottle."""
+    from insight import rotations
+
+    env = make_env("twist", cameras=())
+    try:
+        for seed in range(6):
+            yaws = []
+            run_oracle(
+                env,
+                seed,
+                on_step=lambda obs, a: yaws.append(
+                    rotations.euler_xyz(env.body_pose("bottle")[1])[2]
+                ),
+            )
+            turned = abs(rotations.wrap_angle(yaws[-1] - yaws[0]))
+            assert math.degrees(turned) < 5.0, (seed, math.degrees(turned))
+    finally:
+        env.close()
