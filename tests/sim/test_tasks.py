@@ -322,11 +322,11 @@ def test_twisting_the_cap_does_not_spin_the_bottle_on_the_table():
     env = make_env("twist", cameras=())
     try:
         for seed in range(6):
-            yaws = []
+            yaws: list[float] = []
             run_oracle(
                 env,
                 seed,
-                on_step=lambda obs, a: yaws.append(
+                on_step=lambda obs, a, yaws=yaws: yaws.append(
                     rotations.euler_xyz(env.body_pose("bottle")[1])[2]
                 ),
             )
