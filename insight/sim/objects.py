@@ -295,24 +295,31 @@ rgba="0.3 0.35 0.4 1"/>
 
 
 def panel(
-    name: str, half_x: float = 0.08, half_y: float = 0.06, height: float = 0.02, debris: int = 5
+    name: str, half_x: float = 0.08, half_y: float = 0.06, height: float = 0.02, debris: int = 3
 ) -> ObjectPart:
-    """A raised flat solar panel with loose debris (small boxes) in a row along y on it."""
+    """A raised flat panel with loose debris in a row along y on it.
+
+    The panel is the grey of the scoop bin's floor and the debris are the bin's rocks (size and
+    colour): the scoop-trained policy, trained from scratch on that one bin, ended its "move
+    gripper above the rocks" 2-4 cm off a blue panel with smaller debris and within 1 cm of this
+    one (scripts/probe_primitives.py, 6 seeds each). The row is short enough (3 rocks, 2 cm
+    apart) to fit between the open fingers, so a lateral push carries all of it.
+    """
     deb_xml, followers = [], {}
     for i in range(debris):
-        pos = (0.003 * (-1) ** i, -0.04 + 0.02 * i, height + 0.008)
+        pos = (0.003 * (-1) ** i, 0.02 * (i - (debris - 1) / 2), height + 0.009)
         dn = f"{name}_debris{i}"
         followers[dn] = pos
         deb_xml.append(
             f'<body name="{dn}" pos="{_f(pos)}"><freejoint name="{dn}_free"/>'
-            f'<geom name="{dn}_geom" type="box" size="0.007 0.007 0.007" mass="0.005" '
-            f'rgba="0.5 0.4 0.3 1" friction="0.6 0.01 0.001"/></body>'
+            f'<geom name="{dn}_geom" type="box" size="0.008 0.008 0.008" mass="0.005" '
+            f'rgba="0.6 0.35 0.25 1" friction="0.6 0.01 0.001"/></body>'
         )
     xml = f"""
 <body name="{name}" pos="0 0 0">
   <site name="{name}" pos="0 0 {height}" size="0.004" rgba="0 0 0 0"/>
   <geom name="{name}_top" type="box" size="{half_x} {half_y} {height / 2}" pos="0 0 {height / 2}"
-        rgba="0.1 0.15 0.45 1" friction="0.6 0.01 0.001"/>
+        rgba="0.3 0.35 0.4 1" friction="0.6 0.01 0.001"/>
 </body>
 """ + "\n".join(deb_xml)
     return ObjectPart(xml=xml, free=False, followers=followers)
