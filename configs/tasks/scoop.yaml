@@ -20,9 +20,10 @@ plan:
     direction: -1
     done: {tcp_below: {z: 0.025}}
     script: {lower_to: {z: 0.017, grip: 0.0}}
+  # rocks jam the fingers anywhere from 2.5% to 54% shut
   - label: scoop the rocks
     gripper_event: close
-    done: {gripper_closed: {}}
+    done: {gripper_closed: {min_state: 0.02}}
     script: {gripper: {close: true}}
   - label: lift upward
     dominant_axis: z

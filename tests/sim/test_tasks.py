@@ -334,3 +334,33 @@ def test_twisting_the_cap_does_not_spin_the_bottle_on_the_table():
             assert math.degrees(turned) < 5.0, (seed, math.degrees(turned))
     finally:
         env.close()
+
+
+@pytest.mark.parametrize("task", TASKS)
+def test_each_known_steps_done_check_holds_where_its_scripted_segment_ends(task):
+    """A known step's done check is what scoring, the sim VLM's completion check and the
+    per-primitive funnel read: it must hold after the script of that step. (A grasp of the
+    bottle's cap stops the fingers 14-20% shut; the default 20% read every such grasp as failed.)"""
+    from insight.schemas import HOME_STEP
+
+    env = make_env(task, cameras=())
+    known = {s.label for s in env.task.plan if s.gap is None and s.label != HOME_STEP}
+    try:
+        for seed in range(2):
+            ends = {
+                seg.end_frame: seg.label
+                for seg in run_scripted(env, seed).segments
+                if seg.label in known
+            }
+            failed: list[str] = []
+            frame = iter(range(10**6))
+
+            def check(obs, action, ends=ends, failed=failed, frame=frame):
+                label = ends.get(next(frame))
+                if label is not None and not env.is_primitive_done(label):
+                    failed.append(label)
+
+            run_scripted(env, seed, on_step=check)
+            assert not failed, (seed, failed)
+    finally:
+        env.close()
