@@ -180,13 +180,15 @@ def bottle(
     cap: bool = True,
     beans: int = 0,
     unlock_angle: float = 1.5,
-    mass: float = 0.25,
+    mass: float = 0.5,
 ) -> ObjectPart:
     """An open-mouthed bottle (a jar) with an optional screw cap and beans inside.
 
     The cap is its own free body welded to a `<name>_thread` hinge on the bottle: twisting it
     turns the hinge (with friction), and past `unlock_angle` rad (counter-clockwise seen from
-    above) the weld switches off, so the cap lifts away.
+    above) the weld switches off, so the cap lifts away. 0.5 kg, a filled bottle: at 0.25 kg a
+    grasp that rose 2-3 mm during the twist carried the bottle off the table (no table contact,
+    so nothing held it and it turned with the cap: 4 of the 12 learned twists probed).
     """
     wall = 0.004
     xml = [
