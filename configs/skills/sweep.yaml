@@ -6,3 +6,10 @@ base_tasks: [scoop]
 target_successes: 10
 max_trials: 30
 eval_episodes: 5
+# the retrained policy must still scoop: the lowered hand among the bin's rocks looks like the
+# sweep's start, and without lowering episodes from the panel the retrained "lower gripper" drifted
+# sideways in the bin (scoop retention 10/15 and 9/15, from 15/15 before); the VLM-checked
+# lowerings of the accepted trials are kept as episodes of that label
+completion_check:
+  labels: ["lower gripper"]
+  keeps_checked: true
