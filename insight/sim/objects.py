@@ -315,16 +315,22 @@ def panel(
         deb_xml.append(
             f'<body name="{dn}" pos="{_f(pos)}"><freejoint name="{dn}_free"/>'
             f'<geom name="{dn}_geom" type="box" size="0.008 0.008 0.008" mass="0.005" '
-            f'rgba="0.6 0.35 0.25 1" friction="0.2 0.01 0.001"/></body>'
+            f'rgba="0.6 0.35 0.25 1" friction="0.6 0.01 0.001"/></body>'
         )
     xml = f"""
 <body name="{name}" pos="0 0 0">
   <site name="{name}" pos="0 0 {height}" size="0.004" rgba="0 0 0 0"/>
   <geom name="{name}_top" type="box" size="{half_x} {half_y} {height / 2}" pos="0 0 {height / 2}"
-        rgba="0.3 0.35 0.4 1" friction="0.2 0.01 0.001"/>
+        rgba="0.3 0.35 0.4 1" friction="0.6 0.01 0.001"/>
 </body>
 """ + "\n".join(deb_xml)
-    return ObjectPart(xml=xml, free=False, followers=followers)
+    # rocks slide on the glass panel (friction 0.2) but not on each other (0.6): pushed as a row,
+    # they then need less force and buckle less
+    pairs = "\n".join(
+        f'<pair geom1="{name}_top" geom2="{name}_debris{i}_geom" friction="0.2 0.2 0.01 0.001 0.001"/>'
+        for i in range(debris)
+    )
+    return ObjectPart(xml=xml, free=False, followers=followers, pairs=pairs)
 
 
 BUILDERS: dict[str, Callable[..., ObjectPart]] = {
