@@ -327,7 +327,8 @@ def panel(
     # rocks slide on the glass panel (friction 0.2) but not on each other (0.6): pushed as a row,
     # they then need less force and buckle less
     pairs = "\n".join(
-        f'<pair geom1="{name}_top" geom2="{name}_debris{i}_geom" friction="0.2 0.2 0.01 0.001 0.001"/>'
+        f'<pair geom1="{name}_top" geom2="{name}_debris{i}_geom" '
+        'friction="0.2 0.2 0.01 0.001 0.001"/>'
         for i in range(debris)
     )
     return ObjectPart(xml=xml, free=False, followers=followers, pairs=pairs)
