@@ -11,5 +11,5 @@ eval_episodes: 5
 # sideways in the bin (scoop retention 10/15 and 9/15, from 15/15 before); the VLM-checked
 # lowerings of the accepted trials are kept as episodes of that label
 completion_check:
-  labels: ["move gripper above the rocks", "lower gripper"]
+  labels: ["lower gripper"]
   keeps_checked: true
