@@ -23,10 +23,9 @@ plan:
     dominant_axis: xy
     done: {near: {site: bottle_side, tol: 0.01}}
     script: {reach: {site: bottle_side, approach: [-0.08, 0, 0.02], pitch: -1.5708, clear_z: 0.2}}
-  # held, the cap (7.2 cm) or the bottle (6.8) stops the fingers at 0.14-0.2 shut
   - label: close gripper
     gripper_event: close
-    done: {gripper_closed: {min_state: 0.1}}
+    done: {gripper_closed: {}}
     script: {gripper: {close: true}}
   - label: lift upward
     dominant_axis: z

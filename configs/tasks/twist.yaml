@@ -20,10 +20,9 @@ plan:
     dominant_axis: xy
     done: {near: {site: bottle_cap, tol: 0.01}}
     script: {reach: {site: bottle_cap}}
-  # held, the cap (7.2 cm) or the bottle (6.8) stops the fingers at 0.14-0.2 shut
   - label: close gripper
     gripper_event: close
-    done: {gripper_closed: {min_state: 0.1}}
+    done: {gripper_closed: {}}
     script: {gripper: {close: true}}
   - label: twist open the cap
     dominant_axis: rz

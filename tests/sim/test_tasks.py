@@ -340,7 +340,8 @@ def test_twisting_the_cap_does_not_spin_the_bottle_on_the_table():
 def test_each_known_steps_done_check_holds_where_its_scripted_segment_ends(task):
     """A known step's done check is what scoring, the sim VLM's completion check and the
     per-primitive funnel read: it must hold after the script of that step. (A grasp of the
-    bottle's cap stops the fingers 14-20% shut; the default 20% read every such grasp as failed.)"""
+    bottle's cap stops the fingers 14-20% shut; the former default, 20%, read every such grasp as
+    failed.)"""
     from insight.schemas import HOME_STEP
 
     env = make_env(task, cameras=())

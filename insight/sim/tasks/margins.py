@@ -52,7 +52,7 @@ def near_xy(
     return m if min_z is None else min(m, _slack(tcp[2] - min_z, min_z))
 
 
-def gripper_closed(env, min_state: float = 0.2, min_command: float = 0.9) -> float:
+def gripper_closed(env, min_state: float = P.MIN_CLOSED_STATE, min_command: float = 0.9) -> float:
     commanded = env.gripper_command >= min_command - 1e-9
     return min(
         _sure(commanded and env.finger_speed() < 0.01), (env.gripper_state() - min_state) / CLOSURE

@@ -33,7 +33,12 @@ def near_xy(
     return bool(ok and (min_z is None or tcp[2] >= min_z))
 
 
-def gripper_closed(env, min_state: float = 0.2, min_command: float = 0.9) -> bool:
+# fingers at least this far shut (0 open, 1 touching) count as closed: a grasp of the bottle's cap
+# (7.2 cm) or body (6.8) of the 8 cm opening stops them 14-20% shut; fingers still at rest are not
+MIN_CLOSED_STATE = 0.1
+
+
+def gripper_closed(env, min_state: float = MIN_CLOSED_STATE, min_command: float = 0.9) -> bool:
     """Fingers have been commanded (at least `min_command`) shut and stopped, on an object or on
     each other. A learned policy's gripper command is continuous: 0.97 is a close command."""
     commanded = env.gripper_command >= min_command - 1e-9
