@@ -1,0 +1,145 @@
+"""What a twist does to the bottle, seed by seed (diagnosis of twist failures).
+
+    .venv/bin/python scripts/probe_twist.py --store S --checkpoint twist-policy@v1 \
+        --seeds 900000 900012
+    .venv/bin/python scripts/probe_twist.py --scripted --creep 0.00015 --seeds 0 6
+
+Learned (default): from `reset(seed)` and home, the policy runs "move gripper above the bottle cap",
+"close gripper" and "twist open the cap" (learned termination, no VLM); scripted: the task's oracle
+rollout, its twist's commands raised `--creep` m a step (a hand that creeps up while it twists).
+Prints whether the cap unlocked, the thread's, hand's and bottle's turn (deg), the table's smallest
+normal force on the bottle during the twist and the steps a finger touched the bottle itself.
+A task variant (another bottle mass, say) is a task YAML on INSIGHT_CONFIG_PATH.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import mujoco
+import numpy as np
+
+from insight import rotations
+from insight.sim.scripted import run_oracle
+from insight.sim.tasks.registry import make_env
+
+TWIST = "twist open the cap"
+
+
+class TwistWatch:
+    """Wraps `env.step`: while the hand turns about its z axis, records the bottle's table force
+    and finger contacts, and (scripted) adds `creep` m of rise to each command."""
+
+    def __init__(self, env, creep: float = 0.0, always: bool = False):
+        self.env, self.creep, self.always = env, creep, always
+        m = env.model
+        self.table, self.base = m.geom("table").id, m.geom("bottle_base").id
+        self.fingers = {m.geom(n).id for n in ("finger_l_geom", "finger_r_geom")}
+        self.bottle = {
+            i
+            for i in range(m.ngeom)
+            if (m.geom(i).name or "").startswith("bottle_")
+            and not (m.geom(i).name or "").startswith("bottle_cap")
+        }
+        self.table_n: list[float] = []
+        self.touches = 0
+        self._step = env.step
+        env.step = self.step
+
+    def step(self, action):
+        a = np.array(action, dtype=np.float32)
+        twisting = self.always or abs(float(a[5])) > 1e-6
+        if twisting:
+            a[2] += self.creep
+        out = self._step(a)
+        if twisting:
+            m, d, f = self.env.model, self.env.data, np.zeros(6)
+            n, touch = 0.0, False
+            for i in range(d.ncon):
+                c = d.contact[i]
+                pair = {c.geom1, c.geom2}
+                if pair == {self.table, self.base}:
+                    mujoco.mj_contactForce(m, d, i, f)
+                    n += f[0]
+                touch |= bool(pair & self.fingers) and bool(pair & self.bottle)
+            self.table_n.append(n)
+            self.touches += touch
+        return out
+
+    def close(self) -> None:
+        self.env.step = self._step
+
+
+def _yaw(quat) -> float:
+    return float(rotations.euler_xyz(quat)[2])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--store")
+    ap.add_argument("--checkpoint")
+    ap.add_argument("--scripted", action="store_true")
+    ap.add_argument("--creep", type=float, default=0.0, help="m of rise per twist step (scripted)")
+    ap.add_argument(
+        "--seeds", type=int, nargs=2, default=(900000, 900012), metavar=("FIRST", "END")
+    )
+    a = ap.parse_args()
+    if not a.scripted and not (a.store and a.checkpoint):
+        ap.error("--store and --checkpoint are needed unless --scripted")
+
+    if a.scripted:
+        env, runner = make_env("twist", cameras=()), None
+    else:
+        from insight.acquisition.runtime import PolicyRunner
+        from insight.policy.runner import load_policy
+        from insight.policy.training import resolve_checkpoint
+        from insight.storage import open_store
+
+        policy = load_policy(resolve_checkpoint(open_store(a.store), a.checkpoint).parent)
+        size = policy.image_size or 64
+        env, runner = make_env("twist", width=size, height=size), PolicyRunner(policy)
+    thread = env.model.joint("bottle_thread").qposadr[0]
+    unlocked = 0
+    for seed in range(*a.seeds):
+        if runner is None:
+            yaws: list[tuple[float, float]] = []
+            watch = TwistWatch(env, a.creep)
+            run_oracle(
+                env,
+                seed,
+                on_step=lambda o, act, y=yaws: y.append(
+                    (_yaw(env.tcp_pose()[1]), _yaw(env.body_pose("bottle")[1]))
+                ),
+            )
+            (h0, b0), (h1, b1) = yaws[0], yaws[-1]
+        else:
+            env.reset(seed)
+            obs = env.home()
+            for label in ("move gripper above the bottle cap", "close gripper"):
+                _, obs = runner(env, label, obs, None)
+            h0, b0 = _yaw(env.tcp_pose()[1]), _yaw(env.body_pose("bottle")[1])
+            watch = TwistWatch(env, always=True)
+            runner(env, TWIST, obs, None)
+            h1, b1 = _yaw(env.tcp_pose()[1]), _yaw(env.body_pose("bottle")[1])
+        watch.close()
+        done = env.is_primitive_done(TWIST)
+        unlocked += done
+
+        def turn(x0: float, x1: float) -> float:
+            return math.degrees(rotations.wrap_angle(x1 - x0))
+
+        print(
+            f"seed {seed}: {'unlocked' if done else 'locked  '} "
+            f"thread {math.degrees(float(env.data.qpos[thread])):6.1f} "
+            f"hand {turn(h0, h1):7.1f} bottle {turn(b0, b1):6.1f} deg | "
+            f"table force min {min(watch.table_n, default=float('nan')):5.2f} N | "
+            f"finger on bottle {watch.touches}/{len(watch.table_n)} steps",
+            flush=True,
+        )
+    print(f"unlocked {unlocked}/{a.seeds[1] - a.seeds[0]}")
+    env.close()
+
+
+if __name__ == "__main__":
+    main()
