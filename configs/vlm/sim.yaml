@@ -35,6 +35,8 @@ sim:
   already_complete_false_positive_rate: 0.02
   already_complete_false_negative_rate: 0.20
   failure_memory: 0.7      # used only with failure-aware proposals (skill `failure_aware: true`)
+  failure_step: 0.2        # with them, an attempt that fell short is answered 20% further (a
+                           # modelling choice: no source reports how far a model goes past one)
   oracle_false_positive_rate: 0.05
   oracle_false_negative_rate: 0.05
   done_false_positive_rate: 0.05

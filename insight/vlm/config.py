@@ -70,6 +70,7 @@ class SimErrorModel(_Section):
     already_complete_false_positive_rate: float = Rate  # says done when it is not: no motion
     already_complete_false_negative_rate: float = Rate  # proposes a motion for a done step
     failure_memory: float = Rate  # weight taken off an axis an earlier attempt failed with
+    failure_step: float = Field(default=0.0, ge=0.0)  # relative: beyond an attempt that fell short
     # judgements: P(wrong) = base + (0.5 - base) * exp(-|margin| / boundary_width)
     oracle_false_positive_rate: float = Rate
     oracle_false_negative_rate: float = Rate

@@ -296,6 +296,31 @@ def test_failure_aware_proposals_avoid_an_axis_that_failed():
     assert _rate([a == "dry" for a in kept]) > 0.7  # 0.5 weight x 3.3 against 0.25 + 0.25: 0.77
 
 
+def test_failure_aware_proposals_go_past_an_attempt_that_fell_short():
+    env = Grounding(POUR, GapMotion(axis="dry", magnitude=math.radians(-110)))
+    rates = {"rotation_noise_deg": 10.0, "magnitude_noise": 0.1, "round_deg": 5.0}
+    vlm = make_vlm(
+        {"type": "sim", "sim": {**rates, "failure_memory": 1.0, "failure_step": 0.2}},
+        grounding=env,
+    )
+    short = GapAttempt(axis="dry", signed_magnitude_deg=-100.0, looked_done=False)
+    plain = [vlm.propose_gap("tilt", _frames(i)).signed_magnitude_deg for i in range(200)]
+    aware = [
+        vlm.propose_gap("tilt", _frames(i), failed=[short]).signed_magnitude_deg for i in range(200)
+    ]
+    assert _rate([d >= -100.0 for d in plain]) > 0.15  # the plain model falls short often
+    assert max(aware) <= -105.0  # its own larger answer, or 20% past the -100: -120
+    assert _rate([a == -120.0 for a in aware]) > _rate([p == -120.0 for p in plain]) + 0.1
+    other_axis = GapAttempt(axis="drx", signed_magnitude_deg=-100.0, looked_done=False)
+    looked_done = GapAttempt(axis="dry", signed_magnitude_deg=-100.0, looked_done=True)
+    for attempt in (other_axis, looked_done):  # say nothing about this axis's amount
+        got = [
+            vlm.propose_gap("tilt", _frames(i), failed=[attempt]).signed_magnitude_deg
+            for i in range(200)
+        ]
+        assert _rate([d >= -100.0 for d in got]) > 0.15
+
+
 def test_plan_errors_are_mapped_back_or_re_asked_never_a_known_step_as_a_gap():
     vocab = BASE.labels()
     gaps = ["tilt bottle forward to pour", "tilt bottle back upright"]

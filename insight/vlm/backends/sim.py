@@ -252,8 +252,8 @@ class SimVLM(VLM):
         )
         if rng.random() < em.rate("sign_flip_rate"):
             est = -est
-        if (q := em.round_deg if rotation else em.round_m) > 0.0:  # models answer in round numbers
-            est = round(est / q) * q or math.copysign(q, est or true or 1.0)
+        q = em.round_deg if rotation else em.round_m
+        est = _round(self._heed_undone(_round(est, q, true), axis, rotation, f, rng), q, true)
         bound = b.max_rotation_deg if rotation else b.max_translation_m
         est = max(-bound, min(bound, est))
         m_kw: dict[str, Any] = (
@@ -266,6 +266,27 @@ class SimVLM(VLM):
             current_state="read from the simulator state, with noise",
             target_state=label,
         )
+
+    def _heed_undone(
+        self, est: float, axis: Axis, rotation: bool, f: dict, rng: random.Random
+    ) -> float:
+        """Failure-aware proposals, magnitude: with probability `failure_memory` the model reads
+        an earlier attempt about the same axis whose step still looked undone as too small (the
+        prompt's hint) and answers `failure_step` (relative) beyond the largest one of its own
+        estimate's sign when that estimate is no larger. Attempts whose step looked done say
+        nothing about the amount; a sign error is not corrected."""
+        em = self.config.sim
+        undone = [
+            a["signed_magnitude_deg" if rotation else "signed_magnitude_m"]
+            for a in f.get("failed", ())
+            if a["axis"] == axis and a["looked_done"] is False
+        ]
+        if not undone or rng.random() >= em.rate("failure_memory"):
+            return est
+        same = [abs(m) for m in undone if m * est > 0.0]
+        if same and abs(est) <= max(same):
+            return math.copysign(max(same) * (1.0 + em.failure_step), est)
+        return est
 
     def _axis(self, true_axis: Axis, f: dict, rng: random.Random) -> Axis:
         """The axis the erring model picks: the true one, or another of the same kind.
@@ -455,3 +476,8 @@ def _align(specs: list[PrimitiveSpec | None], captions: Sequence[str]) -> list[i
             bounds.append(fi)
             si -= 1
     return bounds[::-1]
+
+
+def _round(est: float, q: float, true: float) -> float:
+    """Models answer in round numbers (multiples of `q`; 0 = exact), never 0 for a motion."""
+    return est if q <= 0.0 else round(est / q) * q or math.copysign(q, est or true or 1.0)
