@@ -90,6 +90,8 @@ class FlywheelSummary(BaseModel):
     acquired_episodes: int
     acquired_primitives: list[str]
     kept_known_episodes: int = 0  # checked known runs of accepted trials trained on (keeps_checked)
+    checks_gaps: bool = False
+    unchecked_gap_episodes: int = 0  # accepted trials' gaps whose step did not look done: left out
     vlm_calls: int
     vlm_cache_hits: int
     wall_s: float
@@ -214,6 +216,14 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         f"| acquired gap episodes | {s.acquired_episodes} |",
         f"| acquired primitives | {', '.join(s.acquired_primitives) or '-'} |",
         f"| kept known episodes (checked approaches) | {s.kept_known_episodes} |",
+        *(
+            [
+                "| accepted trials' gaps left out (step did not look done) | "
+                f"{s.unchecked_gap_episodes} |"
+            ]
+            if s.checks_gaps
+            else []
+        ),
         f"| VLM calls (cache hits) | {s.vlm_calls} ({s.vlm_cache_hits}) |",
         f"| wall time | {s.wall_s:.0f} s |",
         f"| VLM preset | {s.vlm}"

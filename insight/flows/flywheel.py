@@ -173,7 +173,7 @@ def flywheel(
                 success_rate=before.success_rate,
             )
         ]
-    manifest, trials, acquired_labels, acquired_eps, kept_known = None, [], [], 0, 0
+    manifest, trials, acquired_labels, acquired_eps, kept_known, unchecked = None, [], [], 0, 0, 0
     if cfg.acquire:
         manifest = acquire(
             skill,
@@ -191,6 +191,15 @@ def flywheel(
         )
         buffer = TrialBuffer(Path(manifest.buffer))
         trials = buffer.results("accepted") + buffer.results("failed")
+        unchecked = (
+            sum(
+                not p.known and p.looked_done is False
+                for r in buffer.results("accepted")
+                for p in r.primitives
+            )
+            if cfg.checks_gaps
+            else 0
+        )
         if manifest.acquired is None:  # evaluate and report the base policy; nothing to merge
             get_run_logger().warning(
                 "no accepted trial in %d: no retraining (see %s-failed)", manifest.trials, cfg.name
@@ -247,6 +256,8 @@ def flywheel(
         acquired_episodes=acquired_eps,
         acquired_primitives=acquired_labels,
         kept_known_episodes=kept_known,
+        checks_gaps=cfg.checks_gaps,
+        unchecked_gap_episodes=unchecked,
         vlm_calls=sum(not r.cached for r in records) + (manifest.vlm_calls if manifest else 0),
         vlm_cache_hits=sum(r.cached for r in records)
         + (manifest.vlm_cache_hits if manifest else 0),

@@ -86,6 +86,29 @@ def test_keeps_checked_trains_on_the_checked_approach_too(base_store, prefect_ha
     assert checked[0].steps in list(frames)  # every step the approach ran, as one episode
 
 
+def test_checked_gaps_leave_out_a_gap_whose_step_did_not_look_done(
+    base_store, prefect_harness, tmp_path
+):
+    """The oracle accepts the trial, but the 5-step rotation left the block lying: with
+    `checks_gaps` the VLM is asked after the gap and its episode is not trained on."""
+    from insight.acquisition.buffer import TrialBuffer
+    from insight.flows.acquire import acquire
+
+    skill = skill_file(
+        tmp_path,
+        vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0),
+        trial_seed_offset=20_000,
+        checks_gaps=True,
+        name="flipchecked",
+    )
+    m = acquire(skill, store=str(base_store.root))
+    assert m.accepted == 1 and m.vlm_calls == 4  # plan, proposal, the gap's check, oracle
+    [trial] = TrialBuffer(Path(m.buffer)).results("accepted")
+    [gap] = [p for p in trial.primitives if not p.known]
+    assert gap.looked_done is False and gap.truth_done is False
+    assert m.acquired is None  # nothing left to train on
+
+
 def test_no_oracle_ablation_accepts_a_trial_that_ran(base_store, prefect_harness, tmp_path):
     from insight.flows.acquire import acquire
 

@@ -42,6 +42,7 @@ class Recorder:
         self._plan, self._oracle = plan, oracle
         self.proposals: list[tuple[str, GapProposal | None, list[GapAttempt]]] = []
         self.done_asked: list[str] = []
+        self.looks_done: set[str] = set()
 
     def plan(self, instruction, vocabulary, images=(), context=""):
         return self._plan
@@ -52,7 +53,7 @@ class Recorder:
 
     def primitive_done(self, label, scene, wrist):
         self.done_asked.append(label)
-        return PrimitiveDone(done=False)
+        return PrimitiveDone(done=label in self.looks_done)
 
     def oracle(self, task, before, after):
         return OracleVerdict(completed=self._oracle, reasoning="recorder")
@@ -107,6 +108,23 @@ def test_failure_aware_trial_shows_earlier_attempts_and_records_the_post_gap_che
     (attempt,) = out.result.gap_attempts()["gap a"]
     assert (attempt.axis, attempt.signed_magnitude_m, attempt.looked_done) == ("dz", 0.01, False)
     assert attempt.oracle_reasoning == "recorder"
+
+
+def test_checked_gaps_keep_only_the_episodes_whose_step_looked_done(env):
+    plan = Plan(
+        primitive_sequence=["gap a", "gap b"],
+        skill_gaps=["gap a", "gap b"],
+        requires_new_primitive=True,
+    )
+    vlm = Recorder(plan, oracle=True)
+    vlm.looks_done = {"gap a"}
+    kw = dict(instruction="x", vocabulary=set(), seed=0)
+    out = run_trial(Ungrounded(env), vlm, _idle, checks_gaps=True, **kw)
+    assert out.result.accepted and vlm.done_asked == ["gap a", "gap b"]
+    assert [p.looked_done for p in out.result.primitives] == [True, False]
+    assert [e.label for e in out.gap_episodes] == ["gap a"]  # the oracle cannot see gap b
+    plain = run_trial(Ungrounded(env), Recorder(plan, oracle=True), _idle, **kw)
+    assert [e.label for e in plain.gap_episodes] == ["gap a", "gap b"]
 
 
 def test_a_reworded_known_label_never_reaches_the_gap_controller(env):
