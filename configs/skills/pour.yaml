@@ -20,10 +20,12 @@ completion_check:
   labels: ["move gripper to the side of"]
   confirms_progress: true
   keeps_checked: true
-# `checks_gaps` (beyond the paper): the oracle sees the beans in the bowl, not the bottle, so
+# `checked_gaps` (beyond the paper): the oracle sees the beans in the bowl, not the bottle, so
 # an accepted trial's "tilt bottle back upright" may have stopped half way or turned the wrong
 # way and still been trained on: at e62afba 10 of 20 accepted back tilts left the bottle over
 # 15 deg from upright (sim truth), and the learned tilt back stalled at 57-89 deg on 12 held-out
-# seeds (failures set the tilted bottle down on the bowl). Each gap's episode is kept only if
-# the VLM says its step looks done right after it.
-checks_gaps: true
+# seeds (failures set the tilted bottle down on the bowl). Its episode is kept only if the VLM
+# says the bottle looks upright right after it. The forward tilt is not checked: the oracle's
+# beans in the bowl are its effect, and right after a 110-120 deg tilt the last beans are still
+# falling (checking it too, 734ada6: 12 of 20 forward tilts left out, 17/25 end-to-end).
+checked_gaps: ["tilt bottle back"]

@@ -60,9 +60,9 @@ class SkillConfig(BaseModel):
     failure_aware: bool = (
         False  # rejected attempts at a gap feed its next proposal (beyond the paper)
     )
-    # a gap's episode is kept only if the VLM says its step looks done right after it (beyond
-    # the paper, whose oracle judges only the whole task)
-    checks_gaps: bool = False
+    # gaps (label prefixes) whose episode is kept only if the VLM says the step looks done
+    # right after it (beyond the paper, whose oracle judges only the whole task)
+    checked_gaps: list[str] = Field(default_factory=list)
     robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True
     step_m: float = 0.01

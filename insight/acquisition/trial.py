@@ -64,7 +64,7 @@ class PrimitiveRecord(BaseModel):
     final_progress: float | None = None
     proposal: GapProposal | None = None
     gap: GapOutcome | None = None
-    # a gap's VLM completion check right after it (failure-aware proposals, `checks_gaps`)
+    # a gap's VLM completion check right after it (failure-aware proposals, `checked_gaps`)
     looked_done: bool | None = None
     truth_done: bool | None = None  # privileged check after the primitive (sim only; analysis only)
 
@@ -149,7 +149,7 @@ def run_trial(
     failed_attempts: Mapping[str, Sequence[GapAttempt]] | None = None,
     unknown_on_policy: bool = False,
     release_at_home: bool = True,
-    checks_gaps: bool = False,
+    checked_gaps: Sequence[str] = (),
 ) -> TrialOutput:
     """Execute one trial from `env.reset(seed)`; gap episodes are returned, not committed.
 
@@ -163,9 +163,10 @@ def run_trial(
     `failed_attempts` (label -> earlier rejected attempts; failure-aware proposals) goes to each
     gap's proposal, and the VLM is then also asked whether the step looks done right after it
     (recorded as `looked_done`).
-    `checks_gaps` asks that question after every gap as well and keeps a gap's episode only if
-    the step looked done: the oracle judges the task, not each gap, so a chained gap it cannot
-    see (a bottle tilted back only half way, then set down) would otherwise be trained on.
+    `checked_gaps` (label prefixes): that question is asked after those gaps as well, and their
+    episode is kept only if the step looked done: the oracle judges the task, not each gap, so a
+    gap whose effect it cannot see (a bottle tilted back only half way, then set down) would
+    otherwise be trained on.
     `unknown_on_policy` runs steps outside the vocabulary on the policy too, prompted with a label
     it never learned: the base policy's baseline before acquisition.
     `release_at_home=False` (the task's `TaskSpec.release_at_home`) keeps the gripper closed on the
@@ -234,11 +235,12 @@ def run_trial(
                     proposal=proposal,
                     gap=gap,
                 )
-                if failed_attempts is not None or checks_gaps:
+                checked = label.startswith(tuple(checked_gaps))
+                if failed_attempts is not None or checked:
                     t = time.perf_counter()
                     rec.looked_done = vlm.primitive_done(label, *_images(obs)).done
                     vlm_s += time.perf_counter() - t
-                if rec.looked_done is not False or not checks_gaps:
+                if rec.looked_done is not False or not checked:
                     out.gap_episodes.append(episode)
             if grounding is not None:
                 rec.truth_done = bool(grounding.is_primitive_done(label))

@@ -96,7 +96,7 @@ def _trial(
         judge=cfg.oracle,
         failed_attempts=(failed or {}) if cfg.failure_aware else None,
         release_at_home=release_at_home(cfg.task),
-        checks_gaps=cfg.checks_gaps,
+        checked_gaps=cfg.checked_gaps,
     )
     if not cfg.oracle and out.result.error is None:
         out.result.verdict = OracleVerdict(

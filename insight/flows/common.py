@@ -27,7 +27,7 @@ TRIAL_FIELDS = {
     "trial_seed_offset",
     "oracle",
     "failure_aware",
-    "checks_gaps",
+    "checked_gaps",
 }
 
 #: the skill config rides along for the runtime; its relevant fields key the cache via `version`

@@ -191,14 +191,10 @@ def flywheel(
         )
         buffer = TrialBuffer(Path(manifest.buffer))
         trials = buffer.results("accepted") + buffer.results("failed")
-        unchecked = (
-            sum(
-                not p.known and p.looked_done is False
-                for r in buffer.results("accepted")
-                for p in r.primitives
-            )
-            if cfg.checks_gaps
-            else 0
+        unchecked = sum(
+            not p.known and p.looked_done is False and p.label.startswith(tuple(cfg.checked_gaps))
+            for r in buffer.results("accepted")
+            for p in r.primitives
         )
         if manifest.acquired is None:  # evaluate and report the base policy; nothing to merge
             get_run_logger().warning(
@@ -256,7 +252,7 @@ def flywheel(
         acquired_episodes=acquired_eps,
         acquired_primitives=acquired_labels,
         kept_known_episodes=kept_known,
-        checks_gaps=cfg.checks_gaps,
+        checks_gaps=bool(cfg.checked_gaps),
         unchecked_gap_episodes=unchecked,
         vlm_calls=sum(not r.cached for r in records) + (manifest.vlm_calls if manifest else 0),
         vlm_cache_hits=sum(r.cached for r in records)

@@ -90,7 +90,7 @@ def test_checked_gaps_leave_out_a_gap_whose_step_did_not_look_done(
     base_store, prefect_harness, tmp_path
 ):
     """The oracle accepts the trial, but the 5-step rotation left the block lying: with
-    `checks_gaps` the VLM is asked after the gap and its episode is not trained on."""
+    `checked_gaps` the VLM is asked after the gap and its episode is not trained on."""
     from insight.acquisition.buffer import TrialBuffer
     from insight.flows.acquire import acquire
 
@@ -98,7 +98,7 @@ def test_checked_gaps_leave_out_a_gap_whose_step_did_not_look_done(
         tmp_path,
         vlm=vlm_file(tmp_path, oracle_false_positive_rate=1.0),
         trial_seed_offset=20_000,
-        checks_gaps=True,
+        checked_gaps=["rotate"],
         name="flipchecked",
     )
     m = acquire(skill, store=str(base_store.root))

@@ -116,13 +116,16 @@ def test_checked_gaps_keep_only_the_episodes_whose_step_looked_done(env):
         skill_gaps=["gap a", "gap b"],
         requires_new_primitive=True,
     )
-    vlm = Recorder(plan, oracle=True)
-    vlm.looks_done = {"gap a"}
     kw = dict(instruction="x", vocabulary=set(), seed=0)
-    out = run_trial(Ungrounded(env), vlm, _idle, checks_gaps=True, **kw)
-    assert out.result.accepted and vlm.done_asked == ["gap a", "gap b"]
-    assert [p.looked_done for p in out.result.primitives] == [True, False]
+    vlm = Recorder(plan, oracle=True)  # no step looks done
+    out = run_trial(Ungrounded(env), vlm, _idle, checked_gaps=["gap b"], **kw)
+    assert out.result.accepted and vlm.done_asked == ["gap b"]  # only the checked gap is asked
+    assert [p.looked_done for p in out.result.primitives] == [None, False]
     assert [e.label for e in out.gap_episodes] == ["gap a"]  # the oracle cannot see gap b
+    vlm = Recorder(plan, oracle=True)
+    vlm.looks_done = {"gap b"}
+    out = run_trial(Ungrounded(env), vlm, _idle, checked_gaps=["gap"], **kw)
+    assert [e.label for e in out.gap_episodes] == ["gap b"]
     plain = run_trial(Ungrounded(env), Recorder(plan, oracle=True), _idle, **kw)
     assert [e.label for e in plain.gap_episodes] == ["gap a", "gap b"]
 
