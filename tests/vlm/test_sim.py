@@ -282,8 +282,15 @@ def test_failure_aware_proposals_avoid_an_axis_that_failed():
     ]
     plain = [vlm.propose_gap("rotate", _frames(i)).axis for i in range(400)]
     aware = [vlm.propose_gap("rotate", _frames(i), failed=failed).axis for i in range(400)]
-    assert "drx" in plain and "drx" not in aware
+    # read as the wrong motion (weight 0) except when the cause is misread (wrong_axis_rate)
+    assert _rate([a == "drx" for a in aware]) < 0.7 * _rate([a == "drx" for a in plain])
     assert _rate([a == "dry" for a in aware]) > _rate([a == "dry" for a in plain])
+    fell_short = [GapAttempt(axis="dry", signed_magnitude_deg=40.0, looked_done=False)]
+    vlm = make_vlm(
+        {"type": "sim", "sim": {"wrong_axis_rate": 0.1, "failure_memory": 1.0}}, grounding=env
+    )
+    kept = [vlm.propose_gap("rotate", _frames(i), failed=fell_short).axis for i in range(400)]
+    assert _rate([a == "dry" for a in kept]) > 0.75  # too small, not wrong: 0.9 x 0.9 + 0.1 x 0
     worked = [
         GapAttempt(
             axis="dry", signed_magnitude_deg=90.0, looked_done=True, oracle_reasoning="not released"

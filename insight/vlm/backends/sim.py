@@ -243,7 +243,8 @@ class SimVLM(VLM):
             return GapProposal(
                 axis=motion.axis, already_complete=True, reasoning=f"{label!r} looks achieved"
             )
-        axis = self._axis(motion.axis, f, rng)
+        short, wrong = self._read_failures(motion.axis, f, rng)
+        axis = self._axis(motion.axis, f, wrong, rng)
         rotation = axis.startswith("dr")
         true = math.degrees(motion.magnitude) if rotation else motion.magnitude
         noise = "rotation_noise_deg" if rotation else "translation_noise_m"
@@ -253,7 +254,7 @@ class SimVLM(VLM):
         if rng.random() < em.rate("sign_flip_rate"):
             est = -est
         q = em.round_deg if rotation else em.round_m
-        est = _round(self._heed_undone(_round(est, q, true), axis, rotation, f, rng), q, true)
+        est = _round(self._heed_short(_round(est, q, true), axis, rotation, short, rng), q, true)
         bound = b.max_rotation_deg if rotation else b.max_translation_m
         est = max(-bound, min(bound, est))
         m_kw: dict[str, Any] = (
@@ -267,34 +268,46 @@ class SimVLM(VLM):
             target_state=label,
         )
 
-    def _heed_undone(
-        self, est: float, axis: Axis, rotation: bool, f: dict, rng: random.Random
+    def _read_failures(
+        self, true_axis: Axis, f: dict, rng: random.Random
+    ) -> tuple[list[dict], list[dict]]:
+        """Failure-aware proposals: why the model thinks each earlier attempt whose step still
+        looked undone failed, (too small, wrong motion). It reads the cause right (an attempt
+        about the step's true axis fell short; one about another axis was the wrong motion)
+        except at `wrong_axis_rate`, the rate at which it confuses axes in the first place."""
+        short: list[dict] = []
+        wrong: list[dict] = []
+        if self.config.sim.rate("failure_memory") == 0.0:
+            return short, wrong
+        misread = self.config.sim.rate("wrong_axis_rate")
+        for att in f.get("failed", ()):
+            if att["looked_done"] is False:
+                right_axis = (att["axis"] == true_axis) != (rng.random() < misread)
+                (short if right_axis else wrong).append(att)
+        return short, wrong
+
+    def _heed_short(
+        self, est: float, axis: Axis, rotation: bool, short: list[dict], rng: random.Random
     ) -> float:
-        """Failure-aware proposals, magnitude: with probability `failure_memory` the model reads
-        an earlier attempt about the same axis whose step still looked undone as too small (the
-        prompt's hint) and answers `failure_step` (relative) beyond the largest one of its own
-        estimate's sign when that estimate is no larger. Attempts whose step looked done say
-        nothing about the amount; a sign error is not corrected."""
+        """With probability `failure_memory` the model answers `failure_step` (relative) past
+        the largest attempt of its own estimate's axis and sign that it read as too small, when
+        that estimate is no larger. A sign error is not corrected."""
         em = self.config.sim
-        undone = [
-            a["signed_magnitude_deg" if rotation else "signed_magnitude_m"]
-            for a in f.get("failed", ())
-            if a["axis"] == axis and a["looked_done"] is False
-        ]
-        if not undone or rng.random() >= em.rate("failure_memory"):
+        key = "signed_magnitude_deg" if rotation else "signed_magnitude_m"
+        same = [abs(a[key]) for a in short if a["axis"] == axis and a[key] * est > 0.0]
+        if not same or rng.random() >= em.rate("failure_memory"):
             return est
-        same = [abs(m) for m in undone if m * est > 0.0]
-        if same and abs(est) <= max(same):
+        if abs(est) <= max(same):
             return math.copysign(max(same) * (1.0 + em.failure_step), est)
         return est
 
-    def _axis(self, true_axis: Axis, f: dict, rng: random.Random) -> Axis:
+    def _axis(self, true_axis: Axis, f: dict, wrong_motion: list[dict], rng: random.Random) -> Axis:
         """The axis the erring model picks: the true one, or another of the same kind.
 
         A chained gap (`previous` given, same kind) keeps the previous gap's axis, so one axis
         error carries into its pair (tilt forward / tilt back). Failure-aware attempts reweigh:
-        an axis whose attempt left the step looking undone loses `failure_memory` of its weight,
-        one that looked done gains as much."""
+        an axis whose attempt the model read as the wrong motion loses `failure_memory` of its
+        weight, one whose step looked done gains as much."""
         em = self.config.sim
         wrong = em.rate("wrong_axis_rate")
         if wrong == 0.0:
@@ -305,8 +318,9 @@ class SimVLM(VLM):
             return prev["axis"]
         weight = {a: 1.0 - wrong if a == true_axis else wrong / (len(same) - 1) for a in same}
         keep = 1.0 - em.rate("failure_memory")
-        for att in f.get("failed", ()):
-            if att["axis"] in weight and att["looked_done"] is not None:
+        worked = [a for a in f.get("failed", ()) if a["looked_done"]]
+        for att in wrong_motion + worked:
+            if att["axis"] in weight:
                 weight[att["axis"]] *= keep if not att["looked_done"] else 1.0 / max(keep, 0.1)
         if sum(weight.values()) <= 0.0:
             return rng.choice(same)
