@@ -64,7 +64,10 @@ def main() -> None:
         "--no-oracle", action="store_true", help="ablation: accept every trial without error"
     )
     ap.add_argument(
-        "--failure-aware", action="store_true", help="rejected attempts feed the next proposal"
+        "--failure-aware",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="rejected attempts feed the next proposal (default: the skill preset's)",
     )
     ap.add_argument(
         "--keeps-checked",
@@ -88,7 +91,7 @@ def main() -> None:
     variant = dict(
         vlm=a.vlm,
         oracle=False if a.no_oracle else None,
-        failure_aware=True if a.failure_aware else None,
+        failure_aware=a.failure_aware,
         eval_seed_offset=a.eval_seeds,
         keeps_checked=a.keeps_checked,
     )

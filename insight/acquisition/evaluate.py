@@ -11,6 +11,7 @@ from collections.abc import Callable
 
 from pydantic import BaseModel, Field
 
+from insight.acquisition.plan_grammar import PlanGrammar
 from insight.acquisition.trial import KnownRunner, TrialResult, run_trial
 from insight.errors import RobotFault
 from insight.robots.base import GroundingSource, Observation, RobotEnv, world_of
@@ -85,11 +86,12 @@ def evaluate(
     operator: Operator | None = None,
     unknown_on_policy: bool = False,
     release_at_home: bool = True,
+    plan_grammar: PlanGrammar | None = None,
 ) -> EvalReport:
     """`completion_check_for` (label -> check or None) ends known primitives early as in trials;
     `operator` (a person at a real robot) may override each oracle verdict; `unknown_on_policy`
     prompts the policy with steps outside its vocabulary instead of failing (the base baseline);
-    `release_at_home` as in `run_trial`."""
+    `release_at_home` and `plan_grammar` as in `run_trial`."""
     results = []
     for seed in seeds:
         out = run_trial(
@@ -103,6 +105,7 @@ def evaluate(
             completion_check_for=completion_check_for,
             unknown_on_policy=unknown_on_policy,
             release_at_home=release_at_home,
+            plan_grammar=plan_grammar,
         )
         r = out.result
         if r.halted:  # later episodes could not run: no score rather than a wrong one

@@ -63,6 +63,9 @@ class SkillConfig(BaseModel):
     # gaps (label prefixes) whose episode is kept only if the VLM says the step looks done
     # right after it (beyond the paper, whose oracle judges only the whole task)
     checked_gaps: list[str] = Field(default_factory=list)
+    # a plan whose known primitives follow each other as no segmented demo shows is asked again
+    # (insight/acquisition/plan_grammar.py; beyond the paper)
+    checks_plans: bool = True
     robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True
     step_m: float = 0.01

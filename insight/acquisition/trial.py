@@ -19,6 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from insight.acquisition.controller import ControllerConfig, GapOutcome, execute_gap
 from insight.acquisition.episode import PrimitiveEpisode
+from insight.acquisition.plan_grammar import PlanGrammar, checked_plan
 from insight.errors import RobotFault
 from insight.robots.base import Observation, RobotEnv, world_of
 from insight.robots.safety import SafetyLimits
@@ -72,6 +73,7 @@ class PrimitiveRecord(BaseModel):
 class TrialResult(BaseModel):
     seed: int
     plan: Plan | None = None  # None: the VLM gave no usable plan (the trial failed with that error)
+    plan_asks: int = 1  # plans the VLM was asked for (more when the demo grammar doubted one)
     primitives: list[PrimitiveRecord] = Field(default_factory=list)
     verdict: OracleVerdict | None = None
     operator_override: bool = False  # a person replaced the oracle's verdict (real robot)
@@ -150,6 +152,7 @@ def run_trial(
     unknown_on_policy: bool = False,
     release_at_home: bool = True,
     checked_gaps: Sequence[str] = (),
+    plan_grammar: PlanGrammar | None = None,
 ) -> TrialOutput:
     """Execute one trial from `env.reset(seed)`; gap episodes are returned, not committed.
 
@@ -167,6 +170,8 @@ def run_trial(
     episode is kept only if the step looked done: the oracle judges the task, not each gap, so a
     gap whose effect it cannot see (a bottle tilted back only half way, then set down) would
     otherwise be trained on.
+    `plan_grammar` (the segmented demos' transitions) has the VLM asked again for a plan in which
+    known primitives follow each other as no demo shows (`checked_plan`).
     `unknown_on_policy` runs steps outside the vocabulary on the policy too, prompted with a label
     it never learned: the base policy's baseline before acquisition.
     `release_at_home=False` (the task's `TaskSpec.release_at_home`) keeps the gripper closed on the
@@ -188,7 +193,12 @@ def run_trial(
             plan is None
         ):  # a plan the VLM cannot give even after its repair turn fails this trial only
             t = time.perf_counter()
-            plan = result.plan = vlm.plan(instruction, sorted(vocabulary), _images(obs))
+            plan, result.plan_asks = checked_plan(
+                vlm.plan(instruction, sorted(vocabulary), _images(obs)),
+                plan_grammar,
+                lambda context: vlm.plan(instruction, sorted(vocabulary), _images(obs), context),
+            )
+            result.plan = plan
             vlm_s += time.perf_counter() - t
         for label in plan.primitive_sequence:
             check = None if label == HOME_STEP else completion_check_for(label)

@@ -94,7 +94,9 @@ def flywheel(
         False, "--no-oracle", help="Ablation: accept every trial that ran without error."
     ),
     failure_aware: bool = typer.Option(
-        False, "--failure-aware", help="Rejected attempts feed the next proposal."
+        None,
+        "--failure-aware/--no-failure-aware",
+        help="Rejected attempts feed the next proposal (default: the skill's).",
     ),
     eval_seeds: int = typer.Option(None, "--eval-seeds", help="First held-out evaluation seed."),
     keeps_checked: bool = typer.Option(
@@ -135,7 +137,7 @@ def flywheel(
             runner=runner,
             vlm=vlm,
             oracle=False if no_oracle else None,
-            failure_aware=True if failure_aware else None,
+            failure_aware=failure_aware,
             eval_seed_offset=eval_seeds,
             keeps_checked=keeps_checked,
         )

@@ -31,6 +31,7 @@ from insight.flows.bootstrap import require_base
 from insight.flows.common import (
     NOT_KEYS,
     instruction,
+    plan_grammar,
     policy_checkpoint,
     release_at_home,
     trial_version,
@@ -71,10 +72,12 @@ def _trial(
     store_root: str,
     version: str,
     failed: dict[str, list[GapAttempt]] | None = None,
+    checkpoint: str = "",
 ) -> TrialResult:
     """One trial; its gap episodes are staged, and land only if the transaction commits.
 
-    `failed`: earlier rejected attempts per gap (failure-aware proposals only)."""
+    `failed`: earlier rejected attempts per gap (failure-aware proposals only); `checkpoint`
+    (the policy's ref) names the demos whose grammar checks the plan (`checks_plans`)."""
     set_seed(seed)  # the policy samples noise: a result must not depend on its worker's history
     env, vlm, known = runtime(
         cfg,
@@ -97,6 +100,7 @@ def _trial(
         failed_attempts=(failed or {}) if cfg.failure_aware else None,
         release_at_home=release_at_home(cfg.task),
         checked_gaps=cfg.checked_gaps,
+        plan_grammar=plan_grammar(store_root, checkpoint) if cfg.checks_plans else None,
     )
     if not cfg.oracle and out.result.error is None:
         out.result.verdict = OracleVerdict(
@@ -273,6 +277,7 @@ def acquire(
         buffer_root=str(buffer_root),
         store_root=str(st.root),
         version=f"{version}|{ck_ref}",
+        checkpoint=str(ck_ref),
     )
     sched = TrialSchedule(
         cfg.max_trials, cfg.target_successes, cfg.trial_seed_offset, cfg.failure_aware

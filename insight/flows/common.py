@@ -3,14 +3,16 @@ the cache-key rule for tasks that take a skill config."""
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 from prefect.cache_policies import INPUTS
 
+from insight.acquisition.plan_grammar import PlanGrammar, demo_grammar
 from insight.acquisition.skill import SkillConfig
 from insight.schemas import DatasetRef
 from insight.sim.tasks.registry import load_task_spec
-from insight.storage import Store, StoreError
+from insight.storage import Store, StoreError, open_store
 from insight.storage.hashing import cache_version
 from insight.vlm.config import load_vlm_preset
 
@@ -28,6 +30,7 @@ TRIAL_FIELDS = {
     "oracle",
     "failure_aware",
     "checked_gaps",
+    "checks_plans",
 }
 
 #: the skill config rides along for the runtime; its relevant fields key the cache via `version`
@@ -54,6 +57,12 @@ def policy_checkpoint(st: Store, ref: str) -> tuple[DatasetRef, Path, list[str]]
     if not vocab:
         raise StoreError(f"checkpoint {rec.ref} records no primitive vocabulary")
     return rec.ref, st.path(rec.ref), list(vocab)
+
+
+@lru_cache(maxsize=8)
+def plan_grammar(store_root: str, checkpoint: str) -> PlanGrammar | None:
+    """The demo grammar behind a policy checkpoint (once per process and checkpoint)."""
+    return demo_grammar(open_store(store_root), checkpoint) if checkpoint else None
 
 
 def instruction(task_name: str) -> str:

@@ -13,6 +13,7 @@ from insight.flows.common import (
     NOT_KEYS,
     eval_version,
     instruction,
+    plan_grammar,
     policy_checkpoint,
     release_at_home,
 )
@@ -51,6 +52,7 @@ def evaluate_task(
         operator=None if operator == "auto" else make_operator(operator),
         unknown_on_policy=unknown_on_policy,
         release_at_home=release_at_home(task_name),
+        plan_grammar=plan_grammar(store_root, str(ck_ref)) if cfg.checks_plans else None,
     )
     if _checks_in_evaluation(cfg, task_name):
         report.completion_checked = list(cfg.completion_check.labels)

@@ -130,6 +130,43 @@ def test_checked_gaps_keep_only_the_episodes_whose_step_looked_done(env):
     assert [e.label for e in plain.gap_episodes] == ["gap a", "gap b"]
 
 
+def test_a_plan_with_a_dropped_step_is_asked_again_with_the_doubt_in_its_context(env):
+    from insight.acquisition.plan_grammar import PlanGrammar
+
+    demo = ["move gripper to the block", "close gripper", "lift upward"]
+    full = Plan(
+        primitive_sequence=[*demo, "gap a"], skill_gaps=["gap a"], requires_new_primitive=True
+    )
+
+    class DropsFirst(Recorder):
+        def plan(self, instruction, vocabulary, images=(), context=""):
+            self.contexts = [*getattr(self, "contexts", []), context]
+            return (
+                full.model_copy(update={"primitive_sequence": full.primitive_sequence[1:]})
+                if not context
+                else full
+            )
+
+    ran: list[str] = []
+
+    def known(env, label, obs, check):
+        ran.append(label)
+        return KnownOutcome(ended_by="progress", steps=0), obs
+
+    vlm = DropsFirst(full, oracle=True)
+    kw = dict(instruction="x", vocabulary=set(demo), seed=0)
+    out = run_trial(
+        Ungrounded(env), vlm, known, plan_grammar=PlanGrammar.of_sequences([demo]), **kw
+    )
+    assert out.result.plan == full and out.result.plan_asks == 3
+    assert vlm.contexts[0] == "" and "close gripper" in vlm.contexts[1]
+    assert ran == demo  # the approach the first plan left out ran
+    ran.clear()
+    vlm = DropsFirst(full, oracle=True)
+    out = run_trial(Ungrounded(env), vlm, known, **kw)  # no grammar: the first plan stands
+    assert out.result.plan_asks == 1 and ran == demo[1:]
+
+
 def test_a_reworded_known_label_never_reaches_the_gap_controller(env):
     vocab = set(load_task_spec("pick_place").labels())
     vlm = make_vlm({"type": "sim", "sim": {"plan_reword_rate": 1.0}}, grounding=env)
