@@ -16,10 +16,10 @@ eval_episodes: 25
 # termination 15/25, with the paper's early-ending check 13/25, with the confirming check 20/25.
 # `keeps_checked` (beyond the paper): the accepted trials' approaches that the VLM judged done
 # are trained on as well, so the retrained policy learns them from the pour's scenes.
-# Failure-aware proposals (beyond the paper), as in `twist`: a tilt that fell short (85-100 deg
-# were 9 of pour's 17 rejections at e62afba) is answered further. From the failure-aware twist's
-# policy, fallible `sim`: 28 trials to 20 accepted (37 without, from e62afba's twist).
-failure_aware: true
+# Failure-aware proposals (`--failure-aware`, beyond the paper) are left off: a tilt that fell
+# short (85-100 deg were 9 of pour's 17 rejections at e62afba) is then answered further, and from
+# the failure-aware twist's policy pour took 28 trials to 20 accepted (37 without, from e62afba's
+# twist), but scored 21/25 end-to-end against 24/25 (one run each at bec2d78).
 completion_check:
   labels: ["move gripper to the side of"]
   confirms_progress: true

@@ -7,7 +7,6 @@ base_dataset: bottle_pick_place-primitives
 target_successes: 20
 max_trials: 40
 eval_episodes: 25
-# Failure-aware proposals (beyond the paper): rejected attempts at the twist feed its next
-# proposal, so an axis read as the wrong motion loses weight and a twist that fell short is
-# answered further. Same base (e62afba's), fallible `sim`: 30 trials to 20 accepted (33 without).
-failure_aware: true
+# Failure-aware proposals (`--failure-aware`, beyond the paper) are left off: same base
+# (e62afba's), fallible `sim`, one run each at bec2d78: 30 trials to 20 accepted and 21/25
+# end-to-end with them, 33 and 23/25 without.
