@@ -23,7 +23,8 @@ type: sim
 sim:
   seed: 0
   plan_reword_rate: 0.05   # one known label reworded in 5% of plans (repaired or mapped back)
-  plan_drop_rate: 0.02     # a step left out in 2% of plans (not detectable by validation)
+  plan_drop_rate: 0.02     # a step left out in 2% of plans (validation cannot see it; the demo
+                           # grammar check, checks_plans, re-asks where a demonstrated pair breaks)
   plan_merge_rate: 0.03    # two steps merged into one label in 3% (rejected, re-asked)
   wrong_axis_rate: 0.10    # the paper's dominant drawer failure; below its 15% ceiling
   sign_flip_rate: 0.05
