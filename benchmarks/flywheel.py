@@ -156,7 +156,7 @@ def main() -> None:
         f"{summary.acquired_episodes} (+{summary.kept_known_episodes} kept known"
         f"{f', {summary.unchecked_gap_episodes} gaps left out' if summary.checks_gaps else ''}), "
         f"end-to-end {e.successes}/{e.episodes} "
-        f"({100 * e.success_rate:.0f}%, "
+        f"({100 * e.success_rate:.0f}%, {e.interval_text()}, "
         f"seeds {e.seeds[0]}-{e.seeds[-1]}, judged by {e.judged_by}; "
         f"oracle said {e.oracle_successes}; "
         f"{e.undone_by_home} failed only on the retreat home), retention "

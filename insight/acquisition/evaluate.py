@@ -7,6 +7,7 @@ confirmation when a person is present; `judged_by` says which.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 from pydantic import BaseModel, Field
@@ -51,6 +52,20 @@ class EvalReport(BaseModel):
     @property
     def success_rate(self) -> float:
         return self.successes / self.episodes if self.episodes else 0.0
+
+    def interval(self, z: float = 1.96) -> tuple[float, float]:
+        """Wilson score interval of the success rate (95% by default): 25 episodes resolve about
+        +-10 points, so two runs a few episodes apart are not told apart."""
+        n = self.episodes
+        if not n:
+            return 0.0, 1.0
+        p, z2 = self.success_rate, z * z
+        centre, half = (p + z2 / (2 * n)), z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
+        return max(0.0, (centre - half) / (1 + z2 / n)), min(1.0, (centre + half) / (1 + z2 / n))
+
+    def interval_text(self) -> str:
+        lo, hi = self.interval()
+        return f"95% CI {100 * lo:.0f}-{100 * hi:.0f}%"
 
 
 def funnel(results: list[TrialResult]) -> list[FunnelStep]:

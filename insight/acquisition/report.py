@@ -267,7 +267,7 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
             f"| end-to-end success ({e.task}, {e.episodes} held-out seeds from "
             f"{e.seeds[0] if e.seeds else '-'}"
             f"{checked}; judged by {e.judged_by}) | {100 * e.success_rate:.0f}% "
-            f"({e.successes}/{e.episodes}{oracle}) |"
+            f"({e.successes}/{e.episodes}{oracle}; {e.interval_text()}) |"
         )
         if e.undone_by_home:
             lines.append(
@@ -277,7 +277,7 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
     for r in s.retention:
         lines.append(
             f"| retention ({r.task}, {r.episodes} seeds; judged by {r.judged_by}) | "
-            f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes}) |"
+            f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes}; {r.interval_text()}) |"
         )
     if s.evaluation and s.evaluation.funnel:
         lines += [

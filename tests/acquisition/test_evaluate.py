@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from insight.acquisition.evaluate import evaluate
+from insight.acquisition.evaluate import EvalReport, evaluate
 from insight.acquisition.skill import load_skill
 from insight.acquisition.trial import KnownOutcome
 from insight.flows.evaluate import evaluation_checks
@@ -62,7 +62,6 @@ def test_evaluation_ends_the_approach_by_the_completion_check(tmp_path):
 
 
 def test_report_says_which_primitives_a_completion_check_could_end():
-    from insight.acquisition.evaluate import EvalReport
     from insight.acquisition.report import FlywheelSummary, markdown
 
     def summary(checked):
@@ -143,3 +142,15 @@ def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatc
         assert "undone by the retreat home (sim truth) | 1 |" in markdown(summary, {})
     finally:
         env.close()
+
+
+def test_success_rate_interval_is_wilsons():
+    def report(k: int, n: int) -> EvalReport:
+        return EvalReport(task="pour", seeds=list(range(n)), successes=k, episodes=n)
+
+    lo, hi = report(24, 25).interval()
+    assert (round(lo, 3), round(hi, 3)) == (0.805, 0.993)
+    assert report(24, 25).interval_text() == "95% CI 80-99%"
+    assert report(25, 25).interval()[1] == 1.0 and report(0, 25).interval()[0] == 0.0
+    assert report(0, 0).interval() == (0.0, 1.0)
+    assert report(22, 25).interval()[1] > lo  # they overlap: one run of 25 seeds cannot order them
