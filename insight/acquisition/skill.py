@@ -91,4 +91,14 @@ def load_skill(name: str, *, keeps_checked: bool | None = None, **overrides) -> 
             **data.get("completion_check", {}),
             "keeps_checked": keeps_checked,
         }
-    return SkillConfig.model_validate(data)
+    cfg = SkillConfig.model_validate(data)
+    if cfg.checked_gaps:  # a misspelt prefix would silently check nothing
+        from insight.sim.tasks.registry import load_task_spec
+
+        steps = load_task_spec(cfg.task).labels()
+        if bad := [p for p in cfg.checked_gaps if not any(s.startswith(p) for s in steps)]:
+            raise ValueError(
+                f"skill {name!r}: checked_gaps {bad} start no step of task {cfg.task!r} "
+                f"(its steps: {steps})"
+            )
+    return cfg

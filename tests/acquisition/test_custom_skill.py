@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 
+import pytest
 import yaml
 from typer.testing import CliRunner
 
@@ -101,3 +102,24 @@ def test_custom_tasks_and_skill_go_from_record_to_flywheel(tmp_path, tmp_store, 
     report = (tmp_store.path("lift_turn-report") / "report.md").read_text()
     assert "end-to-end success (lift_turn, 1 held-out seeds" in report
     assert "retention (lift_block, 1 seeds" in report
+
+
+def test_a_checked_gap_that_names_no_step_is_a_clear_error(tmp_path):
+    from insight.acquisition.skill import load_skill
+
+    path = tmp_path / "pour_typo.yaml"
+    path.write_text(
+        yaml.safe_dump(
+            {
+                "name": "pour_typo",
+                "task": "pour",
+                "base_tasks": ["bottle_pick_place_top"],
+                "checked_gaps": ["tilt the bottel back"],
+            }
+        )
+    )
+    with pytest.raises(
+        ValueError, match=r"checked_gaps \['tilt the bottel back'\] start no step of task 'pour'"
+    ):
+        load_skill(str(path))
+    assert load_skill("pour").checked_gaps == ["tilt bottle back"]
