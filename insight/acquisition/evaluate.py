@@ -27,6 +27,9 @@ class FunnelStep(BaseModel):
     label: str
     attempted: int
     succeeded: int  # primitive achieved (privileged check) with every earlier step achieved too
+    # achieved right after it, whatever the earlier steps did: a step whose check reads too early
+    # (pour's forward tilt while beans still fall) does not hide how the later ones did
+    achieved: int = 0
 
 
 class EvalReport(BaseModel):
@@ -75,13 +78,16 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
     length = max((len(p) for p in plans), default=0)
     for i in range(length):
         label = next(p[i] for p in plans if len(p) > i)
-        attempted = succeeded = 0
+        attempted = succeeded = achieved = 0
         for r in results:
             if len(r.primitives) > i:
                 attempted += 1
+                achieved += bool(r.primitives[i].truth_done)
                 if all(p.truth_done for p in r.primitives[: i + 1]):
                     succeeded += 1
-        steps.append(FunnelStep(label=label, attempted=attempted, succeeded=succeeded))
+        steps.append(
+            FunnelStep(label=label, attempted=attempted, succeeded=succeeded, achieved=achieved)
+        )
     return steps
 
 

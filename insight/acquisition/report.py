@@ -288,10 +288,13 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
             "(strict: a 'move to'",
             "step that ends 1.2 cm off fails its 1 cm check yet may still lead to success).",
             "",
-            "| step | attempted | achieved (cumulative) |",
-            "|---|---|---|",
+            "| step | attempted | achieved (cumulative) | achieved right after it |",
+            "|---|---|---|---|",
         ]
-        lines += [f"| {f.label} | {f.attempted} | {f.succeeded} |" for f in s.evaluation.funnel]
+        lines += [
+            f"| {f.label} | {f.attempted} | {f.succeeded} | {f.achieved} |"
+            for f in s.evaluation.funnel
+        ]
     if plots:
         lines += ["", "## Plots", ""] + [f"![{k}]({v})" for k, v in plots.items()]
     return "\n".join(lines) + "\n"

@@ -52,12 +52,18 @@ def show_summary(summary, store_root) -> None:
         e = summary.evaluation
         table.add_row(
             f"end-to-end success after ({e.episodes} held-out seeds; {e.judged_by})",
-            f"{100 * e.success_rate:.0f}% ({e.successes}/{e.episodes})",
+            f"{100 * e.success_rate:.0f}% ({e.successes}/{e.episodes}; {e.interval_text()})",
         )
         for f in e.funnel:
-            table.add_row(f"  {f.label} (sim check right after it)", f"{f.succeeded}/{f.attempted}")
+            table.add_row(
+                f"  {f.label} (sim check right after it: with every earlier step; alone)",
+                f"{f.succeeded}/{f.attempted}; {f.achieved}",
+            )
     for r in summary.retention:
-        table.add_row(f"retention: {r.task} ({r.episodes} seeds)", f"{100 * r.success_rate:.0f}%")
+        table.add_row(
+            f"retention: {r.task} ({r.episodes} seeds)",
+            f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes})",
+        )
     table.add_row("VLM calls (cache hits)", f"{summary.vlm_calls} ({summary.vlm_cache_hits})")
     table.add_row("wall time", f"{summary.wall_s:.0f} s")
     if summary.skill in PAPER:

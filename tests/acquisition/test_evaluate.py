@@ -154,3 +154,22 @@ def test_success_rate_interval_is_wilsons():
     assert report(25, 25).interval()[1] == 1.0 and report(0, 25).interval()[0] == 0.0
     assert report(0, 0).interval() == (0.0, 1.0)
     assert report(22, 25).interval()[1] > lo  # they overlap: one run of 25 seeds cannot order them
+
+
+def test_funnel_counts_each_step_alone_beside_the_cumulative_count():
+    from insight.acquisition.evaluate import funnel
+    from insight.acquisition.trial import PrimitiveRecord, TrialResult
+    from insight.schemas import Plan
+
+    steps = ["approach", "tilt forward", "tilt back"]
+    plan = Plan(primitive_sequence=steps)
+
+    def trial(*done: bool) -> TrialResult:
+        recs = [
+            PrimitiveRecord(label=s, known=True, ended_by="progress", steps=1, truth_done=d)
+            for s, d in zip(steps, done, strict=True)
+        ]
+        return TrialResult(seed=0, plan=plan, primitives=recs)
+
+    out = funnel([trial(True, False, True), trial(True, True, True), trial(False, True, False)])
+    assert [(f.succeeded, f.achieved) for f in out] == [(2, 2), (1, 2), (1, 2)]
