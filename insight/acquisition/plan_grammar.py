@@ -15,11 +15,13 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from itertools import groupby, pairwise
+from typing import TYPE_CHECKING
 
 from insight.schemas import HOME_STEP, Plan
-from insight.segmentation.writer import PROVENANCE_FILE, read_provenance
-from insight.storage import Store
 from insight.vlm.errors import VLMError
+
+if TYPE_CHECKING:
+    from insight.storage import Store
 
 #: the ends of a demonstration (and of each part of a plan between home steps)
 START, END = "<start>", "<end>"
@@ -57,6 +59,9 @@ class PlanGrammar:
 
 def demo_grammar(store: Store, ref: str) -> PlanGrammar | None:
     """The grammar of the segmented demos among `ref`'s ancestors (None if it has none)."""
+    # heavy (the segmentation package pulls torch and LeRobot): a trial imports this module
+    from insight.segmentation.writer import PROVENANCE_FILE, read_provenance
+
     sequences: list[list[str]] = []
     seen: set[str] = set()
     todo = [store.resolve(ref)]

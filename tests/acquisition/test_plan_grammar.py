@@ -79,3 +79,17 @@ def test_demo_grammar_reads_the_segmented_demos_behind_a_checkpoint(base_store):
         (START, "close gripper"),
         ("lift upward", END),
     ]
+
+
+def test_a_trial_module_stays_light():
+    """run_trial imports the grammar check; reading demos (segmentation: torch, LeRobot) waits
+    until a grammar is built, so importing a trial does not cost seconds."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, insight.acquisition.trial; "
+        "print(sorted(m for m in ('torch', 'lerobot') if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
