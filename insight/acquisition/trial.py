@@ -90,6 +90,13 @@ class TrialResult(BaseModel):
     def accepted(self) -> bool:
         return self.error is None and self.verdict is not None and self.verdict.completed
 
+    def gaps_left_out(self, checked_gaps: Sequence[str]) -> int:
+        """Gaps of this trial whose episode `run_trial(checked_gaps=...)` did not keep."""
+        return sum(
+            not p.known and p.looked_done is False and _is_checked(p.label, checked_gaps)
+            for p in self.primitives
+        )
+
     def gap_attempts(self) -> dict[str, list[GapAttempt]]:
         """This trial's gap proposals as attempts to learn from (meant for a rejected trial)."""
         why = self.verdict.reasoning if self.verdict else (self.error or "")
@@ -126,6 +133,10 @@ class TrialOutput:
     def episodes(self) -> list[PrimitiveEpisode]:
         """What the trial stages: its gap episodes, then the known runs its runner kept."""
         return self.gap_episodes + self.known_episodes
+
+
+def _is_checked(label: str, checked_gaps: Sequence[str]) -> bool:
+    return label.startswith(tuple(checked_gaps))
 
 
 def _images(obs: Observation) -> list:
@@ -245,7 +256,7 @@ def run_trial(
                     proposal=proposal,
                     gap=gap,
                 )
-                checked = label.startswith(tuple(checked_gaps))
+                checked = _is_checked(label, checked_gaps)
                 if failed_attempts is not None or checked:
                     t = time.perf_counter()
                     rec.looked_done = vlm.primitive_done(label, *_images(obs)).done

@@ -190,12 +190,9 @@ def flywheel(
             keeps_checked=cfg.completion_check.keeps_checked,
         )
         buffer = TrialBuffer(Path(manifest.buffer))
-        trials = buffer.results("accepted") + buffer.results("failed")
-        unchecked = sum(
-            not p.known and p.looked_done is False and p.label.startswith(tuple(cfg.checked_gaps))
-            for r in buffer.results("accepted")
-            for p in r.primitives
-        )
+        accepted = buffer.results("accepted")
+        trials = accepted + buffer.results("failed")
+        unchecked = sum(r.gaps_left_out(cfg.checked_gaps) for r in accepted)
         if manifest.acquired is None:  # evaluate and report the base policy; nothing to merge
             get_run_logger().warning(
                 "no accepted trial in %d: no retraining (see %s-failed)", manifest.trials, cfg.name
