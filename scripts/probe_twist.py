@@ -79,6 +79,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--store")
     ap.add_argument("--checkpoint")
+    ap.add_argument("--task", default="twist", help="a task whose plan starts with the twist's")
     ap.add_argument("--scripted", action="store_true")
     ap.add_argument("--creep", type=float, default=0.0, help="m of rise per twist step (scripted)")
     ap.add_argument(
@@ -89,7 +90,7 @@ def main() -> None:
         ap.error("--store and --checkpoint are needed unless --scripted")
 
     if a.scripted:
-        env, runner = make_env("twist", cameras=()), None
+        env, runner = make_env(a.task, cameras=()), None
     else:
         from insight.acquisition.runtime import PolicyRunner
         from insight.policy.runner import load_policy
@@ -98,7 +99,7 @@ def main() -> None:
 
         policy = load_policy(resolve_checkpoint(open_store(a.store), a.checkpoint).parent)
         size = policy.image_size or 64
-        env, runner = make_env("twist", width=size, height=size), PolicyRunner(policy)
+        env, runner = make_env(a.task, width=size, height=size), PolicyRunner(policy)
     thread = env.model.joint("bottle_thread").qposadr[0]
     unlocked = 0
     for seed in range(*a.seeds):

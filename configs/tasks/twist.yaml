@@ -18,8 +18,8 @@ success:
 plan:
   - label: move gripper above the bottle cap
     dominant_axis: xy
-    done: {near: {site: bottle_cap, tol: 0.01}}
-    script: {reach: {site: bottle_cap}}
+    done: {near: {site: bottle_cap_grip, tol: 0.01}}
+    script: {reach: {site: bottle_cap_grip}}  # see objects.CAP_GRIP_Z
   - label: close gripper
     gripper_event: close
     done: {gripper_closed: {}}
@@ -38,3 +38,10 @@ plan:
     gripper_event: open
     done: {gripper_open: {}}
     script: {gripper: {close: false}}
+robots:
+  # the Panda's finger pads are short capsules at its fingertips: a top grasp above the cap's
+  # centre (objects.CAP_GRIP_Z) dropped the 0.5 kg bottle in 19 of 20 scripted pick-and-places
+  # at 8 mm, 2 of 10 at 4 mm; at the centre 10/10
+  panda:
+    objects:
+      bottle: {params: {cap_grip_z: 0.0}}

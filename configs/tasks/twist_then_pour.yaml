@@ -28,8 +28,8 @@ success:
 plan:
   - label: move gripper above the bottle cap
     dominant_axis: xy
-    done: {near: {site: bottle_cap, tol: 0.01}}
-    script: {reach: {site: bottle_cap}}
+    done: {near: {site: bottle_cap_grip, tol: 0.01}}
+    script: {reach: {site: bottle_cap_grip}}  # see objects.CAP_GRIP_Z
   - label: close gripper
     gripper_event: close
     done: {gripper_closed: {}}
@@ -95,10 +95,16 @@ robots:
   # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x)
   # and the tilts are a roll about the approach axis (drz, now world y), which swings the mouth
   # towards +x, over the bowl, as dry does for the gripper's grasp
-  panda: &arm
-    plan:
-      move gripper to the side of the bottle:
-        script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
-      tilt bottle forward to pour: {gap: {tilt_toward: {about: drz}}}
-      tilt bottle back upright: {gap: {rotate_upright: {about: drz}}}
+  # the Panda's finger pads are short capsules at its fingertips: a top grasp above the cap's
+  # centre (objects.CAP_GRIP_Z) dropped the 0.5 kg bottle in 19 of 20 scripted pick-and-places
+  # at 8 mm, 2 of 10 at 4 mm; at the centre 10/10
+  panda:
+    <<: &arm
+      plan:
+        move gripper to the side of the bottle:
+          script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
+        tilt bottle forward to pour: {gap: {tilt_toward: {about: drz}}}
+        tilt bottle back upright: {gap: {rotate_upright: {about: drz}}}
+    objects:
+      bottle: {params: {cap_grip_z: 0.0}}
   xarm7: *arm  # the same base position, the same reach problem

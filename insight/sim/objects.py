@@ -173,6 +173,14 @@ def _beans(
     return "\n".join(xml), followers
 
 
+# Where a top grasp holds the cap: 8 mm above its centre (it is 25 mm tall). A scripted twist
+# from a grasp with the tool centre point at the cap's centre + dz (8 seeds each) unscrewed 0/8
+# at dz = -3 mm and 8/8 from -1.5 to +20 mm (the fingers reach 5 mm past the tcp; lower, they
+# press on the rim and the bottle turns with the cap); the learned approach ends -9..+5 mm from
+# its target, so a grasp aimed at the centre failed on 7 of 25 twist-then-pour seeds.
+CAP_GRIP_Z = 0.008
+
+
 def bottle(
     name: str,
     radius: float = 0.03,
@@ -181,6 +189,7 @@ def bottle(
     beans: int = 0,
     unlock_angle: float = 1.5,
     mass: float = 0.5,
+    cap_grip_z: float = CAP_GRIP_Z,
 ) -> ObjectPart:
     """An open-mouthed bottle (a jar) with an optional screw cap and beans inside.
 
@@ -219,7 +228,7 @@ armature="0.004"/>
             f'<weld name="{name}_cap_weld" body1="{name}_thread" body2="{name}_cap" '
             'solref="0.004 1" relpose="0 0 0 1 0 0 0"/>'
         )
-        sites["cap"] = f"{name}_cap"
+        sites["cap"], sites["cap_grip"] = f"{name}_cap", f"{name}_cap_grip"
     xml.append("</body>")
     if cap:
         xml.append(f"""<body name="{name}_cap" pos="0 0 {cap_z}">
@@ -227,6 +236,7 @@ armature="0.004"/>
   <geom name="{name}_cap_geom" type="cylinder" size="{radius + wall + 0.002} 0.0125" mass="0.02"
         rgba="0.2 0.35 0.9 1" friction="1.5 0.03 0.001"/>
   <site name="{name}_cap" size="0.004" rgba="0 0 0 0"/>
+  <site name="{name}_cap_grip" pos="0 0 {cap_grip_z}" size="0.004" rgba="0 0 0 0"/>
 </body>""")
         # the cap rests on the rim through low-friction explicit pairs only, so twisting it does
         # not drag the bottle round with it

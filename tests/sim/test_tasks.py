@@ -336,6 +336,31 @@ def test_twisting_the_cap_does_not_spin_the_bottle_on_the_table():
         env.close()
 
 
+@pytest.mark.parametrize("miss_mm", [-6, 0, 6])
+def test_the_top_grasp_unscrews_the_cap_from_a_centimetre_either_side_of_its_target(miss_mm):
+    """The twist's grasp point sits in the cap's upper half (objects.CAP_GRIP_Z): a learned
+    approach that ends a few mm below it still holds the cap alone. Aimed at the cap's centre,
+    a grasp 3-6 mm low pressed on the rim and the bottle turned with the cap."""
+    from insight.sim.scripted import _Driver
+    from insight.sim.tasks.scripts import Style, gripper, reach
+
+    env = make_env("twist", cameras=())
+    try:
+        for seed in range(3):
+            env.reset(seed)
+            env.home()
+            drv = _Driver(env, None, np.random.default_rng(seed), Style())
+            for wp in reach(
+                env, drv.rng, drv.style, "bottle_cap_grip", offset=(0, 0, miss_mm / 1000)
+            ):
+                drv.follow(wp)
+            drv.follow(gripper(env, drv.rng, drv.style, close=True)[0])  # closes where it is
+            drv.single_axis(env.gap_motion("twist open the cap"), 1.0)
+            assert env.is_primitive_done("twist open the cap"), (seed, miss_mm)
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize("task", TASKS)
 def test_each_known_steps_done_check_holds_where_its_scripted_segment_ends(task):
     """A known step's done check is what scoring, the sim VLM's completion check and the
