@@ -7,9 +7,12 @@
 Learned (default): from `reset(seed)` and home, the policy runs "move gripper above the bottle cap",
 "close gripper" and "twist open the cap" (learned termination, no VLM); scripted: the task's oracle
 rollout, its twist's commands raised `--creep` m a step (a hand that creeps up while it twists).
-Prints whether the cap unlocked, the thread's, hand's and bottle's turn (deg), the table's smallest
+Prints whether the cap unlocked, (learned) how far above the cap's grasp point the approach
+ended, the thread's, hand's and bottle's turn (deg), the table's smallest
 normal force on the bottle during the twist and the steps a finger touched the bottle itself.
-A task variant (another bottle mass, say) is a task YAML on INSIGHT_CONFIG_PATH.
+`--task twist_then_pour` runs the same three primitives on that task's scenes (its bottles stand in
+a smaller corner of the table). A task variant (another bottle mass, say) is a task YAML on
+INSIGHT_CONFIG_PATH.
 """
 
 from __future__ import annotations
@@ -103,6 +106,7 @@ def main() -> None:
     thread = env.model.joint("bottle_thread").qposadr[0]
     unlocked = 0
     for seed in range(*a.seeds):
+        grasp = ""  # learned: the tcp's height above the cap's grasp point after the approach
         if runner is None:
             yaws: list[tuple[float, float]] = []
             watch = TwistWatch(env, a.creep)
@@ -117,8 +121,10 @@ def main() -> None:
         else:
             env.reset(seed)
             obs = env.home()
-            for label in ("move gripper above the bottle cap", "close gripper"):
-                _, obs = runner(env, label, obs, None)
+            _, obs = runner(env, "move gripper above the bottle cap", obs, None)
+            above = 1000 * (env.tcp_pose()[0][2] - env.site_pos("bottle_cap_grip")[2])
+            grasp = f"grasp {above:+5.1f} mm | "
+            _, obs = runner(env, "close gripper", obs, None)
             h0, b0 = _yaw(env.tcp_pose()[1]), _yaw(env.body_pose("bottle")[1])
             watch = TwistWatch(env, always=True)
             runner(env, TWIST, obs, None)
@@ -131,7 +137,7 @@ def main() -> None:
             return math.degrees(rotations.wrap_angle(x1 - x0))
 
         print(
-            f"seed {seed}: {'unlocked' if done else 'locked  '} "
+            f"seed {seed}: {'unlocked' if done else 'locked  '} {grasp}"
             f"thread {math.degrees(float(env.data.qpos[thread])):6.1f} "
             f"hand {turn(h0, h1):7.1f} bottle {turn(b0, b1):6.1f} deg | "
             f"table force min {min(watch.table_n, default=float('nan')):5.2f} N | "

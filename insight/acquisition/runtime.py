@@ -6,8 +6,9 @@ its own env and loads the checkpoint once (cached here), as a Dask worker would.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import json
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -33,6 +34,7 @@ class PolicyRunner:
     progress_threshold: float = 0.95
     on_rollout: Callable | None = None  # gets each Rollout with its observations (e.g. a recorder)
     keeps_checked: bool = False
+    axes: Mapping[str, tuple[int, ...]] = field(default_factory=dict)  # label -> its locked axes
 
     def __call__(
         self,
@@ -60,6 +62,7 @@ class PolicyRunner:
             max_steps=self.max_steps,
             progress_threshold=self.progress_threshold,
             keep_observations=self.on_rollout is not None or keep,
+            axes=self.axes.get(label),
         )
         if self.on_rollout is not None:
             self.on_rollout(rollout)
@@ -143,6 +146,26 @@ def _policy(checkpoint_dir: str):
     return load_policy(Path(checkpoint_dir))
 
 
+@lru_cache(maxsize=4)
+def locked_axes(checkpoint_dir: str, store_root: str) -> dict[str, tuple[int, ...]]:
+    """The labels a checkpoint's training data moves on fewer than all six motion axes (its
+    acquired gaps), with those axes: read from the datasets it was trained on."""
+    from insight.policy.data import moved_axes  # heavy: LeRobot
+    from insight.policy.training import META_FILE
+    from insight.storage import open_store
+
+    meta = Path(checkpoint_dir) / META_FILE
+    trained_on = json.loads(meta.read_text()).get("dataset", []) if meta.is_file() else []
+    st = open_store(store_root)
+    # store versions, or (trained on a dataset directory) its path
+    roots = [Path(trained_on)] if isinstance(trained_on, str) else [st.path(r) for r in trained_on]
+    moved: dict[str, tuple[int, ...]] = {}
+    for root in roots:
+        for label, dims in moved_axes(root).items():
+            moved[label] = tuple(sorted(set(moved.get(label, ())) | set(dims)))
+    return {label: dims for label, dims in moved.items() if 0 < len(dims) < 6}
+
+
 def runtime(
     skill: SkillConfig,
     task: str,
@@ -165,5 +188,6 @@ def runtime(
         _policy(checkpoint_dir),
         max_steps=skill.max_primitive_steps,
         keeps_checked=keeps_checked,
+        axes=locked_axes(checkpoint_dir, store_root) if skill.axis_locked else {},
     )
     return env, vlm, known

@@ -66,6 +66,10 @@ class SkillConfig(BaseModel):
     # a plan whose known primitives follow each other as no segmented demo shows is asked again
     # (insight/acquisition/plan_grammar.py; beyond the paper)
     checks_plans: bool = True
+    # the policy runs a primitive whose training actions all move on one axis (an acquired gap,
+    # executed by the single-axis controller) on that axis only: its other motion dims are
+    # zeroed (beyond the paper; insight/acquisition/runtime.py)
+    axis_locked: bool = True
     robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True
     step_m: float = 0.01

@@ -31,6 +31,7 @@ TRIAL_FIELDS = {
     "failure_aware",
     "checked_gaps",
     "checks_plans",
+    "axis_locked",
 }
 
 #: the skill config rides along for the runtime; its relevant fields key the cache via `version`

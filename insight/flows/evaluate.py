@@ -83,6 +83,7 @@ def evaluate_flow(
     store: str | None = None,
     vlm: str | None = None,
     eval_seed_offset: int | None = None,
+    retention_episodes: int | None = None,
 ) -> list[EvalReport]:
     """Evaluate a checkpoint on the skill's task and on its base tasks (retention).
 
@@ -93,6 +94,7 @@ def evaluate_flow(
         store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
         vlm: VLM preset (configs/vlm; default: the preset's).
         eval_seed_offset: First held-out seed (default: the preset's).
+        retention_episodes: Episodes per base task (default: `episodes`, else the preset's).
     """
     st = open_store(store, flow_run_id=current_flow_run_id())
     cfg = load_skill(skill, vlm=vlm, eval_seed_offset=eval_seed_offset)
@@ -100,7 +102,8 @@ def evaluate_flow(
     run = evaluate_task.with_options(**task_options(st.root, cache_policy=NOT_KEYS + TASK_SOURCE))
     version = eval_version(cfg)
     tasks = [(cfg.task, episodes or cfg.eval_episodes)]
-    tasks += [(t, episodes or cfg.retention_episodes) for t in cfg.base_tasks]
+    retained = retention_episodes or episodes or cfg.retention_episodes
+    tasks += [(t, retained) for t in cfg.base_tasks]
     reports = [
         run(
             cfg=cfg,

@@ -40,6 +40,30 @@ def vocabulary(meta: LeRobotDatasetMetadata) -> list[str]:
     return sorted(str(t) for t in meta.tasks.index)
 
 
+def moved_axes(root: Path) -> dict[str, tuple[int, ...]]:
+    """Per label, the motion dims (0-5: dx dy dz drx dry drz) that any of its frames' actions
+    moves. A demonstrated primitive moves all six (a person's hand is never still on any axis); an
+    acquired gap, executed by the single-axis controller, moves one."""
+    import pyarrow.parquet as pq
+
+    from insight.segmentation.episodes import arrow_column
+
+    meta = open_meta(root)
+    names = {
+        int(i): str(t) for t, i in zip(meta.tasks.index, meta.tasks["task_index"], strict=True)
+    }
+    moved: dict[str, np.ndarray] = {}
+    for f in sorted((Path(root) / "data").rglob("*.parquet")):
+        table = pq.read_table(f, columns=[ACTION, "task_index"])
+        action = arrow_column(table, ACTION)[:, :6] != 0
+        task = arrow_column(table, "task_index")
+        for i in np.unique(task):
+            rows = action[task == i].any(axis=0)
+            label = names[int(i)]
+            moved[label] = moved[label] | rows if label in moved else rows
+    return {label: tuple(int(d) for d in np.flatnonzero(m)) for label, m in sorted(moved.items())}
+
+
 def policy_features(
     meta: LeRobotDatasetMetadata, image_size: int | None
 ) -> tuple[dict[str, PolicyFeature], dict[str, PolicyFeature]]:

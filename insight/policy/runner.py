@@ -4,7 +4,7 @@ limit."""
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -139,6 +139,7 @@ def run_primitive(
     confirm_progress: Callable[[Observation], bool] | None = None,
     max_steps: int = 200,
     keep_observations: bool = False,
+    axes: Sequence[int] | None = None,
 ) -> Rollout:
     """Execute `label` on `env` from its current state until one of the end conditions fires.
 
@@ -150,8 +151,14 @@ def run_primitive(
     `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`. With
     `confirm_progress`, learned progress at the threshold ends the primitive only if
     `confirm_progress(obs)` agrees; otherwise that step runs and the primitive goes on (an OOD
-    approach whose progress head reads "done" short of the object).
+    approach whose progress head reads "done" short of the object). `axes` (motion dims 0-5)
+    zeroes the action's other motion dims: an acquired gap runs on the axis it was learned on.
     """
+    mask = None
+    if axes is not None:
+        mask = np.zeros(7, np.float32)
+        mask[list(axes)] = 1.0
+        mask[6] = 1.0  # the gripper command always passes
     policy.reset()
     obs = env.observe()
     states, actions, progress, kept = [obs.state.copy()], [], [], [obs] if keep_observations else []
@@ -160,6 +167,8 @@ def run_primitive(
     try:
         for _ in range(max_steps):
             action, prog = policy.act(obs, label)
+            if mask is not None:
+                action = action * mask
             last_prog = prog
             if prog >= progress_threshold and (confirm_progress is None or confirm_progress(obs)):
                 ended = "progress"  # this step is past the primitive's end: do not run it

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import torch
 
-from insight.policy.data import PROGRESS_INDEX, ProgressChunks
+from insight.policy.data import PROGRESS_INDEX, ProgressChunks, moved_axes
 from tests.policy.conftest import SEG_LEN, STEP
 
 
@@ -31,3 +31,8 @@ def test_chunks_stop_at_the_segment_end_with_progress_one_after_it(tiny_dataset)
         <= float(first["observation.images.scene"].max())
         <= 1.0
     )
+
+
+def test_moved_axes_names_the_motion_dims_each_label_moves(tiny_dataset):
+    # every action of the tiny dataset is a pure dx step (the single-axis controller's kind)
+    assert moved_axes(tiny_dataset) == {"move left": (0,), "move right": (0,)}

@@ -60,3 +60,22 @@ def test_a_confirming_check_lets_a_premature_progress_end_run_on():
         assert asked[-1] > asked[0] + 0.03  # it ran on, moving, while the check disagreed
     finally:
         env.close()
+
+
+def test_a_primitive_locked_to_its_axes_moves_on_those_only():
+    """An acquired gap runs on the axis its single-axis episodes moved (`axes`): whatever small
+    translation the policy adds to a learned twist (a hand creeping up lifted the bottle by its
+    cap) is not commanded; the gripper command always passes."""
+    env = make_env("flip", width=32, height=32)
+    try:
+        env.reset(0)
+        policy = _Constant([0.004, -0.003, 0.005, 0.02, 0.01, 0.05, 1.0])
+        free = run_primitive(policy, env, "twist", max_steps=5)
+        assert (free.actions[:, :6] != 0).all()
+        env.reset(0)
+        locked = run_primitive(policy, env, "twist", max_steps=5, axes=(5,))
+        assert np.allclose(locked.actions[:, :5], 0) and np.allclose(locked.actions[:, 5], 0.05)
+        assert np.allclose(locked.actions[:, 6], 1.0)
+        assert np.allclose(locked.states[-1][:3], locked.states[0][:3], atol=2e-3)  # no drift
+    finally:
+        env.close()
