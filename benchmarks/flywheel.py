@@ -4,6 +4,7 @@
                                   [--target 120] [--retrain-steps 3000] [--eval 25] [--retention 10]
                                   [--base NAME@vN --checkpoint NAME@vN]
                                   [--vlm sim|sim_exact|sim_doubled] [--no-oracle] [--failure-aware]
+                                  [--no-axis-locked]
                                   [--eval-seeds FIRST] [--curve 25,50,100,150,250]
 
 Prints, next to the paper's figures: the VLM preset, trials, acquired primitives, acquisition
@@ -75,6 +76,12 @@ def main() -> None:
         default=None,
         help="train on accepted trials' checked known runs too (default: the skill preset's)",
     )
+    ap.add_argument(
+        "--axis-locked",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="run acquired gaps on their axis only (default: the skill preset's, on)",
+    )
     ap.add_argument("--eval-seeds", type=int, default=None, help="first held-out evaluation seed")
     ap.add_argument(
         "--curve",
@@ -94,11 +101,12 @@ def main() -> None:
         failure_aware=a.failure_aware,
         eval_seed_offset=a.eval_seeds,
         keeps_checked=a.keeps_checked,
+        axis_locked=a.axis_locked,
     )
     if not a.base and any(v is not None for v in variant.values()):
         ap.error(
-            "--vlm, --no-oracle, --failure-aware, --keeps-checked and --eval-seeds need --base "
-            "and --checkpoint"
+            "--vlm, --no-oracle, --failure-aware, --keeps-checked, --axis-locked and --eval-seeds "
+            "need --base and --checkpoint"
         )
     size = demo_flows.DemoSize(
         demos=a.demos,
@@ -151,8 +159,10 @@ def main() -> None:
     )
     print(
         f"\n{a.skill} [vlm {summary.vlm}{'' if summary.oracle_used else ', no oracle'}"
-        f"{', failure-aware' if summary.failure_aware else ''}]: trials {summary.trials}, accepted "
-        f"{summary.accepted} (yield {100 * summary.yield_rate:.0f}%), {pr}, acquired episodes "
+        f"{', failure-aware' if summary.failure_aware else ''}"
+        f"{'' if summary.axis_locked else ', gaps not axis-locked'}]: "
+        f"trials {summary.trials}, accepted {summary.accepted} "
+        f"(yield {100 * summary.yield_rate:.0f}%), {pr}, acquired episodes "
         f"{summary.acquired_episodes} (+{summary.kept_known_episodes} kept known"
         f"{f', {summary.unchecked_gap_episodes} gaps left out' if summary.checks_gaps else ''}), "
         f"end-to-end {e.successes}/{e.episodes} "

@@ -8,11 +8,11 @@ Learned (default): from `reset(seed)` and home, the policy runs "move gripper ab
 "close gripper" and "twist open the cap" (learned termination, no VLM); scripted: the task's oracle
 rollout, its twist's commands raised `--creep` m a step (a hand that creeps up while it twists).
 Prints whether the cap unlocked, (learned) how far above the cap's grasp point the approach
-ended, the thread's, hand's and bottle's turn (deg), the table's smallest
-normal force on the bottle during the twist and the steps a finger touched the bottle itself.
-`--task twist_then_pour` runs the same three primitives on that task's scenes (its bottles stand in
-a smaller corner of the table). A task variant (another bottle mass, say) is a task YAML on
-INSIGHT_CONFIG_PATH.
+ended, the thread's, hand's and bottle's turn (deg), the table's smallest normal force on the
+bottle during the twist and the steps a finger touched the bottle itself. `--axis-locked` runs
+the twist on its axis as a skill does (`axis_locked`); `--task twist_then_pour` runs the same
+three primitives on that task's scenes (its bottles stand in a smaller corner of the table). A
+task variant (another bottle mass, say) is a task YAML on INSIGHT_CONFIG_PATH.
 """
 
 from __future__ import annotations
@@ -86,6 +86,9 @@ def main() -> None:
     ap.add_argument("--scripted", action="store_true")
     ap.add_argument("--creep", type=float, default=0.0, help="m of rise per twist step (scripted)")
     ap.add_argument(
+        "--axis-locked", action="store_true", help="acquired gaps on their axis, as skills run them"
+    )
+    ap.add_argument(
         "--seeds", type=int, nargs=2, default=(900000, 900012), metavar=("FIRST", "END")
     )
     a = ap.parse_args()
@@ -95,14 +98,16 @@ def main() -> None:
     if a.scripted:
         env, runner = make_env(a.task, cameras=()), None
     else:
-        from insight.acquisition.runtime import PolicyRunner
+        from insight.acquisition.runtime import PolicyRunner, locked_axes
         from insight.policy.runner import load_policy
         from insight.policy.training import resolve_checkpoint
         from insight.storage import open_store
 
-        policy = load_policy(resolve_checkpoint(open_store(a.store), a.checkpoint).parent)
+        ck = resolve_checkpoint(open_store(a.store), a.checkpoint).parent
+        policy = load_policy(ck)
         size = policy.image_size or 64
-        env, runner = make_env(a.task, width=size, height=size), PolicyRunner(policy)
+        axes = locked_axes(str(ck), a.store) if a.axis_locked else {}
+        env, runner = make_env(a.task, width=size, height=size), PolicyRunner(policy, axes=axes)
     thread = env.model.joint("bottle_thread").qposadr[0]
     unlocked = 0
     for seed in range(*a.seeds):

@@ -85,6 +85,7 @@ class FlywheelSummary(BaseModel):
     vlm: str = "sim"  # the configs/vlm preset every VLM answer of the run came from
     oracle_used: bool = True  # False: the no-oracle ablation accepted every trial without error
     failure_aware: bool = False
+    axis_locked: bool = True  # acquired gaps ran on their axis (trials' known runs, evaluation)
     trials: int
     accepted: int
     acquired_episodes: int
@@ -228,7 +229,8 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         f"| wall time | {s.wall_s:.0f} s |",
         f"| VLM preset | {s.vlm}"
         f"{'' if s.oracle_used else ' (no oracle: every trial without error accepted)'}"
-        f"{', failure-aware proposals' if s.failure_aware else ''} |",
+        f"{', failure-aware proposals' if s.failure_aware else ''}"
+        f"{'' if s.axis_locked else ', acquired gaps not locked to their axis'} |",
     ]
     if s.oracle:
         o = s.oracle

@@ -110,6 +110,11 @@ def flywheel(
         "--keeps-checked/--no-keeps-checked",
         help="Train on accepted trials' VLM-checked known runs too (default: the skill's).",
     ),
+    axis_locked: bool = typer.Option(
+        None,
+        "--axis-locked/--no-axis-locked",
+        help="Run acquired gaps on their axis only (default: the skill's, on).",
+    ),
     store: StoreOpt = None,
 ) -> None:
     """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
@@ -146,6 +151,7 @@ def flywheel(
             failure_aware=failure_aware,
             eval_seed_offset=eval_seeds,
             keeps_checked=keeps_checked,
+            axis_locked=axis_locked,
         )
     show_summary(summary, st.root)
 

@@ -210,6 +210,7 @@ def acquire(
     oracle: bool | None = None,
     failure_aware: bool | None = None,
     keeps_checked: bool | None = None,
+    axis_locked: bool | None = None,
 ) -> AcquireManifest:
     """Run trials of `skill` until `target_successes` accepted or `max_trials`, then publish.
 
@@ -232,6 +233,7 @@ def acquire(
         failure_aware: Rejected attempts at a gap feed its next proposal.
         keeps_checked: Keep accepted trials' checked known runs as episodes (default: the
             preset's `completion_check.keeps_checked`).
+        axis_locked: Run acquired gaps on their axis (default: the preset's, on).
     """
     log = get_run_logger()
     st = open_store(store, flow_run_id=current_flow_run_id())
@@ -243,6 +245,7 @@ def acquire(
         oracle=oracle,
         failure_aware=failure_aware,
         keeps_checked=keeps_checked,
+        axis_locked=axis_locked,
     )
     ck, base_ref = require_base(st, cfg, checkpoint, base)
     ck_ref, ck_dir, vocab = policy_checkpoint(st, ck)

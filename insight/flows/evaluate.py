@@ -84,6 +84,7 @@ def evaluate_flow(
     vlm: str | None = None,
     eval_seed_offset: int | None = None,
     retention_episodes: int | None = None,
+    axis_locked: bool | None = None,
 ) -> list[EvalReport]:
     """Evaluate a checkpoint on the skill's task and on its base tasks (retention).
 
@@ -95,9 +96,10 @@ def evaluate_flow(
         vlm: VLM preset (configs/vlm; default: the preset's).
         eval_seed_offset: First held-out seed (default: the preset's).
         retention_episodes: Episodes per base task (default: `episodes`, else the preset's).
+        axis_locked: Run acquired gaps on their axis (default: the preset's, on).
     """
     st = open_store(store, flow_run_id=current_flow_run_id())
-    cfg = load_skill(skill, vlm=vlm, eval_seed_offset=eval_seed_offset)
+    cfg = load_skill(skill, vlm=vlm, eval_seed_offset=eval_seed_offset, axis_locked=axis_locked)
     ck = str(st.resolve(checkpoint))
     run = evaluate_task.with_options(**task_options(st.root, cache_policy=NOT_KEYS + TASK_SOURCE))
     version = eval_version(cfg)

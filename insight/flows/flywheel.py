@@ -107,6 +107,7 @@ def flywheel(
     failure_aware: bool | None = None,
     eval_seed_offset: int | None = None,
     keeps_checked: bool | None = None,
+    axis_locked: bool | None = None,
 ) -> FlywheelSummary:
     """Acquire the skill's gaps, merge, retrain and evaluate; publish a report.
 
@@ -128,6 +129,7 @@ def flywheel(
         eval_seed_offset: First held-out evaluation seed (default: the preset's).
         keeps_checked: Train on the checked known runs of accepted trials too (default: the
             preset's `completion_check.keeps_checked`).
+        axis_locked: Run acquired gaps on their axis (default: the preset's, on).
     """
     t0 = time.perf_counter() - earlier_attempts_s()  # wall time over every attempt of this run
     st = open_store(store, flow_run_id=current_flow_run_id())
@@ -143,6 +145,7 @@ def flywheel(
         failure_aware=failure_aware,
         eval_seed_offset=eval_seed_offset,
         keeps_checked=keeps_checked,
+        axis_locked=axis_locked,
     )
     ck, _ = require_base(st, cfg, checkpoint, base)
     if crashed := crash_orphaned_task_runs():  # left Running by an earlier, killed attempt
@@ -188,6 +191,7 @@ def flywheel(
             oracle=cfg.oracle,
             failure_aware=cfg.failure_aware,
             keeps_checked=cfg.completion_check.keeps_checked,
+            axis_locked=cfg.axis_locked,
         )
         buffer = TrialBuffer(Path(manifest.buffer))
         accepted = buffer.results("accepted")
@@ -244,6 +248,7 @@ def flywheel(
         vlm=cfg.vlm,
         oracle_used=cfg.oracle,
         failure_aware=cfg.failure_aware,
+        axis_locked=cfg.axis_locked,
         trials=n_trials,
         accepted=manifest.accepted if manifest else 0,
         acquired_episodes=acquired_eps,
