@@ -7,6 +7,7 @@ its own env and loads the checkpoint once (cached here), as a Dask worker would.
 from __future__ import annotations
 
 import json
+import logging
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -21,6 +22,8 @@ from insight.vlm import CompletionVoter, load_vlm_preset, make_vlm
 
 if TYPE_CHECKING:
     from insight.policy.runner import LoadedPolicy
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -149,16 +152,28 @@ def _policy(checkpoint_dir: str):
 @lru_cache(maxsize=4)
 def locked_axes(checkpoint_dir: str, store_root: str) -> dict[str, tuple[int, ...]]:
     """The labels a checkpoint's training data moves on fewer than all six motion axes (its
-    acquired gaps), with those axes: read from the datasets it was trained on."""
+    acquired gaps), with those axes: read from the datasets it was trained on. None is locked if
+    one of them is not here (a checkpoint imported without its data)."""
     from insight.policy.data import moved_axes  # heavy: LeRobot
     from insight.policy.training import META_FILE
-    from insight.storage import open_store
+    from insight.storage import StoreError, open_store
 
     meta = Path(checkpoint_dir) / META_FILE
     trained_on = json.loads(meta.read_text()).get("dataset", []) if meta.is_file() else []
     st = open_store(store_root)
-    # store versions, or (trained on a dataset directory) its path
-    roots = [Path(trained_on)] if isinstance(trained_on, str) else [st.path(r) for r in trained_on]
+    try:  # store versions, or (trained on a dataset directory) its path
+        roots = (
+            [Path(trained_on)] if isinstance(trained_on, str) else [st.path(r) for r in trained_on]
+        )
+    except StoreError:
+        roots = []
+    if not roots or not all((root / "meta").is_dir() for root in roots):
+        log.warning(
+            "%s: its training data is not in %s: no primitive locked to its axis",
+            checkpoint_dir,
+            store_root,
+        )
+        return {}
     moved: dict[str, tuple[int, ...]] = {}
     for root in roots:
         for label, dims in moved_axes(root).items():
