@@ -39,9 +39,7 @@ plan:
     done: {gripper_open: {}}
     script: {gripper: {close: false}}
 robots:
-  # the Panda's finger pads are short capsules at its fingertips: a top grasp above the cap's
-  # centre (objects.CAP_GRIP_Z) dropped the 0.5 kg bottle in 19 of 20 scripted pick-and-places
-  # at 8 mm, 2 of 10 at 4 mm; at the centre 10/10
+  # the Panda grips the cap at its centre (see bottle_pick_place_top.yaml)
   panda:
     objects:
       bottle: {params: {cap_grip_z: 0.0}}

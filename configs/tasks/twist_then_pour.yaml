@@ -95,9 +95,7 @@ robots:
   # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x)
   # and the tilts are a roll about the approach axis (drz, now world y), which swings the mouth
   # towards +x, over the bowl, as dry does for the gripper's grasp
-  # the Panda's finger pads are short capsules at its fingertips: a top grasp above the cap's
-  # centre (objects.CAP_GRIP_Z) dropped the 0.5 kg bottle in 19 of 20 scripted pick-and-places
-  # at 8 mm, 2 of 10 at 4 mm; at the centre 10/10
+  # the Panda grips the cap at its centre (see bottle_pick_place_top.yaml)
   panda:
     <<: &arm
       plan:

@@ -46,12 +46,9 @@ def moved_axes(root: Path) -> dict[str, tuple[int, ...]]:
     acquired gap, executed by the single-axis controller, moves one."""
     import pyarrow.parquet as pq
 
-    from insight.segmentation.episodes import arrow_column
+    from insight.segmentation.episodes import arrow_column, task_labels
 
-    meta = open_meta(root)
-    names = {
-        int(i): str(t) for t, i in zip(meta.tasks.index, meta.tasks["task_index"], strict=True)
-    }
+    names = task_labels(open_meta(root))
     moved: dict[str, np.ndarray] = {}
     for f in sorted((Path(root) / "data").rglob("*.parquet")):
         table = pq.read_table(f, columns=[ACTION, "task_index"])
@@ -137,7 +134,12 @@ class ProgressChunks(torch.utils.data.Dataset):
     """
 
     def __init__(self, root: Path, chunk_size: int, image_size: int | None) -> None:
-        from insight.segmentation.episodes import arrow_column, decode_episode, episodes_from_table
+        from insight.segmentation.episodes import (
+            arrow_column,
+            decode_episode,
+            episodes_from_table,
+            task_labels,
+        )
 
         self.meta = open_meta(root)
         ds = LeRobotDataset(repo_id=self.meta.repo_id, root=root)
@@ -154,10 +156,7 @@ class ProgressChunks(torch.utils.data.Dataset):
             dim=-1,
         )
         task_index = arrow_column(cols, "task_index")
-        tasks = {
-            int(i): str(t)
-            for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"], strict=True)
-        }
+        tasks = task_labels(ds.meta)
         self._task = [tasks[int(i)] for i in task_index]
         self._seg_end = torch.as_tensor(
             segment_ends(arrow_column(cols, "episode_index"), task_index, progress)

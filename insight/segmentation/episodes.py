@@ -51,13 +51,15 @@ def read_episodes(ds, indices: list[int] | None = None) -> list[SourceEpisode]:
     return episodes_from_table(ds, table)
 
 
+def task_labels(meta) -> dict[int, str]:
+    """A LeRobot dataset's task index -> task string (the primitive label)."""
+    return {int(i): str(t) for t, i in zip(meta.tasks.index, meta.tasks["task_index"], strict=True)}
+
+
 def episodes_from_table(ds, table) -> list[SourceEpisode]:
     """Split an Arrow table of `ds`'s frames (with state, action, timestamp, episode and task
     indices) into episodes; for a caller that already read the table for its own columns."""
-    tasks = {
-        int(i): str(t)
-        for t, i in zip(ds.meta.tasks.index, ds.meta.tasks["task_index"], strict=True)
-    }
+    tasks = task_labels(ds.meta)
     ep_col = arrow_column(table, "episode_index")
     state = arrow_column(table, "observation.state").astype(np.float32)
     action = arrow_column(table, "action").astype(np.float32)

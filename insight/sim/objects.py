@@ -175,9 +175,9 @@ def _beans(
 
 # Where a top grasp holds the cap: 8 mm above its centre (it is 25 mm tall). A scripted twist
 # from a grasp with the tool centre point at the cap's centre + dz (8 seeds each) unscrewed 0/8
-# at dz = -3 mm and 8/8 from -1.5 to +20 mm (the fingers reach 5 mm past the tcp; lower, they
-# press on the rim and the bottle turns with the cap); the learned approach ends -9..+5 mm from
-# its target, so a grasp aimed at the centre failed on 7 of 25 twist-then-pour seeds.
+# at dz = -3 mm and 8/8 from -1.5 to +20 mm (the fingers reach 5 mm past the tcp; lower, the
+# bottle turns with the cap); the learned approach ended 4-9 mm below the centre on the 7 of 25
+# twist-then-pour seeds whose twist failed, a finger touching the bottle.
 CAP_GRIP_Z = 0.008
 
 
