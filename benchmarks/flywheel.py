@@ -6,6 +6,7 @@
                                   [--vlm sim|sim_exact|sim_doubled] [--no-oracle] [--failure-aware]
                                   [--no-axis-locked]
                                   [--eval-seeds FIRST] [--curve 25,50,100,150,250]
+                                  [--train-seeds 0,1,2]
 
 Prints, next to the paper's figures: the VLM preset, trials, acquired primitives, acquisition
 yield, the oracle's precision and recall against sim truth, end-to-end success over held-out seeds
@@ -18,7 +19,11 @@ skips recording, ingest, segmentation and base training and runs the `flywheel` 
 come back from the cache, so each count's data is the first N accepted of one sequence of trials),
 retrains from the base at each and evaluates: the report's success_curve.png then plots success
 against total trials with the acquired count at each point, the base policy at 0 and the paper's
-figures.
+figures. `--train-seeds S1,S2,...` retrains once per training seed from the same trials (they come
+back from the cache) and evaluates each, then prints every seed's figures with their mean and
+range: how much of one run's end-to-end figure is the training draw. A skill that acquires
+nothing (twist_then_pour) trains nothing; give it one checkpoint per seed instead
+(`--checkpoint pour-policy@v1,pour-policy@v2,...`, e.g. the pour runs of `--train-seeds`).
 """
 
 from __future__ import annotations
@@ -27,7 +32,8 @@ import argparse
 import os
 import time
 
-from insight.acquisition.report import pct
+from insight.acquisition.report import pct, spread
+from insight.acquisition.skill import load_skill
 from insight.cli.demo import PAPER, show_summary
 from insight.flows import demo as demo_flows
 from insight.flows.flywheel import flywheel
@@ -41,6 +47,18 @@ def _counts(text: str) -> list[int]:
             f"expected increasing positive counts like 25,50,100, got {text!r}"
         )
     return counts
+
+
+def _seeds(text: str) -> list[int]:
+    try:
+        seeds = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        seeds = []
+    if not seeds or len(set(seeds)) != len(seeds) or any(x < 0 for x in seeds):
+        raise argparse.ArgumentTypeError(
+            f"expected distinct non-negative training seeds like 0,1,2, got {text!r}"
+        )
+    return seeds
 
 
 def main() -> None:
@@ -90,11 +108,32 @@ def main() -> None:
         metavar="N1,N2,...",
         help="accepted counts to retrain and evaluate at (a success curve; needs --base)",
     )
+    ap.add_argument(
+        "--train-seeds",
+        type=_seeds,
+        default=None,
+        metavar="S1,S2,...",
+        help="retrain and evaluate once per training seed from the same trials (needs --base)",
+    )
     a = ap.parse_args()
-    if a.curve and not a.base:
-        ap.error("--curve needs --base and --checkpoint")
+    if (a.curve or a.train_seeds) and not a.base:
+        ap.error("--curve and --train-seeds need --base and --checkpoint")
+    if a.curve and a.train_seeds:
+        ap.error("--curve and --train-seeds are separate runs")
     if bool(a.base) != bool(a.checkpoint):
         ap.error("--base and --checkpoint go together")
+    checkpoints = a.checkpoint.split(",") if a.checkpoint else []
+    acquires = load_skill(a.skill).acquire
+    if len(checkpoints) > 1 and (acquires or a.curve or a.train_seeds):
+        ap.error(
+            "several --checkpoint values are for a skill that acquires and trains nothing "
+            "(each is evaluated); use --train-seeds to retrain one at several seeds"
+        )
+    if a.train_seeds and not acquires:
+        ap.error(
+            f"{a.skill} acquires and trains nothing: give one --checkpoint per training seed "
+            "(A,B,C) instead of --train-seeds"
+        )
     variant = dict(
         vlm=a.vlm,
         oracle=False if a.no_oracle else None,
@@ -119,7 +158,28 @@ def main() -> None:
     )
     st = open_store(a.store)
     t0 = time.perf_counter()
-    if a.base:
+    runs = []  # (what differs, summary) with --train-seeds or several checkpoints
+    if a.base and (a.train_seeds or len(checkpoints) > 1):
+        draws = [("training seed", s) for s in a.train_seeds or []] or [
+            ("checkpoint", c) for c in checkpoints
+        ]
+        for kind, value in draws:
+            summary = flywheel(
+                a.skill,
+                checkpoint=checkpoints[0] if kind == "training seed" else value,
+                base=a.base,
+                max_trials=a.max_trials,
+                target_successes=a.target,
+                retrain_steps=a.retrain_steps,
+                eval_episodes=a.eval,
+                retention_episodes=a.retention,
+                store=str(st.root),
+                train_seed=value if kind == "training seed" else None,
+                **variant,
+            )
+            runs.append((f"{kind} {value}", summary))
+            print("\n".join(["runs so far:", *spread(runs)]), flush=True)
+    elif a.base:
         for target in a.curve or [a.target]:
             summary = flywheel(
                 a.skill,
@@ -173,6 +233,9 @@ def main() -> None:
         + ", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in summary.retention)
         + f", wall {wall / 60:.1f} min"
     )
+    if runs:
+        print(f"\n{a.skill}: {len(runs)} runs (the last one's report above)")
+        print("\n".join(spread(runs)))
     print(f"paper: {PAPER.get(a.skill, '-')}")
 
 

@@ -86,6 +86,7 @@ class FlywheelSummary(BaseModel):
     oracle_used: bool = True  # False: the no-oracle ablation accepted every trial without error
     failure_aware: bool = False
     axis_locked: bool = True  # acquired gaps ran on their axis (trials' known runs, evaluation)
+    train_seed: int | None = None  # the evaluated checkpoint's training seed (None: not recorded)
     trials: int
     accepted: int
     acquired_episodes: int
@@ -110,6 +111,34 @@ class FlywheelSummary(BaseModel):
 def pct(x: float | None) -> str:
     """A rate as a whole percentage, "-" when undefined."""
     return "-" if x is None else f"{100 * x:.0f}%"
+
+
+def spread(runs: list[tuple[str, FlywheelSummary]]) -> list[str]:
+    """Lines comparing runs that differ in one draw (the training seed, the checkpoint): each
+    run's end-to-end and retention, then their mean and range. One run's 25 episodes cannot tell
+    a 4-point difference from noise; how far apart the runs land is the part the draw explains."""
+    evaluated = [(name, s, s.evaluation) for name, s in runs if s.evaluation is not None]
+    if not evaluated:
+        return []
+    lines = [
+        f"  {name}: end-to-end {e.successes}/{e.episodes} ({pct(e.success_rate)}), retention "
+        + (", ".join(f"{r.task} {r.successes}/{r.episodes}" for r in s.retention) or "-")
+        for name, s, e in evaluated
+    ]
+    rates = [e.success_rate for _, _, e in evaluated]
+    lines.append(
+        f"  over {len(rates)} runs: end-to-end mean {pct(sum(rates) / len(rates))}, "
+        f"range {pct(min(rates))}-{pct(max(rates))}"
+    )
+    tasks = dict.fromkeys(r.task for _, s, _ in evaluated for r in s.retention)
+    for task in tasks:
+        got = [r for _, s, _ in evaluated for r in s.retention if r.task == task]
+        lines.append(
+            f"  retention {task}: {sum(r.successes for r in got)}/{sum(r.episodes for r in got)} "
+            f"pooled, range {pct(min(r.success_rate for r in got))}-"
+            f"{pct(max(r.success_rate for r in got))}"
+        )
+    return lines
 
 
 #: (total task attempts, end-to-end success) the paper reports for a skill, drawn beside the curve
@@ -227,6 +256,7 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         ),
         f"| VLM calls (cache hits) | {s.vlm_calls} ({s.vlm_cache_hits}) |",
         f"| wall time | {s.wall_s:.0f} s |",
+        *([f"| policy training seed | {s.train_seed} |"] if s.train_seed is not None else []),
         f"| VLM preset | {s.vlm}"
         f"{'' if s.oracle_used else ' (no oracle: every trial without error accepted)'}"
         f"{', failure-aware proposals' if s.failure_aware else ''}"

@@ -108,6 +108,7 @@ def flywheel(
     eval_seed_offset: int | None = None,
     keeps_checked: bool | None = None,
     axis_locked: bool | None = None,
+    train_seed: int | None = None,
 ) -> FlywheelSummary:
     """Acquire the skill's gaps, merge, retrain and evaluate; publish a report.
 
@@ -130,6 +131,8 @@ def flywheel(
         keeps_checked: Train on the checked known runs of accepted trials too (default: the
             preset's `completion_check.keeps_checked`).
         axis_locked: Run acquired gaps on their axis (default: the preset's, on).
+        train_seed: Seed of the retrain (default: the train preset's). Trials do not depend
+            on it: a run at another seed reuses them and trains and evaluates anew.
     """
     t0 = time.perf_counter() - earlier_attempts_s()  # wall time over every attempt of this run
     st = open_store(store, flow_run_id=current_flow_run_id())
@@ -146,6 +149,7 @@ def flywheel(
         eval_seed_offset=eval_seed_offset,
         keeps_checked=keeps_checked,
         axis_locked=axis_locked,
+        train_seed=train_seed,
     )
     ck, _ = require_base(st, cfg, checkpoint, base)
     if crashed := crash_orphaned_task_runs():  # left Running by an earlier, killed attempt
@@ -224,6 +228,7 @@ def flywheel(
                 out=f"{cfg.name}-policy",
                 store_root=str(st.root),
                 version=cache_version(),
+                seed=cfg.train_seed,
             ).checkpoint
     common["checkpoint"] = ck  # the retrained policy from here on
     evaluation = ev(task_name=cfg.task, episodes=cfg.eval_episodes, **common)
@@ -249,6 +254,7 @@ def flywheel(
         oracle_used=cfg.oracle,
         failure_aware=cfg.failure_aware,
         axis_locked=cfg.axis_locked,
+        train_seed=st.lineage(ck).extra.get("seed"),
         trials=n_trials,
         accepted=manifest.accepted if manifest else 0,
         acquired_episodes=acquired_eps,

@@ -39,8 +39,9 @@ def train_task(
     out: str | None,
     store_root: str,
     version: str,
+    seed: int | None = None,
 ) -> TrainManifest:
-    """Train and publish (`version` only keys the cache)."""
+    """Train and publish (`version` only keys the cache; `seed`: None is the preset's)."""
     from insight.policy.training import train
 
     st = open_store(store_root, flow_run_id=current_flow_run_id())
@@ -53,6 +54,7 @@ def train_task(
         out=out,
         store=st,
         on_step=_log_progress,
+        seed=seed,
     )
     rec = st.lineage(f"{path.parent.name}@{path.name}")
     publish_lineage_artifact(rec)

@@ -107,10 +107,13 @@ def prepare(
     init_from: str | Path | None = None,
     out: str | None = None,
     store: Store | None = None,
+    seed: int | None = None,
 ) -> Session:
     """Build the policy, processors, optimizer and data loader of a run (see `train`)."""
     store = store or open_store()
     preset = load_policy_preset(preset) if isinstance(preset, str) else preset
+    if seed is not None and seed != preset.train.seed:
+        preset = preset.model_copy(update={"train": preset.train.model_copy(update={"seed": seed})})
     steps = steps or preset.train.steps
     root, parents, data_name = _resolve_dataset(store, dataset)
     init_dir = resolve_checkpoint(store, init_from) if init_from else None
@@ -214,16 +217,26 @@ def train(
     out: str | None = None,
     store: Store | None = None,
     on_step: StepHook | None = None,
+    seed: int | None = None,
 ) -> Path:
     """Train `preset` on a segmented dataset (`NAME@vN` in the store, or a dataset dir).
 
     `init_from` (a checkpoint ref or dir) starts from those weights (its LoRA adapter for LoRA
     presets) instead of the preset's init; `resume` continues this run's last checkpoint.
-    `on_step(StepStatus)` is called after every update. Returns the published checkpoint dir.
+    `on_step(StepStatus)` is called after every update. `seed` replaces the preset's training
+    seed (initialisation, sampling order, augmentation): the spread over seeds is how much of a
+    figure is the data and how much the draw. Returns the published checkpoint dir.
     """
     store = store or open_store()
     s = prepare(
-        dataset, preset, steps=steps, resume=resume, init_from=init_from, out=out, store=store
+        dataset,
+        preset,
+        steps=steps,
+        resume=resume,
+        init_from=init_from,
+        out=out,
+        store=store,
+        seed=seed,
     )
     batches = cycle(s.loader)
     s.policy.train()
@@ -261,6 +274,7 @@ def train(
         info = {
             "preset": s.preset.name,
             "steps": s.step,
+            "seed": s.preset.train.seed,
             "final_loss": loss_value,
             "step_s": step_s,
             "dataset": [str(p) for p in s.parents] or str(s.root),

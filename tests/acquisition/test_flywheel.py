@@ -199,3 +199,18 @@ def test_failed_stage_reruns_alone_with_earlier_stages_cached(
     assert (
         "![success vs acquisition trials](success_curve.png)" in (report / "report.md").read_text()
     )
+    assert summary.train_seed == 0  # the train preset's, recorded with the checkpoint
+
+    # another training seed (benchmarks/flywheel.py --train-seeds): same trials, a new draw
+    state = flywheel(fixed, store=str(base_store.root), train_seed=4, return_state=True)
+    runs = asyncio.run(_task_states(state.state_details.flow_run_id))
+    status = {n.split(" ")[0].rsplit("-", 1)[0]: s for n, s in runs}
+    assert status["trial"] == "Cached" and status["merge-datasets"] == "Cached", runs
+    assert status["train-policy"] == "Completed", runs
+    assert base_store.versions("flipretry-policy") == [1, 2]
+    assert base_store.lineage("flipretry-policy@v2").extra["seed"] == 4
+    assert state.result().train_seed == 4
+    assert (
+        "| policy training seed | 4 |"
+        in (base_store.path("flipretry-report") / "report.md").read_text()
+    )

@@ -56,3 +56,40 @@ def test_funnel_plot_ends_with_the_task_score(tmp_path, monkeypatch):
     report = EvalReport(task="flip", seeds=[0, 1, 2, 3], episodes=4, successes=3, funnel=steps)
     assert plot_funnel(report, tmp_path / "funnel.png").stat().st_size > 5000
     assert drawn == {"1. move gripper to the block": 25.0, "task success (end state)": 75.0}
+
+
+def test_spread_gives_each_draw_then_mean_range_and_pooled_retention():
+    from insight.acquisition.evaluate import EvalReport
+    from insight.acquisition.report import FlywheelSummary, spread
+
+    def run(succ: int, top: int, side: int) -> FlywheelSummary:
+        ev = EvalReport(task="twist", seeds=list(range(25)), episodes=25, successes=succ)
+        kept = [
+            EvalReport(task=t, seeds=list(range(15)), episodes=15, successes=n)
+            for t, n in (("top", top), ("side", side))
+        ]
+        return FlywheelSummary(
+            skill="twist",
+            trials=33,
+            accepted=20,
+            acquired_episodes=20,
+            acquired_primitives=["twist open the cap"],
+            vlm_calls=0,
+            vlm_cache_hits=0,
+            wall_s=1.0,
+            evaluation=ev,
+            retention=kept,
+        )
+
+    not_evaluated = run(0, 0, 0).model_copy(update={"evaluation": None})
+    lines = spread(
+        [("seed 0", run(22, 14, 15)), ("seed 1", run(18, 15, 13)), ("seed 2", not_evaluated)]
+    )
+    assert lines == [
+        "  seed 0: end-to-end 22/25 (88%), retention top 14/15, side 15/15",
+        "  seed 1: end-to-end 18/25 (72%), retention top 15/15, side 13/15",
+        "  over 2 runs: end-to-end mean 80%, range 72%-88%",
+        "  retention top: 29/30 pooled, range 93%-100%",
+        "  retention side: 28/30 pooled, range 87%-100%",
+    ]
+    assert spread([("seed 2", not_evaluated)]) == []

@@ -117,6 +117,25 @@ def test_resume_after_crash_matches_uninterrupted(tiny_dataset, store):
     assert b["final_loss"] == pytest.approx(a["final_loss"], rel=1e-4)
 
 
+def test_a_training_seed_replaces_the_presets_and_is_recorded(tiny_dataset, store):
+    """`seed=` (the flywheel's --train-seeds) draws another run; None and the preset's own seed
+    are the same run, weights and all."""
+    preset = load_policy_preset("cpu-small")
+    preset = preset.model_copy(update={"train": preset.train.model_copy(update={"batch_size": 4})})
+    runs = {
+        name: train(tiny_dataset, preset, steps=3, store=store, out=name, seed=seed)
+        for name, seed in (("seed-none", None), ("seed-own", preset.train.seed), ("seed-7", 7))
+    }
+    meta = {n: json.loads((p / "insight_policy.json").read_text()) for n, p in runs.items()}
+    assert [meta[n]["seed"] for n in runs] == [preset.train.seed, preset.train.seed, 7]
+    weights = {
+        n: (p / "pretrained_model" / "model.safetensors").read_bytes() for n, p in runs.items()
+    }
+    assert weights["seed-none"] == weights["seed-own"]
+    assert weights["seed-7"] != weights["seed-none"]
+    assert store.lineage("seed-7").extra["seed"] == 7
+
+
 def test_lora_retrain_from_checkpoint(tiny_dataset, store):
     """LoRA on a local SmolVLA base (a cpu-smolvla checkpoint), then --init-from the adapter."""
     base = train(tiny_dataset, "cpu-smolvla", steps=2, store=store, out="smolvla-base")
