@@ -63,6 +63,10 @@ def test_flywheel_takes_retention_episodes():
     )
 
 
+def test_flywheel_takes_a_training_seed():
+    assert "--train-seed <int> Seed of the retrain" in _help("flywheel")
+
+
 def test_store_ls_unknown_kind_is_a_one_line_error(tmp_store):
     res = CliRunner().invoke(app, ["store", "ls", "--kind", "foo"])
     assert res.exit_code == 2

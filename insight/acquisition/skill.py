@@ -53,7 +53,7 @@ class SkillConfig(BaseModel):
     completion_check: CompletionCheckConfig = CompletionCheckConfig()
     train_preset: str = "cpu-small"
     retrain_steps: int = 2000
-    train_seed: int | None = None  # the retrain's seed (None: the train preset's)
+    train_seed: int | None = Field(default=None, ge=0)  # the retrain's (None: the preset's)
     vlm: str = (
         "sim"  # configs/vlm preset (sim = the fallible offline VLM; sim_exact = its upper bound)
     )

@@ -42,6 +42,8 @@ def show_summary(summary, store_root) -> None:
     table.add_row("acquired primitives", ", ".join(summary.acquired_primitives) or "-")
     if summary.kept_known_episodes:
         table.add_row("kept known episodes", str(summary.kept_known_episodes))
+    if summary.train_seed is not None:
+        table.add_row("policy training seed", str(summary.train_seed))
     if summary.before:
         b = summary.before
         table.add_row(
@@ -115,6 +117,11 @@ def flywheel(
         "--axis-locked/--no-axis-locked",
         help="Run acquired gaps on their axis only (default: the skill's, on).",
     ),
+    train_seed: int = typer.Option(
+        None,
+        "--train-seed",
+        help="Seed of the retrain (default: the train preset's); finished trials are reused.",
+    ),
     store: StoreOpt = None,
 ) -> None:
     """Acquire a skill's missing primitives, merge, retrain, evaluate, and print the report."""
@@ -152,6 +159,7 @@ def flywheel(
             eval_seed_offset=eval_seeds,
             keeps_checked=keeps_checked,
             axis_locked=axis_locked,
+            train_seed=train_seed,
         )
     show_summary(summary, st.root)
 
