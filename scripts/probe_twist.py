@@ -7,12 +7,16 @@
 Learned (default): from `reset(seed)` and home, the policy runs "move gripper above the bottle cap",
 "close gripper" and "twist open the cap" (learned termination, no VLM); scripted: the task's oracle
 rollout, its twist's commands raised `--creep` m a step (a hand that creeps up while it twists).
-Prints whether the cap unlocked, (learned) how far above the cap's grasp point the approach
-ended, the thread's, hand's and bottle's turn (deg), the table's smallest normal force on the
-bottle during the twist and the steps a finger touched the bottle itself. `--axis-locked` runs
+Prints whether the cap unlocked, (learned) how far above the cap's grasp point and how far off
+it in xy the approach ended, how the close ended and the bottle's tilt after it, the thread's,
+hand's and bottle's turn (deg), the table's smallest normal force on the bottle during the twist
+and the steps a finger touched the bottle itself. `--axis-locked` runs
 the twist on its axis as a skill does (`axis_locked`); `--task twist_then_pour` runs the same
-three primitives on that task's scenes (its bottles stand in a smaller corner of the table). A
-task variant (another bottle mass, say) is a task YAML on INSIGHT_CONFIG_PATH.
+three primitives on that task's scenes (its bottles stand in a smaller corner of the table), and
+with `--carry` goes on as its plan does (lift the cap, carry it to the side of the bowl, drop it,
+home, approach the bottle's side) and prints where the carry ended, where the cap lies and
+whether the side approach reached the bottle. A task variant (another bottle mass, say) is a task
+YAML on INSIGHT_CONFIG_PATH.
 """
 
 from __future__ import annotations
@@ -78,6 +82,30 @@ def _yaw(quat) -> float:
     return float(rotations.euler_xyz(quat)[2])
 
 
+def _tilt(env, body: str = "bottle") -> float:
+    """Degrees between a body's axis and world up."""
+    up = rotations.quat_to_mat(env.body_pose(body)[1])[2, 2]
+    return math.degrees(math.acos(float(np.clip(up, -1.0, 1.0))))
+
+
+def _carry(env, runner, obs) -> str:
+    """twist_then_pour after the twist: the cap carried to the side of the bowl and dropped, home,
+    then the side approach to the bottle; where each ended."""
+    for label in ("lift upward", "move gripper to the side of the bowl"):
+        _, obs = runner(env, label, obs, None)
+    beside = env.site_pos("bowl")[:2] + np.array([-0.115, 0.0])
+    carried = 100 * np.linalg.norm(env.tcp_pose()[0][:2] - beside)
+    _, obs = runner(env, "open gripper", obs, None)
+    obs = env.home()
+    cap = 100 * np.linalg.norm(env.body_pose("bottle_cap")[0][:2] - env.body_pose("bottle")[0][:2])
+    side, obs = runner(env, "move gripper to the side of the bottle", obs, None)
+    reached = env.is_primitive_done("move gripper to the side of the bottle")
+    return (
+        f" | carry ended {carried:4.1f} cm from beside the bowl, cap {cap:5.1f} cm from the "
+        f"bottle, side approach {side.ended_by}/{side.steps} {'reached' if reached else 'MISSED'}"
+    )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--store")
@@ -89,11 +117,18 @@ def main() -> None:
         "--axis-locked", action="store_true", help="acquired gaps on their axis, as skills run them"
     )
     ap.add_argument(
+        "--carry",
+        action="store_true",
+        help="twist_then_pour: also carry the cap away, home and approach the bottle's side",
+    )
+    ap.add_argument(
         "--seeds", type=int, nargs=2, default=(900000, 900012), metavar=("FIRST", "END")
     )
     a = ap.parse_args()
     if not a.scripted and not (a.store and a.checkpoint):
         ap.error("--store and --checkpoint are needed unless --scripted")
+    if a.carry and (a.scripted or a.task != "twist_then_pour"):
+        ap.error("--carry is for the learned policy on --task twist_then_pour")
 
     if a.scripted:
         env, runner = make_env(a.task, cameras=()), None
@@ -127,16 +162,20 @@ def main() -> None:
             env.reset(seed)
             obs = env.home()
             _, obs = runner(env, "move gripper above the bottle cap", obs, None)
-            above = 1000 * (env.tcp_pose()[0][2] - env.site_pos("bottle_cap_grip")[2])
-            grasp = f"grasp {above:+5.1f} mm | "
-            _, obs = runner(env, "close gripper", obs, None)
+            off = 1000 * (env.tcp_pose()[0] - env.site_pos("bottle_cap_grip"))
+            close, obs = runner(env, "close gripper", obs, None)
+            grasp = (
+                f"grasp {off[2]:+5.1f} mm, {np.linalg.norm(off[:2]):4.1f} mm off in xy; close "
+                f"{close.ended_by}/{close.steps}, bottle tilt {_tilt(env):4.1f} deg | "
+            )
             h0, b0 = _yaw(env.tcp_pose()[1]), _yaw(env.body_pose("bottle")[1])
             watch = TwistWatch(env, always=True)
-            runner(env, TWIST, obs, None)
+            _, obs = runner(env, TWIST, obs, None)
             h1, b1 = _yaw(env.tcp_pose()[1]), _yaw(env.body_pose("bottle")[1])
         watch.close()
         done = env.is_primitive_done(TWIST)
         unlocked += done
+        carry = _carry(env, runner, obs) if a.carry else ""
 
         def turn(x0: float, x1: float) -> float:
             return math.degrees(rotations.wrap_angle(x1 - x0))
@@ -146,7 +185,7 @@ def main() -> None:
             f"thread {math.degrees(float(env.data.qpos[thread])):6.1f} "
             f"hand {turn(h0, h1):7.1f} bottle {turn(b0, b1):6.1f} deg | "
             f"table force min {min(watch.table_n, default=float('nan')):5.2f} N | "
-            f"finger on bottle {watch.touches}/{len(watch.table_n)} steps",
+            f"finger on bottle {watch.touches}/{len(watch.table_n)} steps{carry}",
             flush=True,
         )
     print(f"unlocked {unlocked}/{a.seeds[1] - a.seeds[0]}")

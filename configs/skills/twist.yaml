@@ -10,7 +10,7 @@ eval_episodes: 25
 # The approach runs with the VLM completion check and learned progress ends it only when the
 # check agrees; the accepted trials' approaches the VLM judged done are trained on too
 # (`keeps_checked`; both beyond the paper, as in pour.yaml). Why: on the twist's failures the
-# learned approach ended 5-18 mm off the cap in xy or 6-14 mm low (training seed 1: 6 of 25
+# learned approach ended 5-25 mm off the cap in xy or 6-14 mm low (training seed 1: 6 of 25
 # held-out seeds), and where the close then ran to its step limit the hand drifted in pitch and
 # tipped the bottle (trial seed 10028: about 30 deg). Same base (78c07d3's),
 # fallible `sim`, one acquisition each, retrained at training seeds 0, 1, 2 (c22ae65): without
