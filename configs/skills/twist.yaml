@@ -7,19 +7,14 @@ base_dataset: bottle_pick_place-primitives
 target_successes: 20
 max_trials: 40
 eval_episodes: 25
-# The approach runs with the VLM completion check and learned progress ends it only when the
-# check agrees; the accepted trials' approaches the VLM judged done are trained on too
-# (`keeps_checked`; both beyond the paper, as in pour.yaml). Why: on the twist's failures the
-# learned approach ended 5-25 mm off the cap in xy or 6-14 mm low (training seed 1: 6 of 25
-# held-out seeds), and where the close then ran to its step limit the hand drifted in pitch and
-# tipped the bottle (trial seed 10028: about 30 deg). Same base (78c07d3's),
-# fallible `sim`, one acquisition each, retrained at training seeds 0, 1, 2 (c22ae65): without
-# them 33 trials to 20 accepted, end-to-end 22, 19, 22 of 25 (mean 84%), top pick-and-place kept
-# 41/45; with them 37 trials, 24, 23, 24 (95%), top 38/45 (11, 14, 13).
-completion_check:
-  labels: ["move gripper above the bottle cap"]
-  confirms_progress: true
-  keeps_checked: true
+# The approach runs with learned termination only. Measured and not kept (3a42195): pour's
+# pattern on it, the VLM completion check confirming learned progress and the checked
+# approaches trained on (`completion_check: {labels: ["move gripper above the bottle cap"],
+# confirms_progress: true, keeps_checked: true}`). Same base (78c07d3's), fallible `sim`, one
+# acquisition each, retrained at training seeds 0, 1, 2: twist 24, 23, 24 of 25 with it against
+# 22, 19, 22 without, but downstream the chain lost: pour from that twist 24, 24, 19 (against
+# 24, 24, 21), twist_then_pour 20, 15, 17 (against 14, 22, 22), and top pick-and-place retention
+# 38/45 after twist and 37/45 after pour (against 41/45 and 43/45).
 # Failure-aware proposals (`--failure-aware`, beyond the paper) are left off: same base
 # (e62afba's), fallible `sim`, one run each at bec2d78: 30 trials to 20 accepted and 21/25
 # end-to-end with them, 33 and 23/25 without.
