@@ -31,6 +31,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from functools import partial
 
 from insight.acquisition.report import pct, spread
 from insight.acquisition.skill import load_skill
@@ -158,41 +159,34 @@ def main() -> None:
     )
     st = open_store(a.store)
     t0 = time.perf_counter()
+    fly = partial(
+        flywheel,
+        a.skill,
+        base=a.base,
+        max_trials=a.max_trials,
+        retrain_steps=a.retrain_steps,
+        eval_episodes=a.eval,
+        retention_episodes=a.retention,
+        store=str(st.root),
+        **variant,
+    )
     runs = []  # (what differs, summary) with --train-seeds or several checkpoints
     if a.base and (a.train_seeds or len(checkpoints) > 1):
-        draws = [("training seed", s) for s in a.train_seeds or []] or [
-            ("checkpoint", c) for c in checkpoints
-        ]
-        for kind, value in draws:
-            summary = flywheel(
-                a.skill,
-                checkpoint=checkpoints[0] if kind == "training seed" else value,
-                base=a.base,
-                max_trials=a.max_trials,
-                target_successes=a.target,
-                retrain_steps=a.retrain_steps,
-                eval_episodes=a.eval,
-                retention_episodes=a.retention,
-                store=str(st.root),
-                train_seed=value if kind == "training seed" else None,
-                **variant,
-            )
-            runs.append((f"{kind} {value}", summary))
+        draws = (
+            [
+                (f"training seed {s}", dict(checkpoint=checkpoints[0], train_seed=s))
+                for s in a.train_seeds
+            ]
+            if a.train_seeds
+            else [(f"checkpoint {c}", dict(checkpoint=c)) for c in checkpoints]
+        )
+        for name, draw in draws:
+            summary = fly(target_successes=a.target, **draw)
+            runs.append((name, summary))
             print("\n".join(["runs so far:", *spread(runs)]), flush=True)
     elif a.base:
         for target in a.curve or [a.target]:
-            summary = flywheel(
-                a.skill,
-                checkpoint=a.checkpoint,
-                base=a.base,
-                max_trials=a.max_trials,
-                target_successes=target,
-                retrain_steps=a.retrain_steps,
-                eval_episodes=a.eval,
-                retention_episodes=a.retention,
-                store=str(st.root),
-                **variant,
-            )
+            summary = fly(checkpoint=a.checkpoint, target_successes=target)
             if a.curve:
                 p = summary.curve[-1]
                 print(

@@ -112,7 +112,7 @@ def prepare(
     """Build the policy, processors, optimizer and data loader of a run (see `train`)."""
     store = store or open_store()
     preset = load_policy_preset(preset) if isinstance(preset, str) else preset
-    if seed is not None and seed != preset.train.seed:
+    if seed is not None:
         preset = preset.model_copy(update={"train": preset.train.model_copy(update={"seed": seed})})
     steps = steps or preset.train.steps
     root, parents, data_name = _resolve_dataset(store, dataset)
