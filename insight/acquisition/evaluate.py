@@ -30,6 +30,14 @@ class FunnelStep(BaseModel):
     # achieved right after it, whatever the earlier steps did: a step whose check reads too early
     # (pour's forward tilt while beans still fall) does not hide how the later ones did
     achieved: int = 0
+    # how the step's runs ended (runner reasons: progress, stall, completion_check, step_limit;
+    # a gap's controller reason; home): a learned step that runs to its limit shows here
+    ended_by: dict[str, int] = Field(default_factory=dict)
+
+    def ends_text(self) -> str:
+        return ", ".join(
+            f"{k} {v}" for k, v in sorted(self.ended_by.items(), key=lambda kv: -kv[1])
+        )
 
 
 class EvalReport(BaseModel):
@@ -79,14 +87,22 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
     for i in range(length):
         label = next(p[i] for p in plans if len(p) > i)
         attempted = succeeded = achieved = 0
+        ends: dict[str, int] = {}
         for r in results:
             if len(r.primitives) > i:
                 attempted += 1
+                ends[r.primitives[i].ended_by] = ends.get(r.primitives[i].ended_by, 0) + 1
                 achieved += bool(r.primitives[i].truth_done)
                 if all(p.truth_done for p in r.primitives[: i + 1]):
                     succeeded += 1
         steps.append(
-            FunnelStep(label=label, attempted=attempted, succeeded=succeeded, achieved=achieved)
+            FunnelStep(
+                label=label,
+                attempted=attempted,
+                succeeded=succeeded,
+                achieved=achieved,
+                ended_by=ends,
+            )
         )
     return steps
 

@@ -320,11 +320,11 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
             "(strict: a 'move to'",
             "step that ends 1.2 cm off fails its 1 cm check yet may still lead to success).",
             "",
-            "| step | attempted | achieved (cumulative) | achieved right after it |",
-            "|---|---|---|---|",
+            "| step | attempted | achieved (cumulative) | achieved right after it | ended by |",
+            "|---|---|---|---|---|",
         ]
         lines += [
-            f"| {f.label} | {f.attempted} | {f.succeeded} | {f.achieved} |"
+            f"| {f.label} | {f.attempted} | {f.succeeded} | {f.achieved} | {f.ends_text()} |"
             for f in s.evaluation.funnel
         ]
     if plots:

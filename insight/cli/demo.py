@@ -59,7 +59,7 @@ def show_summary(summary, store_root) -> None:
         for f in e.funnel:
             table.add_row(
                 f"  {f.label} (sim check right after it: with every earlier step; alone)",
-                f"{f.succeeded}/{f.attempted}; {f.achieved}",
+                f"{f.succeeded}/{f.attempted}; {f.achieved}; ended by {f.ends_text()}",
             )
     for r in summary.retention:
         table.add_row(

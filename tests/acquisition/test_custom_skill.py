@@ -5,6 +5,7 @@ acquired on top of it by the flywheel."""
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 
@@ -102,6 +103,8 @@ def test_custom_tasks_and_skill_go_from_record_to_flywheel(tmp_path, tmp_store, 
     report = (tmp_store.path("lift_turn-report") / "report.md").read_text()
     assert "end-to-end success (lift_turn, 1 held-out seeds" in report
     assert "retention (lift_block, 1 seeds" in report
+    # each funnel row says how its step ended (one episode: one reason, count 1)
+    assert re.search(r"^\| rotate the block upright \|.* \| [a-z_]+ 1 \|$", report, re.M), report
 
 
 def test_a_checked_gap_that_names_no_step_is_a_clear_error(tmp_path):

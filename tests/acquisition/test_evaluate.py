@@ -164,12 +164,19 @@ def test_funnel_counts_each_step_alone_beside_the_cumulative_count():
     steps = ["approach", "tilt forward", "tilt back"]
     plan = Plan(primitive_sequence=steps)
 
-    def trial(*done: bool) -> TrialResult:
+    def trial(*done: bool, end: str = "progress") -> TrialResult:
         recs = [
-            PrimitiveRecord(label=s, known=True, ended_by="progress", steps=1, truth_done=d)
+            PrimitiveRecord(label=s, known=True, ended_by=end, steps=1, truth_done=d)
             for s, d in zip(steps, done, strict=True)
         ]
         return TrialResult(seed=0, plan=plan, primitives=recs)
 
-    out = funnel([trial(True, False, True), trial(True, True, True), trial(False, True, False)])
+    runs = [
+        trial(True, False, True),
+        trial(True, True, True),
+        trial(False, True, False, end="stall"),
+    ]
+    out = funnel(runs)
     assert [(f.succeeded, f.achieved) for f in out] == [(2, 2), (1, 2), (1, 2)]
+    assert out[0].ended_by == {"progress": 2, "stall": 1}
+    assert out[0].ends_text() == "progress 2, stall 1"
