@@ -20,7 +20,9 @@ from insight.policy.data import ACTION_DIM, resize_images
 from insight.robots.base import Observation, RobotEnv
 from insight.rotations import local_delta
 
-EndReason = Literal["progress", "stall", "completion_check", "step_limit", "error"]
+EndReason = Literal[
+    "progress", "stall", "gripper_settled", "completion_check", "step_limit", "error"
+]
 #: a completion check gets (label, observation) and returns True once it votes the primitive done
 CompletionCheck = Callable[[str, Observation], bool]
 
@@ -135,6 +137,8 @@ def run_primitive(
     stall_speed: float = 1e-3,
     stall_rot: float = 5e-3,
     stall_steps: int = 10,
+    gripper_travel: float | None = 0.1,
+    gripper_rest: float = 5e-3,
     completion_check: CompletionCheck | None = None,
     confirm_progress: Callable[[Observation], bool] | None = None,
     max_steps: int = 200,
@@ -148,6 +152,12 @@ def run_primitive(
     `stall_speed` [m/step], rotation below `stall_rot` [rad/step] and an unchanged gripper for
     `stall_steps` consecutive steps (a rotation in place is motion: turning a held block upright
     moves no position);
+    a gripper that moved more than `gripper_travel` (of its 0-1 closure) since the start and then
+    changed less than `gripper_rest` a step for `stall_steps` steps, whatever the arm does (a
+    close or an open is over once the fingers rest: a gripper primitive's ~10-frame episodes
+    train progress to at most ~0.9, short of the threshold, and a learned open whose command
+    hovers near 0.1 creeps the fingers past the stall's 1e-3 while the arm drifts, to the step
+    limit; a gripping hand's fingers shift by a few hundredths at most; None: off);
     `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`. With
     `confirm_progress`, learned progress at the threshold ends the primitive only if
     `confirm_progress(obs)` agrees; otherwise that step runs and the primitive goes on (an OOD
@@ -163,7 +173,7 @@ def run_primitive(
     obs = env.observe()
     states, actions, progress, kept = [obs.state.copy()], [], [], [obs] if keep_observations else []
     ended: EndReason = "step_limit"
-    error, still, last_prog = None, 0, 0.0
+    error, still, rested, last_prog = None, 0, 0, 0.0
     try:
         for _ in range(max_steps):
             action, prog = policy.act(obs, label)
@@ -181,14 +191,18 @@ def run_primitive(
                 kept.append(obs)
             moved = np.linalg.norm(states[-1][:3] - states[-2][:3])
             turned = np.linalg.norm(local_delta(states[-2][3:6], states[-1][3:6]))
-            idle = (
-                moved < stall_speed
-                and turned < stall_rot
-                and abs(states[-1][6] - states[-2][6]) < 1e-3
-            )
-            still = still + 1 if idle else 0
+            gripper_still = abs(states[-1][6] - states[-2][6]) < 1e-3
+            still = still + 1 if moved < stall_speed and turned < stall_rot and gripper_still else 0
             if still >= stall_steps:
                 ended = "stall"
+                break
+            travelled = gripper_travel is not None and (
+                abs(states[-1][6] - states[0][6]) > gripper_travel
+            )
+            resting = abs(states[-1][6] - states[-2][6]) < gripper_rest
+            rested = rested + 1 if travelled and resting else 0
+            if rested >= stall_steps:
+                ended = "gripper_settled"
                 break
             if completion_check is not None and completion_check(label, obs):
                 ended = "completion_check"

@@ -35,6 +35,27 @@ def test_turning_in_place_is_not_a_stall_but_standing_still_is():
         env.close()
 
 
+def test_a_close_ends_once_the_fingers_rest_though_the_arm_drifts():
+    """A learned close whose progress head never reads done and whose hand keeps pitching a
+    little each step (above the stall's rotation speed) ran to its step limit and tipped the
+    bottle it held; it ends once the fingers have closed and rest."""
+    env = make_env("flip", width=32, height=32)
+    try:
+        drift_close = _Constant([0, 0, 0, 0, 0.012, 0, 1.0])  # 6e-3 rad/step: above stall_rot
+        env.reset(0)
+        close = run_primitive(drift_close, env, "close gripper", max_steps=60)
+        assert close.outcome.ended_by == "gripper_settled" and close.outcome.steps < 30
+        assert close.states[-1][6] > 0.9  # the fingers closed (on nothing) before it ended
+        env.reset(0)
+        off = run_primitive(drift_close, env, "close gripper", max_steps=60, gripper_travel=None)
+        assert off.outcome.ended_by == "step_limit" and off.outcome.steps == 60
+        env.reset(0)  # a gripper that does not move is no reason to end: the turn runs on
+        turn = run_primitive(_Constant([0, 0, 0, 0, 0.012, 0, 0]), env, "rotate", max_steps=40)
+        assert turn.outcome.ended_by == "step_limit"
+    finally:
+        env.close()
+
+
 class _SaysDone(_Constant):
     """A policy whose progress head reads "done" from the first step (an OOD approach)."""
 
