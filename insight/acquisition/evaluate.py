@@ -8,6 +8,7 @@ confirmation when a person is present; `judged_by` says which.
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Callable
 
 from pydantic import BaseModel, Field
@@ -35,9 +36,7 @@ class FunnelStep(BaseModel):
     ended_by: dict[str, int] = Field(default_factory=dict)
 
     def ends_text(self) -> str:
-        return ", ".join(
-            f"{k} {v}" for k, v in sorted(self.ended_by.items(), key=lambda kv: -kv[1])
-        )
+        return ", ".join(f"{k} {v}" for k, v in Counter(self.ended_by).most_common())
 
 
 class EvalReport(BaseModel):
@@ -87,11 +86,9 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
     for i in range(length):
         label = next(p[i] for p in plans if len(p) > i)
         attempted = succeeded = achieved = 0
-        ends: dict[str, int] = {}
         for r in results:
             if len(r.primitives) > i:
                 attempted += 1
-                ends[r.primitives[i].ended_by] = ends.get(r.primitives[i].ended_by, 0) + 1
                 achieved += bool(r.primitives[i].truth_done)
                 if all(p.truth_done for p in r.primitives[: i + 1]):
                     succeeded += 1
@@ -101,7 +98,9 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
                 attempted=attempted,
                 succeeded=succeeded,
                 achieved=achieved,
-                ended_by=ends,
+                ended_by=dict(
+                    Counter(r.primitives[i].ended_by for r in results if len(r.primitives) > i)
+                ),
             )
         )
     return steps
