@@ -4,8 +4,11 @@
         [--seeds 900000 900025] [--vlm sim]
 
 Evaluates the checkpoint on `pour` as the flywheel does (the VLM plans, checked against the demo
-grammar; the side approaches end under the preset's confirming completion check) and prints,
-after every primitive, how it ended, the bottle's tilt from upright, its position relative to the
+grammar; the side approaches end under the preset's confirming completion check; acquired gaps
+locked to their axes) and prints, after every primitive, how it ended; the bottle's tilt from
+upright; how far the hand turned since the episode began; its turn during the primitive (a
+rotation vector in the hand's frame, deg) against the rotation the policy asked for; how far the
+bottle turned in the hand since the grasp closed (slip); the bottle's position relative to the
 bowl and whether the sim's done check holds; then each episode's outcome (sim ground truth).
 """
 
@@ -16,9 +19,12 @@ import math
 import tempfile
 from pathlib import Path
 
+import mujoco
+import numpy as np
+
 from insight.acquisition.evaluate import evaluate
 from insight.acquisition.plan_grammar import demo_grammar
-from insight.acquisition.runtime import PolicyRunner, completion_checks
+from insight.acquisition.runtime import PolicyRunner, completion_checks, locked_axes
 from insight.acquisition.skill import load_skill
 from insight.policy.runner import load_policy
 from insight.policy.training import resolve_checkpoint
@@ -26,6 +32,27 @@ from insight.schemas import HOME_STEP
 from insight.sim.tasks.registry import load_task_spec, make_env
 from insight.storage import open_store
 from insight.vlm import load_vlm_preset, make_vlm
+
+
+def _angle_deg(q1: np.ndarray, q2: np.ndarray) -> float:
+    """The rotation angle between two unit quaternions (w, x, y, z)."""
+    return math.degrees(2.0 * math.acos(min(1.0, abs(float(np.dot(q1, q2))))))
+
+
+def _turn_in_hand(before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """How the hand turned from `before` to `after`, as a rotation vector (deg) in the hand's
+    frame at `before`: a pitch about the gripper's local y reads (0, +-angle, 0)."""
+    vec = np.zeros(3)
+    mujoco.mju_quat2Vel(vec, _relative(before, after), 1.0)
+    return np.degrees(vec)
+
+
+def _relative(hand: np.ndarray, body: np.ndarray) -> np.ndarray:
+    """`body`'s orientation in `hand`'s frame, as a quaternion."""
+    out = np.zeros(4)
+    conj = hand * np.array([1.0, -1.0, -1.0, -1.0])
+    mujoco.mju_mulQuat(out, conj, body)
+    return out
 
 
 def main() -> None:
@@ -39,41 +66,66 @@ def main() -> None:
     a = ap.parse_args()
 
     store = open_store(a.store)
-    policy = load_policy(resolve_checkpoint(store, a.checkpoint).parent)
+    ck = resolve_checkpoint(store, a.checkpoint).parent
+    policy = load_policy(ck)
     size = policy.image_size or 64
     env = make_env("pour", width=size, height=size)
     vlm = make_vlm(load_vlm_preset(a.vlm), store=Path(tempfile.mkdtemp()), grounding=env)
     label = [""]
+    start_hand: list[np.ndarray] = []  # the hand's orientation when the episode began
+    grasped: list[np.ndarray] = []  # the bottle's orientation in the hand once it closed
+    step_hand: list[np.ndarray] = []  # the hand's orientation when the primitive began
 
     class Runner(PolicyRunner):
         def __call__(self, env_, step, obs, check):
             label[0] = step
+            if not start_hand:
+                start_hand.append(env.tcp_pose()[1])
+            step_hand[:] = [env.tcp_pose()[1]]
             return super().__call__(env_, step, obs, check)
 
     def show(rollout) -> None:
-        (x, y, z), (_, qx, qy, _) = env.body_pose("bottle")
+        (x, y, z), bottle = env.body_pose("bottle")
+        _, qx, qy, _ = bottle
+        hand = env.tcp_pose()[1]
+        in_hand = _relative(hand, bottle)
+        if label[0] == "close gripper":
+            grasped[:] = [in_hand]
+        slip = _angle_deg(grasped[0], in_hand) if grasped else 0.0
+        turned = _angle_deg(start_hand[0], hand)
+        rx, ry, rz = _turn_in_hand(step_hand[0], hand)
+        acts = np.asarray(rollout.actions, dtype=float).reshape(-1, 7)
+        cx, cy, cz = np.degrees(acts[:, 3:6].sum(axis=0))
         (bx, by, _), _ = env.body_pose("bowl")
         up = max(-1.0, min(1.0, 1.0 - 2.0 * (qx * qx + qy * qy)))  # bottle axis . world z
         out = rollout.outcome
         print(
             f"  {label[0][:30]:30s} {out.ended_by:16s} {out.steps:3d} steps | tilt "
-            f"{math.degrees(math.acos(up)):6.1f} deg | bottle - bowl "
+            f"{math.degrees(math.acos(up)):6.1f} deg, hand {turned:6.1f} "
+            f"(turn {rx:4.0f} {ry:4.0f} {rz:4.0f}, "
+            f"asked {cx:4.0f} {cy:4.0f} {cz:4.0f}), "
+            f"slip {slip:5.1f} | bottle - bowl "
             f"({100 * (x - bx):6.1f}, {100 * (y - by):5.1f}) cm, z {100 * z:5.1f} cm | done "
             f"{env.is_primitive_done(label[0])}",
             flush=True,
         )
 
+    def episode_end(r) -> None:
+        print(f"seed {r.seed}: {'ok' if r.truth_success else 'FAILED'}")
+        start_hand.clear()
+        grasped.clear()
+
     report = evaluate(
         env,
         vlm,
-        Runner(policy, max_steps=120, on_rollout=show),
+        Runner(policy, max_steps=120, on_rollout=show, axes=locked_axes(str(ck), a.store)),
         task="pour",
         instruction=load_task_spec("pour").instruction,
         vocabulary=set(policy.vocabulary) - {HOME_STEP},
         seeds=list(range(*a.seeds)),
         completion_check_for=completion_checks(vlm, load_skill("pour").completion_check),
         plan_grammar=demo_grammar(store, a.checkpoint),
-        on_episode=lambda r: print(f"seed {r.seed}: {'ok' if r.truth_success else 'FAILED'}"),
+        on_episode=episode_end,
     )
     print(f"{report.successes}/{report.episodes}")
 

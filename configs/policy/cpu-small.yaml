@@ -17,6 +17,7 @@ policy:
   hidden_dim: 256
   shift_augment: 4
   progress_index: 7  # progress (the 8th action dim) is learned past the segment end too
+  state_rotation: matrix  # no euler angles: a level (side-grasp) gripper is at their singularity
   optimizer_lr: 0.001
   scheduler_warmup_steps: 200
   scheduler_decay_steps: 8000

@@ -1,13 +1,25 @@
-"""The film_cnn parts: stable label hashing, keypoints that find a spot, exact pixel shifts, and
-LeRobot finding the plugin policy and processors by its registered type."""
+"""The film_cnn parts: stable label hashing, keypoints that find a spot, exact pixel shifts, a
+state orientation without the euler singularity, and LeRobot finding the plugin policy and
+processors by its registered type."""
 
 from __future__ import annotations
 
+import json
+import math
+
+import numpy as np
+import pytest
 import torch
-from lerobot.configs import FeatureType, PolicyFeature
+from lerobot.configs import FeatureType, NormalizationMode, PolicyFeature, PreTrainedConfig
 from lerobot.policies.factory import get_policy_class, make_policy_config, make_pre_post_processors
 
-from insight.policy.film_cnn.modeling_film_cnn import SpatialSoftmax, label_tokens, random_shift
+from insight import rotations
+from insight.policy.film_cnn.modeling_film_cnn import (
+    SpatialSoftmax,
+    label_tokens,
+    random_shift,
+    state_features,
+)
 
 
 def test_label_tokens_are_stable_and_share_words():
@@ -130,3 +142,62 @@ def test_state_far_outside_the_training_range_reads_as_its_edge():
         assert not torch.allclose(
             chunk(policy, 2.0), chunk(policy, 0.0)
         )  # inside the range it still counts
+
+
+def test_matrix_state_is_one_orientation_where_euler_angles_are_degenerate():
+    """A level gripper (pitch -90 deg) jittering by 0.1 deg reads roll/yaw tens of degrees apart;
+    its matrix features stay within the jitter and equal the rotation matrix's first columns."""
+    rng = np.random.default_rng(0)
+    level = rotations.quat_from_euler_xyz(math.pi, -math.pi / 2, 0.0)
+    quats = [
+        rotations.quat_mul(level, rotations.quat_from_rotvec(rng.normal(0, 1e-3, 3)))
+        for _ in range(20)
+    ]
+    eulers = np.array([rotations.euler_xyz(q) for q in quats])
+    assert np.ptp(eulers[:, 0]) > 0.5 and np.ptp(eulers[:, 2]) > 0.5  # degenerate angles
+    state = torch.tensor(
+        np.c_[np.full((20, 3), 0.1), eulers, np.full(20, 0.4)], dtype=torch.float32
+    )
+    feats = state_features(state).double().numpy()
+    assert feats.shape == (20, 10)
+    for f, q in zip(feats, quats, strict=True):
+        m = rotations.quat_to_mat(q)
+        assert np.allclose(f[3:9], np.r_[m[:, 0], m[:, 1]], atol=1e-5)
+        assert np.allclose(f[:3], 1.0, atol=1e-6) and abs(f[9] - 0.4) < 1e-6
+    assert np.ptp(feats[:, 3:9], axis=0).max() < 0.02
+
+
+def test_matrix_state_config_reads_the_raw_state_and_round_trips(tmp_path):
+    features = dict(
+        input_features={
+            "observation.images.scene": PolicyFeature(FeatureType.VISUAL, (3, 16, 16)),
+            "observation.state": PolicyFeature(FeatureType.STATE, (7,)),
+        },
+        output_features={"action": PolicyFeature(FeatureType.ACTION, (8,))},
+    )
+    small = dict(device="cpu", conv_channels=[4], num_keypoints=2, hidden_dim=8, **features)
+    cfg = make_policy_config("film_cnn", state_rotation="matrix", **small)
+    assert cfg.normalization_mapping["STATE"] == NormalizationMode.IDENTITY
+    assert cfg.normalization_mapping["ACTION"] == NormalizationMode.MEAN_STD
+    policy = get_policy_class("film_cnn")(cfg)
+    assert policy.state.in_features == 10
+    policy.save_pretrained(tmp_path / "matrix")
+    loaded = PreTrainedConfig.from_pretrained(tmp_path / "matrix")
+    assert loaded.state_rotation == "matrix"
+    assert loaded.normalization_mapping["STATE"] == NormalizationMode.IDENTITY
+    # a config saved before the field existed loads as the euler state it was trained on
+    get_policy_class("film_cnn")(make_policy_config("film_cnn", **small)).save_pretrained(
+        tmp_path / "old"
+    )
+    raw = json.loads((tmp_path / "old" / "config.json").read_text())
+    raw.pop("state_rotation")
+    (tmp_path / "old" / "config.json").write_text(json.dumps(raw))
+    old = PreTrainedConfig.from_pretrained(tmp_path / "old")
+    assert old.state_rotation == "euler"
+    assert old.normalization_mapping["STATE"] == NormalizationMode.MEAN_STD
+    with pytest.raises(ValueError, match="state_rotation"):
+        make_policy_config("film_cnn", state_rotation="quat", **small)
+    bad = dict(small, input_features={**features["input_features"]})
+    bad["input_features"]["observation.state"] = PolicyFeature(FeatureType.STATE, (6,))
+    with pytest.raises(ValueError, match=r"\(7,\)"):
+        get_policy_class("film_cnn")(make_policy_config("film_cnn", state_rotation="matrix", **bad))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Literal
 
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.optim import AdamWConfig
@@ -39,9 +40,18 @@ class FilmCnnConfig(PreTrainedConfig):
     label_buckets: int = 4096  # hashed word / word-pair vocabulary
     label_dim: int = 64
     state_dim: int = 64
-    # normalized state is clamped to +-N std: after a flip's rotation the gripper pitch is 90 deg,
+    # How the state's orientation (roll, pitch, yaw, extrinsic xyz) reaches the network:
+    # "euler": the three angles, normalized with the dataset's mean/std like the rest of the state;
+    # "matrix": the first two columns of the rotation matrix (continuous, Zhou et al. 2019), the
+    # position in decimetres and the gripper as they are (the state is then not normalized).
+    # Why: a side grasp points the gripper level, pitch -90 deg, where roll and yaw are degenerate:
+    # a pour's upright bottle read roll 4..190 deg from frame to frame, and a tilt past upright
+    # reads like one short of it (the learned tilt back overshot by 45-60 deg on 20 of 25 seeds).
+    # The default stays "euler" so checkpoints trained before the field existed load as trained.
+    state_rotation: Literal["euler", "matrix"] = "euler"
+    # an "euler" state is clamped to +-N std: after a flip's rotation the gripper pitch is 90 deg,
     # ~150 std out in pick-and-place data, and unclamped the "lower gripper" it never saw that way
-    # drifted 22 cm
+    # drifted 22 cm ("matrix" features are bounded by construction and not clamped)
     state_clip: float | None = 5.0
     hidden_dim: int = 256
     num_hidden: int = 2
@@ -70,6 +80,15 @@ class FilmCnnConfig(PreTrainedConfig):
             )
         if not self.conv_channels:
             raise ValueError("conv_channels must name at least one layer")
+        if self.state_rotation not in ("euler", "matrix"):
+            raise ValueError(
+                f"state_rotation must be 'euler' or 'matrix', got {self.state_rotation!r}"
+            )
+        if self.state_rotation == "matrix":  # the model encodes the raw state itself
+            self.normalization_mapping = {
+                **self.normalization_mapping,
+                "STATE": NormalizationMode.IDENTITY,
+            }
 
     def get_optimizer_preset(self) -> AdamWConfig:
         return AdamWConfig(lr=self.optimizer_lr, weight_decay=self.optimizer_weight_decay)
@@ -89,6 +108,12 @@ class FilmCnnConfig(PreTrainedConfig):
             )
         if self.action_feature is None:
             raise ValueError("film_cnn needs an `action` output feature")
+        state = self.robot_state_feature
+        if self.state_rotation == "matrix" and state is not None and state.shape != (7,):
+            raise ValueError(
+                "state_rotation 'matrix' reads observation.state as x, y, z, roll, pitch, yaw, "
+                f"gripper (7,), got shape {tuple(state.shape)}"
+            )
 
     @property
     def observation_delta_indices(self) -> None:

@@ -49,6 +49,16 @@ class LabelEncoder(nn.Module):
         return self.mlp(emb)
 
 
+def state_features(state: Tensor) -> Tensor:
+    """(B, 7) x, y, z [m], roll, pitch, yaw [rad, extrinsic xyz: R = Rz Ry Rx], gripper ->
+    (B, 10): the position in decimetres, R's first two columns, the gripper. Unlike the angles,
+    R is the same for every (roll, yaw) pair that names one orientation at pitch +-90 deg."""
+    (cr, cp, cy), (sr, sp, sy) = state[:, 3:6].cos().unbind(-1), state[:, 3:6].sin().unbind(-1)
+    first = torch.stack([cy * cp, sy * cp, -sp], dim=-1)
+    second = torch.stack([cy * sp * sr - sy * cr, sy * sp * sr + cy * cr, cp * sr], dim=-1)
+    return torch.cat([state[:, :3] * 10.0, first, second, state[:, 6:7]], dim=-1)
+
+
 class SpatialSoftmax(nn.Module):
     """(B, K, H, W) feature maps -> per map the expected (x, y) in [-1, 1]: (B, 2K).
 
@@ -144,7 +154,10 @@ class FilmCnnPolicy(PreTrainedPolicy):
             for _ in self.camera_keys
         )
         state = config.robot_state_feature
-        self.state = nn.Linear(state.shape[0], config.state_dim) if state is not None else None
+        self.state = None
+        if state is not None:
+            width_in = 10 if config.state_rotation == "matrix" else state.shape[0]
+            self.state = nn.Linear(width_in, config.state_dim)
         # nn.ModuleList yields `Module` (attributes typed Tensor | Module): these are FilmEncoders
         width = sum(e.out_dim for e in self.encoders) + config.label_dim  # type: ignore[misc]
         width += config.state_dim if self.state is not None else 0
@@ -175,7 +188,9 @@ class FilmCnnPolicy(PreTrainedPolicy):
             feats.append(encoder(img, label))
         if self.state is not None:
             state = batch[OBS_STATE]
-            if self.config.state_clip is not None:
+            if self.config.state_rotation == "matrix":
+                state = state_features(state)
+            elif self.config.state_clip is not None:
                 state = state.clamp(-self.config.state_clip, self.config.state_clip)
             feats.append(F.relu(self.state(state)))
         out = self.head(torch.cat(feats, dim=-1))
