@@ -35,7 +35,7 @@ def main() -> None:
     a = ap.parse_args()
 
     import insight.policy.runner as runner_mod
-    from insight.acquisition.runtime import PolicyRunner, locked_axes
+    from insight.acquisition.runtime import PolicyRunner, gap_envelopes
     from insight.policy.runner import load_policy
     from insight.policy.training import resolve_checkpoint
     from insight.storage import open_store
@@ -45,7 +45,8 @@ def main() -> None:
     ck = resolve_checkpoint(open_store(a.store), a.checkpoint).parent
     policy = load_policy(ck)
     rolls: list = []
-    runner = PolicyRunner(policy, axes=locked_axes(str(ck), a.store), on_rollout=rolls.append)
+    envelopes = gap_envelopes(str(ck), a.store)
+    runner = PolicyRunner(policy, envelopes=envelopes, on_rollout=rolls.append)
     size = policy.image_size or 64
     env = make_env(a.task, width=size, height=size)
     labels = [step.label for step in load_task_config(a.task).plan]

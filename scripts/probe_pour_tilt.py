@@ -1,15 +1,16 @@
 """Where a pour policy leaves the bottle after each primitive, seed by seed (diagnosis).
 
     .venv/bin/python scripts/probe_pour_tilt.py --store S --checkpoint pour-policy@v1 \
-        [--seeds 900000 900025] [--vlm sim]
+        [--seeds 900000 900025] [--vlm sim] [--no-travel-limit]
 
 Evaluates the checkpoint on `pour` as the flywheel does (the VLM plans, checked against the demo
 grammar; the side approaches end under the preset's confirming completion check; acquired gaps
-locked to their axes) and prints, after every primitive, how it ended; the bottle's tilt from
-upright; how far the hand turned since the episode began; its turn during the primitive (a
-rotation vector in the hand's frame, deg) against the rotation the policy asked for; how far the
-bottle turned in the hand since the grasp closed (slip); the bottle's position relative to the
-bowl and whether the sim's done check holds; then each episode's outcome (sim ground truth).
+on their axes within their training travel) and prints, after every primitive, how it ended; the
+bottle's tilt from upright; how far the hand turned since the episode began; its turn during the
+primitive (a rotation vector in the hand's frame, deg) against the rotation the policy asked
+for; how far the bottle turned in the hand since the grasp closed (slip); the bottle's position
+relative to the bowl and whether the sim's done check holds; then each episode's outcome (sim
+ground truth).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import numpy as np
 
 from insight.acquisition.evaluate import evaluate
 from insight.acquisition.plan_grammar import demo_grammar
-from insight.acquisition.runtime import PolicyRunner, completion_checks, locked_axes
+from insight.acquisition.runtime import PolicyRunner, completion_checks, gap_envelopes
 from insight.acquisition.skill import load_skill
 from insight.policy.runner import load_policy
 from insight.policy.training import resolve_checkpoint
@@ -63,12 +64,20 @@ def main() -> None:
         "--seeds", type=int, nargs=2, default=(900000, 900025), metavar=("FIRST", "END")
     )
     ap.add_argument("--vlm", default="sim")
+    ap.add_argument(
+        "--no-travel-limit",
+        action="store_true",
+        help="acquired gaps on their axis, as far as the policy goes (the lock before df10ba0)",
+    )
     a = ap.parse_args()
 
     store = open_store(a.store)
     ck = resolve_checkpoint(store, a.checkpoint).parent
     policy = load_policy(ck)
     size = policy.image_size or 64
+    envelopes = gap_envelopes(str(ck), a.store)
+    if a.no_travel_limit:
+        envelopes = {label: e.unbounded() for label, e in envelopes.items()}
     env = make_env("pour", width=size, height=size)
     vlm = make_vlm(load_vlm_preset(a.vlm), store=Path(tempfile.mkdtemp()), grounding=env)
     label = [""]
@@ -118,7 +127,7 @@ def main() -> None:
     report = evaluate(
         env,
         vlm,
-        Runner(policy, max_steps=120, on_rollout=show, axes=locked_axes(str(ck), a.store)),
+        Runner(policy, max_steps=120, on_rollout=show, envelopes=envelopes),
         task="pour",
         instruction=load_task_spec("pour").instruction,
         vocabulary=set(policy.vocabulary) - {HOME_STEP},

@@ -133,7 +133,7 @@ def main() -> None:
     if a.scripted:
         env, runner = make_env(a.task, cameras=()), None
     else:
-        from insight.acquisition.runtime import PolicyRunner, locked_axes
+        from insight.acquisition.runtime import PolicyRunner, gap_envelopes
         from insight.policy.runner import load_policy
         from insight.policy.training import resolve_checkpoint
         from insight.storage import open_store
@@ -141,8 +141,9 @@ def main() -> None:
         ck = resolve_checkpoint(open_store(a.store), a.checkpoint).parent
         policy = load_policy(ck)
         size = policy.image_size or 64
-        axes = locked_axes(str(ck), a.store) if a.axis_locked else {}
-        env, runner = make_env(a.task, width=size, height=size), PolicyRunner(policy, axes=axes)
+        envelopes = gap_envelopes(str(ck), a.store) if a.axis_locked else {}
+        env = make_env(a.task, width=size, height=size)
+        runner = PolicyRunner(policy, envelopes=envelopes)
     thread = env.model.joint("bottle_thread").qposadr[0]
     unlocked = 0
     for seed in range(*a.seeds):

@@ -31,8 +31,9 @@ class FunnelStep(BaseModel):
     # achieved right after it, whatever the earlier steps did: a step whose check reads too early
     # (pour's forward tilt while beans still fall) does not hide how the later ones did
     achieved: int = 0
-    # how the step's runs ended (runner reasons: progress, stall, completion_check, step_limit;
-    # a gap's controller reason; home): a learned step that runs to its limit shows here
+    # how the step's runs ended (runner reasons: progress, stall, gripper_settled, travel_limit,
+    # completion_check, step_limit; a gap's controller reason; home): a learned step that runs
+    # to its limit shows here
     ended_by: dict[str, int] = Field(default_factory=dict)
 
     def ends_text(self) -> str:

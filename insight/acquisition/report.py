@@ -85,7 +85,7 @@ class FlywheelSummary(BaseModel):
     vlm: str = "sim"  # the configs/vlm preset every VLM answer of the run came from
     oracle_used: bool = True  # False: the no-oracle ablation accepted every trial without error
     failure_aware: bool = False
-    axis_locked: bool = True  # acquired gaps ran on their axis (trials' known runs, evaluation)
+    axis_locked: bool = True  # acquired gaps ran on their axis, within their training travel
     train_seed: int | None = None  # the evaluated checkpoint's training seed (None: not recorded)
     trials: int
     accepted: int

@@ -21,6 +21,7 @@ from insight.robots.base import Observation, RobotEnv, world_of
 from insight.vlm import CompletionVoter, load_vlm_preset, make_vlm
 
 if TYPE_CHECKING:
+    from insight.policy.data import MotionEnvelope
     from insight.policy.runner import LoadedPolicy
 
 log = logging.getLogger(__name__)
@@ -37,7 +38,7 @@ class PolicyRunner:
     progress_threshold: float = 0.95
     on_rollout: Callable | None = None  # gets each Rollout with its observations (e.g. a recorder)
     keeps_checked: bool = False
-    axes: Mapping[str, tuple[int, ...]] = field(default_factory=dict)  # label -> its locked axes
+    envelopes: Mapping[str, MotionEnvelope] = field(default_factory=dict)  # acquired gaps
 
     def __call__(
         self,
@@ -65,7 +66,7 @@ class PolicyRunner:
             max_steps=self.max_steps,
             progress_threshold=self.progress_threshold,
             keep_observations=self.on_rollout is not None or keep,
-            axes=self.axes.get(label),
+            envelope=self.envelopes.get(label),
         )
         if self.on_rollout is not None:
             self.on_rollout(rollout)
@@ -150,11 +151,12 @@ def _policy(checkpoint_dir: str):
 
 
 @lru_cache(maxsize=4)
-def locked_axes(checkpoint_dir: str, store_root: str) -> dict[str, tuple[int, ...]]:
+def gap_envelopes(checkpoint_dir: str, store_root: str) -> dict[str, MotionEnvelope]:
     """The labels a checkpoint's training data moves on fewer than all six motion axes (its
-    acquired gaps), with those axes: read from the datasets it was trained on. None is locked if
-    one of them is not here (a checkpoint imported without its data)."""
-    from insight.policy.data import moved_axes  # heavy: LeRobot
+    acquired gaps), with where their episodes went (`MotionEnvelope`): read from the datasets it
+    was trained on. None is bounded if one of them is not here (a checkpoint imported without its
+    data)."""
+    from insight.policy.data import motion_envelopes  # heavy: LeRobot
     from insight.policy.training import META_FILE
     from insight.storage import StoreError, open_store
 
@@ -174,11 +176,11 @@ def locked_axes(checkpoint_dir: str, store_root: str) -> dict[str, tuple[int, ..
             store_root,
         )
         return {}
-    moved: dict[str, tuple[int, ...]] = {}
+    found: dict[str, MotionEnvelope] = {}
     for root in roots:
-        for label, dims in moved_axes(root).items():
-            moved[label] = tuple(sorted(set(moved.get(label, ())) | set(dims)))
-    return {label: dims for label, dims in moved.items() if 0 < len(dims) < 6}
+        for label, env in motion_envelopes(root).items():
+            found[label] = found[label].merged(env) if label in found else env
+    return {label: env for label, env in found.items() if 0 < len(env.axes) < 6}
 
 
 def runtime(
@@ -203,6 +205,6 @@ def runtime(
         _policy(checkpoint_dir),
         max_steps=skill.max_primitive_steps,
         keeps_checked=keeps_checked,
-        axes=locked_axes(checkpoint_dir, store_root) if skill.axis_locked else {},
+        envelopes=gap_envelopes(checkpoint_dir, store_root) if skill.axis_locked else {},
     )
     return env, vlm, known

@@ -69,7 +69,8 @@ class SkillConfig(BaseModel):
     checks_plans: bool = True
     # the policy runs a primitive whose training actions all move on one axis (an acquired gap,
     # executed by the single-axis controller) on that axis only: its other motion dims are
-    # zeroed (beyond the paper; insight/acquisition/runtime.py)
+    # zeroed, and it ends once it has gone as far along the axis as its training episodes
+    # reached (beyond the paper; insight/acquisition/runtime.py, MotionEnvelope)
     axis_locked: bool = True
     robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True

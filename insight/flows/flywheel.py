@@ -130,7 +130,8 @@ def flywheel(
         eval_seed_offset: First held-out evaluation seed (default: the preset's).
         keeps_checked: Train on the checked known runs of accepted trials too (default: the
             preset's `completion_check.keeps_checked`).
-        axis_locked: Run acquired gaps on their axis (default: the preset's, on).
+        axis_locked: Run acquired gaps on their axis, no further than their training episodes
+            went (default: the preset's, on).
         train_seed: Seed of the retrain (default: the train preset's). Trials do not depend
             on it: a run at another seed reuses them and trains and evaluates anew.
     """

@@ -11,6 +11,7 @@ progress target is 1.0 ("the primitive has ended by then"): labels inside a segm
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,25 +41,64 @@ def vocabulary(meta: LeRobotDatasetMetadata) -> list[str]:
     return sorted(str(t) for t in meta.tasks.index)
 
 
-def moved_axes(root: Path) -> dict[str, tuple[int, ...]]:
-    """Per label, the motion dims (0-5: dx dy dz drx dry drz) that any of its frames' actions
-    moves. A demonstrated primitive moves all six (a person's hand is never still on any axis); an
-    acquired gap, executed by the single-axis controller, moves one."""
+@dataclass(frozen=True)
+class MotionEnvelope:
+    """Where one primitive's training episodes moved: the motion dims (0-5: dx dy dz drx dry drz)
+    any of its actions moves, and per dim the least and most an episode's summed actions reached
+    (m, rad). A demonstrated primitive moves all six (a person's hand is never still on any
+    axis); an acquired gap, executed by the single-axis controller, moves one, as far as the
+    proposals that were accepted asked."""
+
+    axes: tuple[int, ...]
+    low: tuple[float, ...]  # (6,)
+    high: tuple[float, ...]  # (6,)
+
+    def merged(self, other: MotionEnvelope) -> MotionEnvelope:
+        return MotionEnvelope(
+            tuple(sorted(set(self.axes) | set(other.axes))),
+            tuple(np.minimum(self.low, other.low).tolist()),
+            tuple(np.maximum(self.high, other.high).tolist()),
+        )
+
+    def unbounded(self) -> MotionEnvelope:
+        """The same axes, any travel along them."""
+        return MotionEnvelope(self.axes, (-np.inf,) * 6, (np.inf,) * 6)
+
+    def clip(self, action: np.ndarray, travelled: np.ndarray) -> tuple[np.ndarray, bool]:
+        """`action` on this envelope's axes only (the gripper passes), cut where it would take
+        the summed travel past an end; and whether it was cut."""
+        out = np.zeros_like(action)
+        out[6:] = action[6:]
+        cut = False
+        for d in self.axes:
+            out[d] = np.clip(action[d], self.low[d] - travelled[d], self.high[d] - travelled[d])
+            cut |= bool(out[d] != action[d])
+        return out, cut
+
+
+def motion_envelopes(root: Path) -> dict[str, MotionEnvelope]:
+    """Per label, the `MotionEnvelope` of its episodes in the dataset at `root`."""
     import pyarrow.parquet as pq
 
     from insight.segmentation.episodes import arrow_column, task_labels
 
     names = task_labels(open_meta(root))
-    moved: dict[str, np.ndarray] = {}
+    out: dict[str, MotionEnvelope] = {}
     for f in sorted((Path(root) / "data").rglob("*.parquet")):
-        table = pq.read_table(f, columns=[ACTION, "task_index"])
-        action = arrow_column(table, ACTION)[:, :6] != 0
-        task = arrow_column(table, "task_index")
-        for i in np.unique(task):
-            rows = action[task == i].any(axis=0)
-            label = names[int(i)]
-            moved[label] = moved[label] | rows if label in moved else rows
-    return {label: tuple(int(d) for d in np.flatnonzero(m)) for label, m in sorted(moved.items())}
+        table = pq.read_table(f, columns=[ACTION, "task_index", "episode_index"])
+        action = arrow_column(table, ACTION)[:, :6].astype(np.float64)
+        task, episode = arrow_column(table, "task_index"), arrow_column(table, "episode_index")
+        for e, i in {(int(e), int(i)) for e, i in zip(episode, task, strict=True)}:
+            rows = action[(episode == e) & (task == i)]
+            reach = np.vstack([np.zeros(6), np.cumsum(rows, axis=0)])
+            env = MotionEnvelope(
+                tuple(int(d) for d in np.flatnonzero((rows != 0).any(axis=0))),
+                tuple(reach.min(axis=0).tolist()),
+                tuple(reach.max(axis=0).tolist()),
+            )
+            label = names[i]
+            out[label] = out[label].merged(env) if label in out else env
+    return dict(sorted(out.items()))
 
 
 def policy_features(

@@ -4,7 +4,7 @@ limit."""
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -16,12 +16,18 @@ from pydantic import BaseModel
 
 from insight.errors import RobotFault
 from insight.policy import build
-from insight.policy.data import ACTION_DIM, resize_images
+from insight.policy.data import ACTION_DIM, MotionEnvelope, resize_images
 from insight.robots.base import Observation, RobotEnv
 from insight.rotations import local_delta
 
 EndReason = Literal[
-    "progress", "stall", "gripper_settled", "completion_check", "step_limit", "error"
+    "progress",
+    "stall",
+    "gripper_settled",
+    "travel_limit",
+    "completion_check",
+    "step_limit",
+    "error",
 ]
 #: a completion check gets (label, observation) and returns True once it votes the primitive done
 CompletionCheck = Callable[[str, Observation], bool]
@@ -143,7 +149,7 @@ def run_primitive(
     confirm_progress: Callable[[Observation], bool] | None = None,
     max_steps: int = 200,
     keep_observations: bool = False,
-    axes: Sequence[int] | None = None,
+    envelope: MotionEnvelope | None = None,
 ) -> Rollout:
     """Execute `label` on `env` from its current state until one of the end conditions fires.
 
@@ -161,29 +167,29 @@ def run_primitive(
     `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`. With
     `confirm_progress`, learned progress at the threshold ends the primitive only if
     `confirm_progress(obs)` agrees; otherwise that step runs and the primitive goes on (an OOD
-    approach whose progress head reads "done" short of the object). `axes` (motion dims 0-5)
-    zeroes the action's other motion dims: an acquired gap runs on the axis it was learned on.
+    approach whose progress head reads "done" short of the object). `envelope` (an acquired
+    gap's, from its training data) zeroes the action's other motion dims, so the gap runs on the
+    axis it was learned on, and ends it once it has gone as far along that axis as its
+    training episodes reached ("travel_limit"): past that the policy extrapolates (a learned
+    pour tilt whose episodes turned 100-165 deg asked for 263-276 on 6 of 8 seeds).
     """
-    mask = None
-    if axes is not None:
-        mask = np.zeros(7, np.float32)
-        mask[list(axes)] = 1.0
-        mask[6] = 1.0  # the gripper command always passes
     policy.reset()
     obs = env.observe()
     states, actions, progress, kept = [obs.state.copy()], [], [], [obs] if keep_observations else []
     ended: EndReason = "step_limit"
     error, still, rested, last_prog = None, 0, 0, 0.0
+    along, at_end = np.zeros(6), False  # summed motion (m, rad); an envelope's end reached
     try:
         for _ in range(max_steps):
             action, prog = policy.act(obs, label)
-            if mask is not None:
-                action = action * mask
+            if envelope is not None:
+                action, at_end = envelope.clip(action, along)
             last_prog = prog
             if prog >= progress_threshold and (confirm_progress is None or confirm_progress(obs)):
                 ended = "progress"  # this step is past the primitive's end: do not run it
                 break
             obs = env.step(action).observation
+            along += action[:6]
             actions.append(action)
             progress.append(prog)
             states.append(obs.state.copy())
@@ -203,6 +209,9 @@ def run_primitive(
             rested = rested + 1 if travelled and resting else 0
             if rested >= stall_steps:
                 ended = "gripper_settled"
+                break
+            if at_end:
+                ended = "travel_limit"
                 break
             if completion_check is not None and completion_check(label, obs):
                 ended = "completion_check"

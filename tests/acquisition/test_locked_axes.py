@@ -1,5 +1,6 @@
-"""Which primitives the runner locks to their axis: those whose training actions move on fewer
-than all six motion axes (acquired gaps), read from the datasets a checkpoint was trained on."""
+"""Which primitives the runner locks to their axis and travel: those whose training actions move
+on fewer than all six motion axes (acquired gaps), read from the datasets a checkpoint was
+trained on."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import json
 
 from insight.acquisition import runtime
 from insight.policy import data
+from insight.policy.data import MotionEnvelope
 from insight.policy.training import META_FILE
 
 
@@ -15,16 +17,20 @@ def test_only_labels_that_move_on_fewer_than_six_axes_are_locked(tmp_path, monke
     ck.mkdir()
     (tmp_path / "train" / "meta").mkdir(parents=True)
     (ck / META_FILE).write_text(json.dumps({"dataset": str(tmp_path / "train")}))
-    moved = {"move gripper above the bottle cap": (0, 1, 2, 3, 4, 5), "twist open the cap": (5,)}
-    monkeypatch.setattr(data, "moved_axes", lambda root: moved)
-    runtime.locked_axes.cache_clear()
+    zero = (0.0,) * 6
+    twist = MotionEnvelope((5,), zero, (0, 0, 0, 0, 0, 1.5))
+    found = {"move gripper above the bottle cap": MotionEnvelope(tuple(range(6)), zero, zero)}
+    monkeypatch.setattr(data, "motion_envelopes", lambda root: {**found, "twist open the cap": twist})
+    runtime.gap_envelopes.cache_clear()
     try:
-        assert runtime.locked_axes(str(ck), str(tmp_path / "store")) == {"twist open the cap": (5,)}
+        assert runtime.gap_envelopes(str(ck), str(tmp_path / "store")) == {
+            "twist open the cap": twist
+        }
     finally:
-        runtime.locked_axes.cache_clear()
+        runtime.gap_envelopes.cache_clear()
 
 
-def test_a_checkpoint_trained_on_the_tiny_dataset_locks_its_dx_primitives(tmp_path):
+def test_a_checkpoint_trained_on_the_tiny_dataset_bounds_its_dx_primitives(tmp_path):
     from tests.policy.conftest import build_dataset
 
     root = tmp_path / "tiny"
@@ -32,14 +38,16 @@ def test_a_checkpoint_trained_on_the_tiny_dataset_locks_its_dx_primitives(tmp_pa
     ck = tmp_path / "ck"
     ck.mkdir()
     (ck / META_FILE).write_text(json.dumps({"dataset": str(root)}))
-    runtime.locked_axes.cache_clear()
+    runtime.gap_envelopes.cache_clear()
     try:
-        assert runtime.locked_axes(str(ck), str(tmp_path / "store")) == {
+        found = runtime.gap_envelopes(str(ck), str(tmp_path / "store"))
+        assert {label: e.axes for label, e in found.items()} == {
             "move left": (0,),
             "move right": (0,),
         }
+        assert found["move right"].high[0] > 0.1 and found["move left"].low[0] < -0.1
     finally:
-        runtime.locked_axes.cache_clear()
+        runtime.gap_envelopes.cache_clear()
 
 
 def test_nothing_is_locked_when_the_training_data_is_not_in_the_store(tmp_path):
@@ -47,8 +55,8 @@ def test_nothing_is_locked_when_the_training_data_is_not_in_the_store(tmp_path):
     ck = tmp_path / "ck"
     ck.mkdir()
     (ck / META_FILE).write_text(json.dumps({"dataset": ["flip-train@v1"]}))
-    runtime.locked_axes.cache_clear()
+    runtime.gap_envelopes.cache_clear()
     try:
-        assert runtime.locked_axes(str(ck), str(tmp_path / "store")) == {}
+        assert runtime.gap_envelopes(str(ck), str(tmp_path / "store")) == {}
     finally:
-        runtime.locked_axes.cache_clear()
+        runtime.gap_envelopes.cache_clear()

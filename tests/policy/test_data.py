@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import torch
 
-from insight.policy.data import PROGRESS_INDEX, ProgressChunks, moved_axes
+import numpy as np
+
+from insight.policy.data import PROGRESS_INDEX, MotionEnvelope, ProgressChunks, motion_envelopes
 from tests.policy.conftest import SEG_LEN, STEP
 
 
@@ -33,6 +35,27 @@ def test_chunks_stop_at_the_segment_end_with_progress_one_after_it(tiny_dataset)
     )
 
 
-def test_moved_axes_names_the_motion_dims_each_label_moves(tiny_dataset):
-    # every action of the tiny dataset is a pure dx step (the single-axis controller's kind)
-    assert moved_axes(tiny_dataset) == {"move left": (0,), "move right": (0,)}
+def test_motion_envelopes_name_each_labels_axes_and_how_far_its_episodes_went(tiny_dataset):
+    # every action of the tiny dataset is a pure dx step (the single-axis controller's kind), a
+    # segment SEG_LEN of them, each LeRobot episode holding one segment of both labels
+    found = motion_envelopes(tiny_dataset)
+    assert sorted(found) == ["move left", "move right"]
+    left, right = found["move left"], found["move right"]
+    assert left.axes == right.axes == (0,)
+    assert np.allclose(left.low, [-SEG_LEN * STEP, 0, 0, 0, 0, 0], atol=1e-6)
+    assert np.allclose(left.high, 0.0) and np.allclose(right.low, 0.0)
+    assert np.isclose(right.high[0], SEG_LEN * STEP, atol=1e-6)
+
+
+def test_an_envelope_keeps_its_axes_and_cuts_where_the_travel_would_leave_it():
+    twist = MotionEnvelope(axes=(5,), low=(0.0,) * 6, high=(0, 0, 0, 0, 0, 1.0))
+    act = np.array([0.01, 0.0, 0.02, 0.1, 0.0, 0.3, 0.8], np.float32)
+    out, cut = twist.clip(act, np.zeros(6))
+    assert not cut and np.allclose(out, [0, 0, 0, 0, 0, 0.3, 0.8])  # other axes zeroed
+    out, cut = twist.clip(act, np.array([0, 0, 0, 0, 0, 0.9]))
+    assert cut and np.isclose(out[5], 0.1) and out[6] == np.float32(0.8)
+    out, cut = twist.clip(-act, np.array([0, 0, 0, 0, 0, 0.1]))
+    assert cut and np.isclose(out[5], -0.1)  # back to where it began, not below the low (0)
+    assert not twist.unbounded().clip(act, np.array([0, 0, 0, 0, 0, 9.0]))[1]
+    wider = twist.merged(MotionEnvelope((2,), (0, 0, -0.1, 0, 0, 0), (0,) * 6))
+    assert wider.axes == (2, 5) and wider.low[2] == -0.1 and wider.high[5] == 1.0

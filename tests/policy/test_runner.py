@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from insight.policy.data import MotionEnvelope
 from insight.policy.runner import run_primitive
 from insight.sim.tasks.registry import make_env
 
@@ -84,9 +85,9 @@ def test_a_confirming_check_lets_a_premature_progress_end_run_on():
 
 
 def test_a_primitive_locked_to_its_axes_moves_on_those_only():
-    """An acquired gap runs on the axis its single-axis episodes moved (`axes`): whatever small
-    translation the policy adds to a learned twist (a hand creeping up lifted the bottle by its
-    cap) is not commanded; the gripper command always passes."""
+    """An acquired gap runs on the axis its single-axis episodes moved (its `envelope`): whatever
+    small translation the policy adds to a learned twist (a hand creeping up lifted the bottle by
+    its cap) is not commanded; the gripper command always passes."""
     env = make_env("flip", width=32, height=32)
     try:
         env.reset(0)
@@ -94,9 +95,29 @@ def test_a_primitive_locked_to_its_axes_moves_on_those_only():
         free = run_primitive(policy, env, "twist", max_steps=5)
         assert (free.actions[:, :6] != 0).all()
         env.reset(0)
-        locked = run_primitive(policy, env, "twist", max_steps=5, axes=(5,))
+        twist = MotionEnvelope(axes=(5,), low=(0.0,) * 6, high=(0, 0, 0, 0, 0, 1.0))
+        locked = run_primitive(policy, env, "twist", max_steps=5, envelope=twist)
         assert np.allclose(locked.actions[:, :5], 0) and np.allclose(locked.actions[:, 5], 0.05)
         assert np.allclose(locked.actions[:, 6], 1.0)
         assert np.allclose(locked.states[-1][:3], locked.states[0][:3], atol=2e-3)  # no drift
+        assert locked.outcome.ended_by == "step_limit"  # 0.25 rad of the episodes' 1.0
+    finally:
+        env.close()
+
+
+def test_an_acquired_gap_ends_where_its_training_episodes_ended():
+    """A policy that keeps turning (a learned pour tilt that asked for 263-276 deg where its
+    episodes turned at most 165) stops at the envelope's end, the last step cut to land on it."""
+    env = make_env("flip", width=32, height=32)
+    try:
+        env.reset(0)
+        policy = _Constant([0.0, 0.0, 0.0, 0.0, 0.0, 0.05, 1.0])
+        twist = MotionEnvelope(axes=(5,), low=(0.0,) * 6, high=(0, 0, 0, 0, 0, 0.12))
+        run = run_primitive(policy, env, "twist", max_steps=50, envelope=twist)
+        assert run.outcome.ended_by == "travel_limit" and run.outcome.steps == 3
+        assert np.isclose(run.actions[:, 5].sum(), 0.12) and np.isclose(run.actions[-1, 5], 0.02)
+        env.reset(0)
+        free = run_primitive(policy, env, "twist", max_steps=50, envelope=twist.unbounded())
+        assert free.outcome.ended_by != "travel_limit" and free.outcome.steps > 3
     finally:
         env.close()
