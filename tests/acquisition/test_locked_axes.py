@@ -19,8 +19,9 @@ def test_only_labels_that_move_on_fewer_than_six_axes_are_locked(tmp_path, monke
     (ck / META_FILE).write_text(json.dumps({"dataset": str(tmp_path / "train")}))
     zero = (0.0,) * 6
     twist = MotionEnvelope((5,), zero, (0, 0, 0, 0, 0, 1.5))
-    found = {"move gripper above the bottle cap": MotionEnvelope(tuple(range(6)), zero, zero)}
-    monkeypatch.setattr(data, "motion_envelopes", lambda root: {**found, "twist open the cap": twist})
+    demo = MotionEnvelope(tuple(range(6)), zero, zero)
+    found = {"move gripper above the bottle cap": demo, "twist open the cap": twist}
+    monkeypatch.setattr(data, "motion_envelopes", lambda root: found)
     runtime.gap_envelopes.cache_clear()
     try:
         assert runtime.gap_envelopes(str(ck), str(tmp_path / "store")) == {

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-import torch
-
 import numpy as np
+import torch
 
 from insight.policy.data import PROGRESS_INDEX, MotionEnvelope, ProgressChunks, motion_envelopes
 from tests.policy.conftest import SEG_LEN, STEP
