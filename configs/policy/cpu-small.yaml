@@ -17,7 +17,10 @@ policy:
   hidden_dim: 256
   shift_augment: 4
   progress_index: 7  # progress (the 8th action dim) is learned past the segment end too
-  state_rotation: matrix  # no euler angles: a level (side-grasp) gripper is at their singularity
+  # the state's angles as they are (mean/std normalized), not `state_rotation: matrix`: trained with
+  # the matrix (df10ba0, bottle base rebuilt), twist scored 25/25 but its learned cap lift after
+  # the twist 0/25 (24/25 with the angles), twist_then_pour 5/25 and pour 14/25 (b304a8c)
+  state_rotation: euler
   optimizer_lr: 0.001
   scheduler_warmup_steps: 200
   scheduler_decay_steps: 8000

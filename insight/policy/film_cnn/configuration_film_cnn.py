@@ -44,9 +44,10 @@ class FilmCnnConfig(PreTrainedConfig):
     # "euler": the three angles, normalized with the dataset's mean/std like the rest of the state;
     # "matrix": the first two columns of the rotation matrix (continuous, Zhou et al. 2019), the
     # position in decimetres and the gripper as they are (the state is then not normalized).
-    # Why: a side grasp points the gripper level, pitch -90 deg, where roll and yaw are degenerate:
-    # a pour's upright bottle read roll 4..190 deg from frame to frame, and a tilt past upright
-    # reads like one short of it (the learned tilt back overshot by 45-60 deg on 20 of 25 seeds).
+    # Why: a side grasp holds the gripper level, pitch -90 deg, where roll and yaw are degenerate:
+    # a kept side approach's roll jumped between -85 and 190 deg from frame to frame once level,
+    # and a tilt past upright reads like one short of it (e6d5761's learned pour tilt back ran
+    # 45-62 deg past upright on 8 of 8 probed seeds).
     # The default stays "euler" so checkpoints trained before the field existed load as trained.
     state_rotation: Literal["euler", "matrix"] = "euler"
     # an "euler" state is clamped to +-N std: after a flip's rotation the gripper pitch is 90 deg,
