@@ -64,16 +64,24 @@ class MotionEnvelope:
         """The same axes, any travel along them."""
         return MotionEnvelope(self.axes, (-np.inf,) * 6, (np.inf,) * 6)
 
-    def clip(self, action: np.ndarray, travelled: np.ndarray) -> tuple[np.ndarray, bool]:
+    def clip(self, action: np.ndarray, travelled: np.ndarray) -> np.ndarray:
         """`action` on this envelope's axes only (the gripper passes), cut where it would take
-        the summed travel past an end; and whether it was cut."""
+        the summed travel past either end (a little motion back past the start included)."""
         out = np.zeros_like(action)
         out[6:] = action[6:]
-        cut = False
         for d in self.axes:
             out[d] = np.clip(action[d], self.low[d] - travelled[d], self.high[d] - travelled[d])
-            cut |= bool(out[d] != action[d])
-        return out, cut
+        return out
+
+    def reached(self, travelled: np.ndarray, tol: float = 1e-6) -> bool:
+        """Whether the summed travel has gone as far along some axis as the episodes went: a
+        nonzero end (an axis the accepted trials moved in one direction only ends on that side;
+        the start side only cuts)."""
+        return any(
+            (self.high[d] > tol and travelled[d] >= self.high[d] - tol)
+            or (self.low[d] < -tol and travelled[d] <= self.low[d] + tol)
+            for d in self.axes
+        )
 
 
 def motion_envelopes(root: Path) -> dict[str, MotionEnvelope]:

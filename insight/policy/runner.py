@@ -178,12 +178,12 @@ def run_primitive(
     states, actions, progress, kept = [obs.state.copy()], [], [], [obs] if keep_observations else []
     ended: EndReason = "step_limit"
     error, still, rested, last_prog = None, 0, 0, 0.0
-    along, at_end = np.zeros(6), False  # summed motion (m, rad); an envelope's end reached
+    along = np.zeros(6)  # summed motion (m, rad) inside an envelope
     try:
         for _ in range(max_steps):
             action, prog = policy.act(obs, label)
             if envelope is not None:
-                action, at_end = envelope.clip(action, along)
+                action = envelope.clip(action, along)
             last_prog = prog
             if prog >= progress_threshold and (confirm_progress is None or confirm_progress(obs)):
                 ended = "progress"  # this step is past the primitive's end: do not run it
@@ -210,7 +210,7 @@ def run_primitive(
             if rested >= stall_steps:
                 ended = "gripper_settled"
                 break
-            if at_end:
+            if envelope is not None and envelope.reached(along):
                 ended = "travel_limit"
                 break
             if completion_check is not None and completion_check(label, obs):

@@ -49,12 +49,26 @@ def test_motion_envelopes_name_each_labels_axes_and_how_far_its_episodes_went(ti
 def test_an_envelope_keeps_its_axes_and_cuts_where_the_travel_would_leave_it():
     twist = MotionEnvelope(axes=(5,), low=(0.0,) * 6, high=(0, 0, 0, 0, 0, 1.0))
     act = np.array([0.01, 0.0, 0.02, 0.1, 0.0, 0.3, 0.8], np.float32)
-    out, cut = twist.clip(act, np.zeros(6))
-    assert not cut and np.allclose(out, [0, 0, 0, 0, 0, 0.3, 0.8])  # other axes zeroed
-    out, cut = twist.clip(act, np.array([0, 0, 0, 0, 0, 0.9]))
-    assert cut and np.isclose(out[5], 0.1) and out[6] == np.float32(0.8)
-    out, cut = twist.clip(-act, np.array([0, 0, 0, 0, 0, 0.1]))
-    assert cut and np.isclose(out[5], -0.1)  # back to where it began, not below the low (0)
-    assert not twist.unbounded().clip(act, np.array([0, 0, 0, 0, 0, 9.0]))[1]
+    out = twist.clip(act, np.zeros(6))
+    assert np.allclose(out, [0, 0, 0, 0, 0, 0.3, 0.8])  # other axes zeroed, the gripper passes
+    out = twist.clip(act, np.array([0, 0, 0, 0, 0, 0.9]))
+    assert np.isclose(out[5], 0.1) and out[6] == np.float32(0.8)
+    out = twist.clip(-act, np.array([0, 0, 0, 0, 0, 0.1]))
+    assert np.isclose(out[5], -0.1)  # back to where it began, not below the low (0)
+    assert np.isclose(twist.unbounded().clip(act, np.array([0, 0, 0, 0, 0, 9.0]))[5], 0.3)
     wider = twist.merged(MotionEnvelope((2,), (0, 0, -0.1, 0, 0, 0), (0,) * 6))
     assert wider.axes == (2, 5) and wider.low[2] == -0.1 and wider.high[5] == 1.0
+
+
+def test_an_envelope_is_reached_at_the_far_end_of_an_axis_not_at_its_start():
+    """A twist learned from accepted drz turns plus one drx trial (a false accept): the policy's
+    first small +drx is cut at the start side (drx only went negative), the primitive goes on; it
+    ends once the drz travel is as far as the farthest episode's."""
+    deg = np.pi / 180
+    twist = MotionEnvelope((3, 5), (0, 0, 0, -90 * deg, 0, -135 * deg), (0.0,) * 6)
+    along = np.zeros(6)
+    along += twist.clip(np.array([0, 0, 0, 0.01, 0, -0.1, 1.0], np.float32), along)[:6]
+    assert along[3] == 0.0 and not twist.reached(along)
+    along[5] = -135 * deg
+    assert twist.reached(along)
+    assert not MotionEnvelope((5,), (0.0,) * 6, (0.0,) * 6).reached(np.zeros(6))
