@@ -87,9 +87,11 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
     for i in range(length):
         label = next(p[i] for p in plans if len(p) > i)
         attempted = succeeded = achieved = 0
+        ends: Counter[str] = Counter()
         for r in results:
             if len(r.primitives) > i:
                 attempted += 1
+                ends[r.primitives[i].ended_by] += 1
                 achieved += bool(r.primitives[i].truth_done)
                 if all(p.truth_done for p in r.primitives[: i + 1]):
                     succeeded += 1
@@ -99,9 +101,7 @@ def funnel(results: list[TrialResult]) -> list[FunnelStep]:
                 attempted=attempted,
                 succeeded=succeeded,
                 achieved=achieved,
-                ended_by=dict(
-                    Counter(r.primitives[i].ended_by for r in results if len(r.primitives) > i)
-                ),
+                ended_by=dict(ends),
             )
         )
     return steps

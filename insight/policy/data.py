@@ -96,8 +96,13 @@ def motion_envelopes(root: Path) -> dict[str, MotionEnvelope]:
         table = pq.read_table(f, columns=[ACTION, "task_index", "episode_index"])
         action = arrow_column(table, ACTION)[:, :6].astype(np.float64)
         task, episode = arrow_column(table, "task_index"), arrow_column(table, "episode_index")
-        for e, i in {(int(e), int(i)) for e, i in zip(episode, task, strict=True)}:
-            rows = action[(episode == e) & (task == i)]
+        pairs = np.stack([episode, task], axis=1)
+        _, first, group = np.unique(pairs, axis=0, return_index=True, return_inverse=True)
+        group = group.reshape(-1)  # one group per (episode, label) segment, frames in order
+        ends = np.cumsum(np.bincount(group))[:-1]
+        segments = np.split(action[np.argsort(group, kind="stable")], ends)
+        for start, rows in zip(first, segments, strict=True):
+            i = int(task[start])
             reach = np.vstack([np.zeros(6), np.cumsum(rows, axis=0)])
             env = MotionEnvelope(
                 tuple(int(d) for d in np.flatnonzero((rows != 0).any(axis=0))),
