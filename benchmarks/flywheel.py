@@ -214,7 +214,7 @@ def main() -> None:
     print(
         f"\n{a.skill} [vlm {summary.vlm}{'' if summary.oracle_used else ', no oracle'}"
         f"{', failure-aware' if summary.failure_aware else ''}"
-        f"{'' if summary.axis_locked else ', gaps not axis-locked'}]: "
+        f"{f', {summary.gap_lock_text}' if summary.gap_lock_text else ''}]: "
         f"trials {summary.trials}, accepted {summary.accepted} "
         f"(yield {100 * summary.yield_rate:.0f}%), {pr}, acquired episodes "
         f"{summary.acquired_episodes} (+{summary.kept_known_episodes} kept known"

@@ -9,8 +9,9 @@ on their axes within their training travel) and prints, after every primitive, h
 bottle's tilt from upright; how far the hand turned since the episode began; its turn during the
 primitive (a rotation vector in the hand's frame, deg) against the rotation the policy asked
 for; how far the bottle turned in the hand since the grasp closed (slip); the bottle's position
-relative to the bowl and whether the sim's done check holds; then each episode's outcome (sim
-ground truth).
+relative to the bowl; where the beans are (in the bowl as the success predicate counts them, still
+inside the bottle, elsewhere); whether the sim's done check holds; then each episode's outcome
+(sim ground truth).
 """
 
 from __future__ import annotations
@@ -54,6 +55,31 @@ def _relative(hand: np.ndarray, body: np.ndarray) -> np.ndarray:
     conj = hand * np.array([1.0, -1.0, -1.0, -1.0])
     mujoco.mju_mulQuat(out, conj, body)
     return out
+
+
+def _beans(env) -> tuple[int, int, int, np.ndarray]:
+    """How many beans lie in the bowl (the pour's success test, per bean), inside the bottle
+    (within its radius and height in its own frame), and elsewhere, and where the others lie
+    relative to the bowl (their mean xy; nan when none)."""
+    bowl = env.site_pos("bowl")
+    pos, quat = env.body_pose("bottle")
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    rot = rot.reshape(3, 3)
+    names = [env.model.body(i).name for i in range(env.model.nbody)]
+    bowl_n = bottle_n = 0
+    others = []
+    for name in (n for n in names if n.startswith("bottle_bean")):
+        p = env.body_pose(name)[0]
+        local = rot.T @ (p - pos)
+        if np.linalg.norm(p[:2] - bowl[:2]) <= 0.07 and p[2] <= 0.045:
+            bowl_n += 1
+        elif np.linalg.norm(local[:2]) <= 0.034 and 0.0 <= local[2] <= 0.1:
+            bottle_n += 1
+        else:
+            others.append(p[:2] - bowl[:2])
+    where = np.mean(others, axis=0) if others else np.full(2, np.nan)
+    return bowl_n, bottle_n, len(others), where
 
 
 def main() -> None:
@@ -108,13 +134,18 @@ def main() -> None:
         (bx, by, _), _ = env.body_pose("bowl")
         up = max(-1.0, min(1.0, 1.0 - 2.0 * (qx * qx + qy * qy)))  # bottle axis . world z
         out = rollout.outcome
+        in_bowl, in_bottle, other, where = _beans(env)
+        tcp = env.tcp_pose()[0]
         print(
             f"  {label[0][:30]:30s} {out.ended_by:16s} {out.steps:3d} steps | tilt "
             f"{math.degrees(math.acos(up)):6.1f} deg, hand {turned:6.1f} "
             f"(turn {rx:4.0f} {ry:4.0f} {rz:4.0f}, "
             f"asked {cx:4.0f} {cy:4.0f} {cz:4.0f}), "
             f"slip {slip:5.1f} | bottle - bowl "
-            f"({100 * (x - bx):6.1f}, {100 * (y - by):5.1f}) cm, z {100 * z:5.1f} cm | done "
+            f"({100 * (x - bx):6.1f}, {100 * (y - by):5.1f}) cm, z {100 * z:5.1f} cm, hand "
+            f"({100 * (tcp[0] - bx):6.1f}, {100 * (tcp[1] - by):5.1f}, {100 * tcp[2]:5.1f}) cm | "
+            f"beans {in_bowl:2d} bowl {in_bottle:2d} bottle {other:2d} else at "
+            f"({100 * where[0]:5.1f}, {100 * where[1]:5.1f}) cm | done "
             f"{env.is_primitive_done(label[0])}",
             flush=True,
         )

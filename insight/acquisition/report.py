@@ -14,6 +14,7 @@ from pydantic import BaseModel, Field  # noqa: E402
 
 from insight.acquisition.evaluate import ORACLE, EvalReport  # noqa: E402
 from insight.acquisition.trial import TrialResult  # noqa: E402
+from insight.schemas import GapEnd  # noqa: E402
 
 
 class CurvePoint(BaseModel):
@@ -86,6 +87,7 @@ class FlywheelSummary(BaseModel):
     oracle_used: bool = True  # False: the no-oracle ablation accepted every trial without error
     failure_aware: bool = False
     axis_locked: bool = True  # acquired gaps ran on their axis, within their training travel
+    gap_end: GapEnd = "farthest"  # where a locked gap stopped along its axis (SkillConfig)
     train_seed: int | None = None  # the evaluated checkpoint's training seed (None: not recorded)
     trials: int
     accepted: int
@@ -106,6 +108,13 @@ class FlywheelSummary(BaseModel):
     @property
     def yield_rate(self) -> float:
         return self.accepted / self.trials if self.trials else 0.0
+
+    @property
+    def gap_lock_text(self) -> str:
+        """How acquired gaps ran where that is not the default lock ('' where it is)."""
+        if not self.axis_locked:
+            return "acquired gaps not locked to their axis"
+        return "locked gaps end at their median travel" if self.gap_end == "median" else ""
 
 
 def pct(x: float | None) -> str:
@@ -260,7 +269,7 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
         f"| VLM preset | {s.vlm}"
         f"{'' if s.oracle_used else ' (no oracle: every trial without error accepted)'}"
         f"{', failure-aware proposals' if s.failure_aware else ''}"
-        f"{'' if s.axis_locked else ', acquired gaps not locked to their axis'} |",
+        f"{f', {s.gap_lock_text}' if s.gap_lock_text else ''} |",
     ]
     if s.oracle:
         o = s.oracle

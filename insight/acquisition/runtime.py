@@ -183,6 +183,19 @@ def gap_envelopes(checkpoint_dir: str, store_root: str) -> dict[str, MotionEnvel
     return {label: env for label, env in found.items() if 0 < len(env.axes) < 6}
 
 
+def skill_envelopes(
+    skill: SkillConfig, checkpoint_dir: str, store_root: str
+) -> dict[str, MotionEnvelope]:
+    """The acquired gaps a skill's runs lock to their axis, ending where `skill.gap_end` says
+    (none without `axis_locked`)."""
+    if not skill.axis_locked:
+        return {}
+    return {
+        label: e.ending(skill.gap_end)
+        for label, e in gap_envelopes(checkpoint_dir, store_root).items()
+    }
+
+
 def runtime(
     skill: SkillConfig,
     task: str,
@@ -205,6 +218,6 @@ def runtime(
         _policy(checkpoint_dir),
         max_steps=skill.max_primitive_steps,
         keeps_checked=keeps_checked,
-        envelopes=gap_envelopes(checkpoint_dir, store_root) if skill.axis_locked else {},
+        envelopes=skill_envelopes(skill, checkpoint_dir, store_root),
     )
     return env, vlm, known

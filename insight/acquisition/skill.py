@@ -6,6 +6,7 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from insight.config import load_preset
+from insight.schemas import GapEnd
 from insight.vlm.config import CompletionConfig
 
 
@@ -72,6 +73,10 @@ class SkillConfig(BaseModel):
     # zeroed, and it ends once it has gone as far along the axis as its training episodes
     # reached (beyond the paper; insight/acquisition/runtime.py, MotionEnvelope)
     axis_locked: bool = True
+    # where a locked gap ends along its axis: "farthest" (its farthest training episode's
+    # travel) or "median" (its episodes' median net travel: for magnitudes that belong to the
+    # object, a thread's turn or a pour's tilt; beyond the paper; MotionEnvelope)
+    gap_end: GapEnd = "farthest"
     robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True
     step_m: float = 0.01

@@ -32,6 +32,7 @@ TRIAL_FIELDS = {
     "checked_gaps",
     "checks_plans",
     "axis_locked",
+    "gap_end",
 }
 
 #: the skill config rides along for the runtime; its relevant fields key the cache via `version`

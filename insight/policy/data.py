@@ -11,7 +11,7 @@ progress target is 1.0 ("the primitive has ended by then"): labels inside a segm
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +20,8 @@ import torch.nn.functional as F
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
 from lerobot.utils.feature_utils import dataset_to_policy_features
+
+from insight.schemas import GapEnd
 
 ACTION, PROGRESS, STATE = "action", "progress", "observation.state"
 ACTION_DIM = 8  # 7 robot action dims + progress
@@ -44,25 +46,45 @@ def vocabulary(meta: LeRobotDatasetMetadata) -> list[str]:
 @dataclass(frozen=True)
 class MotionEnvelope:
     """Where one primitive's training episodes moved: the motion dims (0-5: dx dy dz drx dry drz)
-    any of its actions moves, and per dim the least and most an episode's summed actions reached
-    (m, rad). A demonstrated primitive moves all six (a person's hand is never still on any
-    axis); an acquired gap, executed by the single-axis controller, moves one, as far as the
-    proposals that were accepted asked."""
+    any of its actions moves, per dim the least and most an episode's summed actions reached
+    (m, rad), and each episode's net travel (its summed actions). A demonstrated primitive moves
+    all six (a person's hand is never still on any axis); an acquired gap, executed by the
+    single-axis controller, moves one, as far as the proposals that were accepted asked.
+
+    `end` says where a run of the primitive stops along its axis: "farthest", where the farthest
+    episode got; "median", at the median episode's net travel. The accepted magnitudes of a gap
+    are all ones that worked in their own trial's scene; the farthest is the most extreme of
+    them (where a pour accepted 105-145 deg forward tilts, 145 drops beans short of the bowl from
+    a hand 0.5 cm or more past the side of the bowl; 120 pours from 1.5 cm either side of it:
+    scripts/probe_pour_window.py), the median the most typical, and robust to a false accept. It
+    suits gaps whose magnitude belongs to the object (a thread's turn, a pour's tilt) rather than
+    to the scene (a drawer's opening), where learned progress must end the run anyway."""
 
     axes: tuple[int, ...]
     low: tuple[float, ...]  # (6,)
     high: tuple[float, ...]  # (6,)
+    nets: tuple[tuple[float, ...], ...] = ()  # each episode's summed action, (6,) each
+    end: GapEnd = "farthest"
+
+    def __post_init__(self) -> None:
+        if self.end == "median" and not self.nets:
+            raise ValueError("a median-ending envelope needs its episodes' net travel (nets)")
 
     def merged(self, other: MotionEnvelope) -> MotionEnvelope:
         return MotionEnvelope(
             tuple(sorted(set(self.axes) | set(other.axes))),
             tuple(np.minimum(self.low, other.low).tolist()),
             tuple(np.maximum(self.high, other.high).tolist()),
+            self.nets + other.nets,
+            self.end,
         )
+
+    def ending(self, end: GapEnd) -> MotionEnvelope:
+        return replace(self, end=end)
 
     def unbounded(self) -> MotionEnvelope:
         """The same axes, any travel along them."""
-        return MotionEnvelope(self.axes, (-np.inf,) * 6, (np.inf,) * 6)
+        return replace(self, low=(-np.inf,) * 6, high=(np.inf,) * 6, end="farthest")
 
     def clip(self, action: np.ndarray, travelled: np.ndarray) -> np.ndarray:
         """`action` on this envelope's axes only (the gripper passes), cut where it would take
@@ -74,9 +96,15 @@ class MotionEnvelope:
         return out
 
     def reached(self, travelled: np.ndarray, tol: float = 1e-6) -> bool:
-        """Whether the summed travel has gone as far along some axis as the episodes went: a
-        nonzero end (an axis the accepted trials moved in one direction only ends on that side;
-        the start side only cuts)."""
+        """Whether the summed travel has gone as far along some axis as `end` says: a nonzero
+        end (an axis the accepted trials moved in one direction only ends on that side; the
+        start side only cuts)."""
+        if self.end == "median":
+            stop = np.median(np.asarray(self.nets), axis=0)
+            return any(
+                abs(stop[d]) > tol and np.sign(stop[d]) * travelled[d] >= abs(stop[d]) - tol
+                for d in self.axes
+            )
         return any(
             (self.high[d] > tol and travelled[d] >= self.high[d] - tol)
             or (self.low[d] < -tol and travelled[d] <= self.low[d] + tol)
@@ -108,6 +136,7 @@ def motion_envelopes(root: Path) -> dict[str, MotionEnvelope]:
                 tuple(int(d) for d in np.flatnonzero((rows != 0).any(axis=0))),
                 tuple(reach.min(axis=0).tolist()),
                 tuple(reach.max(axis=0).tolist()),
+                (tuple(reach[-1].tolist()),),
             )
             label = names[i]
             out[label] = out[label].merged(env) if label in out else env
