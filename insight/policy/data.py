@@ -86,28 +86,34 @@ class MotionEnvelope:
         """The same axes, any travel along them."""
         return replace(self, low=(-np.inf,) * 6, high=(np.inf,) * 6, end="farthest")
 
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(least, most) summed travel per dim a run may reach: the episodes' range, with the side
+        the median net travel lies on brought in to it where `end` is "median"."""
+        lo, hi = np.asarray(self.low, float), np.asarray(self.high, float)
+        if self.end == "median":
+            stop = np.median(np.asarray(self.nets, float), axis=0)
+            lo, hi = np.where(stop < 0, np.maximum(lo, stop), lo), np.where(
+                stop > 0, np.minimum(hi, stop), hi
+            )
+        return lo, hi
+
     def clip(self, action: np.ndarray, travelled: np.ndarray) -> np.ndarray:
         """`action` on this envelope's axes only (the gripper passes), cut where it would take
-        the summed travel past either end (a little motion back past the start included)."""
+        the summed travel past either bound (a little motion back past the start included)."""
+        lo, hi = self.bounds()
         out = np.zeros_like(action)
         out[6:] = action[6:]
         for d in self.axes:
-            out[d] = np.clip(action[d], self.low[d] - travelled[d], self.high[d] - travelled[d])
+            out[d] = np.clip(action[d], lo[d] - travelled[d], hi[d] - travelled[d])
         return out
 
     def reached(self, travelled: np.ndarray, tol: float = 1e-6) -> bool:
-        """Whether the summed travel has gone as far along some axis as `end` says: a nonzero
-        end (an axis the accepted trials moved in one direction only ends on that side; the
-        start side only cuts)."""
-        if self.end == "median":
-            stop = np.median(np.asarray(self.nets), axis=0)
-            return any(
-                abs(stop[d]) > tol and np.sign(stop[d]) * travelled[d] >= abs(stop[d]) - tol
-                for d in self.axes
-            )
+        """Whether the summed travel is at a nonzero bound of some axis (an axis the episodes
+        moved in one direction only ends on that side; the start side only cuts)."""
+        lo, hi = self.bounds()
         return any(
-            (self.high[d] > tol and travelled[d] >= self.high[d] - tol)
-            or (self.low[d] < -tol and travelled[d] <= self.low[d] + tol)
+            (hi[d] > tol and travelled[d] >= hi[d] - tol)
+            or (lo[d] < -tol and travelled[d] <= lo[d] + tol)
             for d in self.axes
         )
 

@@ -31,6 +31,19 @@ def test_only_labels_that_move_on_fewer_than_six_axes_are_locked(tmp_path, monke
         runtime.gap_envelopes.cache_clear()
 
 
+def test_a_skill_ends_its_locked_gaps_where_its_gap_end_says(tmp_path, monkeypatch):
+    from insight.acquisition.skill import load_skill
+
+    nets = ((0, 0, 0, 0, 0, 1.5), (0, 0, 0, 0, 0, 1.7), (0, 0, 0, 0, 0, 2.3))
+    twist = MotionEnvelope((5,), (0.0,) * 6, (0, 0, 0, 0, 0, 2.3), nets)
+    monkeypatch.setattr(runtime, "gap_envelopes", lambda ck, store: {"twist open the cap": twist})
+    farthest = load_skill("twist", gap_end="farthest")
+    assert runtime.skill_envelopes(farthest, "ck", "st")["twist open the cap"] == twist
+    median = load_skill("twist", gap_end="median")
+    assert runtime.skill_envelopes(median, "ck", "st")["twist open the cap"].bounds()[1][5] == 1.7
+    assert runtime.skill_envelopes(load_skill("twist", axis_locked=False), "ck", "st") == {}
+
+
 def test_a_checkpoint_trained_on_the_tiny_dataset_bounds_its_dx_primitives(tmp_path):
     from tests.policy.conftest import build_dataset
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 
 from insight.policy.data import PROGRESS_INDEX, MotionEnvelope, ProgressChunks, motion_envelopes
@@ -44,6 +45,7 @@ def test_motion_envelopes_name_each_labels_axes_and_how_far_its_episodes_went(ti
     assert np.allclose(left.low, [-SEG_LEN * STEP, 0, 0, 0, 0, 0], atol=1e-6)
     assert np.allclose(left.high, 0.0) and np.allclose(right.low, 0.0)
     assert np.isclose(right.high[0], SEG_LEN * STEP, atol=1e-6)
+    assert len(right.nets) == 3 and np.allclose(np.asarray(right.nets)[:, 0], SEG_LEN * STEP)
 
 
 def test_an_envelope_keeps_its_axes_and_cuts_where_the_travel_would_leave_it():
@@ -72,3 +74,22 @@ def test_an_envelope_is_reached_at_the_far_end_of_an_axis_not_at_its_start():
     along[5] = -135 * deg
     assert twist.reached(along)
     assert not MotionEnvelope((5,), (0.0,) * 6, (0.0,) * 6).reached(np.zeros(6))
+
+
+def test_a_median_ending_envelope_stops_at_its_episodes_median_net_travel():
+    """Forward tilts accepted at -105..-145 deg: the median one is -115; a run is cut to land on
+    it and ends there, where the farthest rule goes on to -145."""
+    deg = np.pi / 180
+    nets = tuple((0, 0, 0, 0, a * deg, 0) for a in (-105, -110, -115, -140, -145))
+    tilt = MotionEnvelope((4,), (0, 0, 0, 0, -145 * deg, 0), (0.0,) * 6, nets)
+    median = tilt.ending("median")
+    along = np.array([0, 0, 0, 0, -112 * deg, 0])
+    step = np.array([0, 0, 0, 0, -0.08, 0, 1.0], np.float32)
+    assert np.isclose(median.clip(step, along)[4], -3 * deg, atol=1e-6)
+    assert np.isclose(tilt.clip(step, along)[4], -0.08)
+    along[4] = -115 * deg
+    assert median.reached(along) and not tilt.reached(along)
+    assert tilt.merged(tilt).ending("median").nets == nets + nets
+    assert median.unbounded().end == "farthest"
+    with pytest.raises(ValueError, match="net travel"):
+        MotionEnvelope((4,), (0.0,) * 6, (0.0,) * 6, end="median")
