@@ -92,8 +92,9 @@ class MotionEnvelope:
         lo, hi = np.asarray(self.low, float), np.asarray(self.high, float)
         if self.end == "median":
             stop = np.median(np.asarray(self.nets, float), axis=0)
-            lo, hi = np.where(stop < 0, np.maximum(lo, stop), lo), np.where(
-                stop > 0, np.minimum(hi, stop), hi
+            lo, hi = (
+                np.where(stop < 0, np.maximum(lo, stop), lo),
+                np.where(stop > 0, np.minimum(hi, stop), hi),
             )
         return lo, hi
 
