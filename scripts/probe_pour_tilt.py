@@ -1,16 +1,17 @@
 """Where a pour policy leaves the bottle after each primitive, seed by seed (diagnosis).
 
     .venv/bin/python scripts/probe_pour_tilt.py --store S --checkpoint pour-policy@v1 \
-        [--seeds 900000 900025] [--vlm sim] [--no-travel-limit]
+        [--seeds 900000 900025] [--vlm sim] [--no-travel-limit] [--median-gaps [PREFIX ...]]
 
 Evaluates the checkpoint on `pour` as the flywheel does (the VLM plans, checked against the demo
 grammar; the side approaches end under the preset's confirming completion check; acquired gaps
-on their axes within their training travel) and prints, after every primitive, how it ended; the
-bottle's tilt from upright; how far the hand turned since the episode began; its turn during the
-primitive (a rotation vector in the hand's frame, deg) against the rotation the policy asked
-for; how far the bottle turned in the hand since the grasp closed (slip); the bottle's position
-relative to the bowl; where the beans are (in the bowl as the success predicate counts them, still
-inside the bottle, elsewhere); whether the sim's done check holds; then each episode's outcome
+on their axes within their training travel, those of the preset's `median_gaps` ending at their
+median) and prints, after every primitive, how it ended; the bottle's tilt from upright; how far
+the hand turned since the episode began; its turn during the primitive (a rotation vector in the
+hand's frame, deg) against the rotation the policy asked for; how far the bottle turned in the
+hand since the grasp closed (slip); the bottle's and the hand's position relative to the bowl;
+where the beans are (in the bowl as the success predicate counts them, still inside the bottle,
+elsewhere, and where those lie); whether the sim's done check holds; then each episode's outcome
 (sim ground truth).
 """
 
@@ -26,7 +27,7 @@ import numpy as np
 
 from insight.acquisition.evaluate import evaluate
 from insight.acquisition.plan_grammar import demo_grammar
-from insight.acquisition.runtime import PolicyRunner, completion_checks, gap_envelopes
+from insight.acquisition.runtime import PolicyRunner, completion_checks, skill_envelopes
 from insight.acquisition.skill import load_skill
 from insight.policy.runner import load_policy
 from insight.policy.training import resolve_checkpoint
@@ -95,13 +96,20 @@ def main() -> None:
         action="store_true",
         help="acquired gaps on their axis, as far as the policy goes (the lock before df10ba0)",
     )
+    ap.add_argument(
+        "--median-gaps",
+        nargs="*",
+        metavar="PREFIX",
+        help="gaps ending at their median travel (default: the pour preset's; none: farthest)",
+    )
     a = ap.parse_args()
 
     store = open_store(a.store)
     ck = resolve_checkpoint(store, a.checkpoint).parent
     policy = load_policy(ck)
     size = policy.image_size or 64
-    envelopes = gap_envelopes(str(ck), a.store)
+    skill = load_skill("pour", median_gaps=a.median_gaps)
+    envelopes = skill_envelopes(skill, str(ck), a.store)
     if a.no_travel_limit:
         envelopes = {label: e.unbounded() for label, e in envelopes.items()}
     env = make_env("pour", width=size, height=size)
@@ -163,7 +171,7 @@ def main() -> None:
         instruction=load_task_spec("pour").instruction,
         vocabulary=set(policy.vocabulary) - {HOME_STEP},
         seeds=list(range(*a.seeds)),
-        completion_check_for=completion_checks(vlm, load_skill("pour").completion_check),
+        completion_check_for=completion_checks(vlm, skill.completion_check),
         plan_grammar=demo_grammar(store, a.checkpoint),
         on_episode=episode_end,
     )

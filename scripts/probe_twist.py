@@ -114,7 +114,9 @@ def main() -> None:
     ap.add_argument("--scripted", action="store_true")
     ap.add_argument("--creep", type=float, default=0.0, help="m of rise per twist step (scripted)")
     ap.add_argument(
-        "--axis-locked", action="store_true", help="acquired gaps on their axis, as skills run them"
+        "--axis-locked",
+        action="store_true",
+        help="acquired gaps on their axis, as the task's skill preset runs them",
     )
     ap.add_argument(
         "--carry",
@@ -133,7 +135,8 @@ def main() -> None:
     if a.scripted:
         env, runner = make_env(a.task, cameras=()), None
     else:
-        from insight.acquisition.runtime import PolicyRunner, gap_envelopes
+        from insight.acquisition.runtime import PolicyRunner, skill_envelopes
+        from insight.acquisition.skill import load_skill
         from insight.policy.runner import load_policy
         from insight.policy.training import resolve_checkpoint
         from insight.storage import open_store
@@ -141,7 +144,7 @@ def main() -> None:
         ck = resolve_checkpoint(open_store(a.store), a.checkpoint).parent
         policy = load_policy(ck)
         size = policy.image_size or 64
-        envelopes = gap_envelopes(str(ck), a.store) if a.axis_locked else {}
+        envelopes = skill_envelopes(load_skill(a.task), str(ck), a.store) if a.axis_locked else {}
         env = make_env(a.task, width=size, height=size)
         runner = PolicyRunner(policy, envelopes=envelopes)
     thread = env.model.joint("bottle_thread").qposadr[0]

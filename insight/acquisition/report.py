@@ -14,7 +14,6 @@ from pydantic import BaseModel, Field  # noqa: E402
 
 from insight.acquisition.evaluate import ORACLE, EvalReport  # noqa: E402
 from insight.acquisition.trial import TrialResult  # noqa: E402
-from insight.schemas import GapEnd  # noqa: E402
 
 
 class CurvePoint(BaseModel):
@@ -87,7 +86,7 @@ class FlywheelSummary(BaseModel):
     oracle_used: bool = True  # False: the no-oracle ablation accepted every trial without error
     failure_aware: bool = False
     axis_locked: bool = True  # acquired gaps ran on their axis, within their training travel
-    gap_end: GapEnd = "farthest"  # where a locked gap stopped along its axis (SkillConfig)
+    median_gaps: list[str] = Field(default_factory=list)  # locked gaps ending at median travel
     train_seed: int | None = None  # the evaluated checkpoint's training seed (None: not recorded)
     trials: int
     accepted: int
@@ -114,7 +113,9 @@ class FlywheelSummary(BaseModel):
         """How acquired gaps ran where that is not the default lock ('' where it is)."""
         if not self.axis_locked:
             return "acquired gaps not locked to their axis"
-        return "locked gaps end at their median travel" if self.gap_end == "median" else ""
+        if self.median_gaps:
+            return f"{', '.join(repr(p) for p in self.median_gaps)} end at their median travel"
+        return ""
 
 
 def pct(x: float | None) -> str:

@@ -186,12 +186,12 @@ def gap_envelopes(checkpoint_dir: str, store_root: str) -> dict[str, MotionEnvel
 def skill_envelopes(
     skill: SkillConfig, checkpoint_dir: str, store_root: str
 ) -> dict[str, MotionEnvelope]:
-    """The acquired gaps a skill's runs lock to their axis, ending where `skill.gap_end` says
-    (none without `axis_locked`)."""
+    """The acquired gaps a skill's runs lock to their axis (none without `axis_locked`), those
+    `skill.median_gaps` names ending at their median travel."""
     if not skill.axis_locked:
         return {}
     return {
-        label: e.ending(skill.gap_end)
+        label: e.ending("median" if label.startswith(tuple(skill.median_gaps)) else "farthest")
         for label, e in gap_envelopes(checkpoint_dir, store_root).items()
     }
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 from pydantic import BaseModel, ConfigDict, Field
 
 from insight.config import load_preset
-from insight.schemas import GapEnd
 from insight.vlm.config import CompletionConfig
 
 
@@ -73,10 +72,10 @@ class SkillConfig(BaseModel):
     # zeroed, and it ends once it has gone as far along the axis as its training episodes
     # reached (beyond the paper; insight/acquisition/runtime.py, MotionEnvelope)
     axis_locked: bool = True
-    # where a locked gap ends along its axis: "farthest" (its farthest training episode's
-    # travel) or "median" (its episodes' median net travel: for magnitudes that belong to the
-    # object, a thread's turn or a pour's tilt; beyond the paper; MotionEnvelope)
-    gap_end: GapEnd = "farthest"
+    # locked gaps (label prefixes) that end at their episodes' median net travel instead of the
+    # farthest episode's: for magnitudes that belong to the object (a pour's tilt), not to the
+    # scene (a drawer's opening); beyond the paper; MotionEnvelope
+    median_gaps: list[str] = Field(default_factory=list)
     robot: str = "sim"  # configs/robot preset (robot.type sim | xarm)
     retrain_from_previous: bool = True
     step_m: float = 0.01
@@ -103,13 +102,14 @@ def load_skill(name: str, *, keeps_checked: bool | None = None, **overrides) -> 
             "keeps_checked": keeps_checked,
         }
     cfg = SkillConfig.model_validate(data)
-    if cfg.checked_gaps:  # a misspelt prefix would silently check nothing
-        from insight.sim.tasks.registry import load_task_spec
+    for field in ("checked_gaps", "median_gaps"):  # a misspelt prefix would silently do nothing
+        if prefixes := getattr(cfg, field):
+            from insight.sim.tasks.registry import load_task_spec
 
-        steps = load_task_spec(cfg.task).labels()
-        if bad := [p for p in cfg.checked_gaps if not any(s.startswith(p) for s in steps)]:
-            raise ValueError(
-                f"skill {name!r}: checked_gaps {bad} start no step of task {cfg.task!r} "
-                f"(its steps: {steps})"
-            )
+            steps = load_task_spec(cfg.task).labels()
+            if bad := [p for p in prefixes if not any(s.startswith(p) for s in steps)]:
+                raise ValueError(
+                    f"skill {name!r}: {field} {bad} start no step of task {cfg.task!r} "
+                    f"(its steps: {steps})"
+                )
     return cfg

@@ -32,7 +32,7 @@ TRIAL_FIELDS = {
     "checked_gaps",
     "checks_plans",
     "axis_locked",
-    "gap_end",
+    "median_gaps",
 }
 
 #: the skill config rides along for the runtime; its relevant fields key the cache via `version`

@@ -255,7 +255,7 @@ def flywheel(
         oracle_used=cfg.oracle,
         failure_aware=cfg.failure_aware,
         axis_locked=cfg.axis_locked,
-        gap_end=cfg.gap_end,
+        median_gaps=cfg.median_gaps,
         train_seed=st.lineage(ck).extra.get("seed"),
         trials=n_trials,
         accepted=manifest.accepted if manifest else 0,

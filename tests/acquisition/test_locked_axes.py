@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from insight.acquisition import runtime
 from insight.policy import data
 from insight.policy.data import MotionEnvelope
@@ -31,16 +33,18 @@ def test_only_labels_that_move_on_fewer_than_six_axes_are_locked(tmp_path, monke
         runtime.gap_envelopes.cache_clear()
 
 
-def test_a_skill_ends_its_locked_gaps_where_its_gap_end_says(tmp_path, monkeypatch):
+def test_a_skill_ends_the_locked_gaps_it_names_at_their_median_travel(tmp_path, monkeypatch):
     from insight.acquisition.skill import load_skill
 
     nets = ((0, 0, 0, 0, 0, 1.5), (0, 0, 0, 0, 0, 1.7), (0, 0, 0, 0, 0, 2.3))
     twist = MotionEnvelope((5,), (0.0,) * 6, (0, 0, 0, 0, 0, 2.3), nets)
     monkeypatch.setattr(runtime, "gap_envelopes", lambda ck, store: {"twist open the cap": twist})
-    farthest = load_skill("twist", gap_end="farthest")
+    farthest = load_skill("twist", median_gaps=[])
     assert runtime.skill_envelopes(farthest, "ck", "st")["twist open the cap"] == twist
-    median = load_skill("twist", gap_end="median")
+    median = load_skill("twist", median_gaps=["twist"])
     assert runtime.skill_envelopes(median, "ck", "st")["twist open the cap"].bounds()[1][5] == 1.7
+    with pytest.raises(ValueError, match="median_gaps"):
+        load_skill("twist", median_gaps=["tilt"])  # no step of the twist task starts so
     assert runtime.skill_envelopes(load_skill("twist", axis_locked=False), "ck", "st") == {}
 
 

@@ -93,3 +93,23 @@ def test_spread_gives_each_draw_then_mean_range_and_pooled_retention():
         "  retention side: 28/30 pooled, range 87%-100%",
     ]
     assert spread([("seed 2", not_evaluated)]) == []
+
+
+def test_the_report_says_how_acquired_gaps_ran_when_not_the_default_lock():
+    from insight.acquisition.report import FlywheelSummary, markdown
+
+    base = FlywheelSummary(
+        skill="pour",
+        trials=30,
+        accepted=20,
+        acquired_episodes=20,
+        acquired_primitives=["tilt bottle forward to pour"],
+        vlm_calls=0,
+        vlm_cache_hits=0,
+        wall_s=1.0,
+    )
+    assert base.gap_lock_text == ""
+    median = base.model_copy(update={"median_gaps": ["tilt bottle"]})
+    assert "'tilt bottle' end at their median travel" in markdown(median, {})
+    free = median.model_copy(update={"axis_locked": False})
+    assert "acquired gaps not locked to their axis" in markdown(free, {})
