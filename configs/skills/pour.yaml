@@ -33,3 +33,9 @@ completion_check:
 # beans in the bowl are its effect, and right after a 110-120 deg tilt the last beans are still
 # falling (checking it too, 734ada6: 12 of 20 forward tilts left out, 17/25 end-to-end).
 checked_gaps: ["tilt bottle back"]
+# `median_gaps` (beyond the paper): the learned tilts stop at their accepted trials' median turn
+# (forward 122 deg at e6d5761: 20 accepted, 105-145) instead of the farthest (145): the scripted
+# pour at 143 deg drops beans short of the bowl from 0.5 cm past the side of the bowl, where a
+# learned carry often ends, and 120 deg pours from 1.5 cm either side (scripts/probe_pour_window.py).
+# e6d5761's pour checkpoint (25 held-out seeds, fallible `sim`): farthest 21/25, median 22/25.
+median_gaps: ["tilt bottle"]

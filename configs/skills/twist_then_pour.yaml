@@ -15,3 +15,5 @@ eval_episodes: 25
 completion_check:
   labels: ["move gripper to the side of"]
   confirms_progress: true
+# the pour's tilts end at their median turn, as in `pour`; the twist at its farthest
+median_gaps: ["tilt bottle"]
