@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import torch
@@ -21,11 +22,11 @@ from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.datasets.lerobot_dataset import LeRobotDataset, LeRobotDatasetMetadata
 from lerobot.utils.feature_utils import dataset_to_policy_features
 
-from insight.schemas import GapEnd
-
 ACTION, PROGRESS, STATE = "action", "progress", "observation.state"
 ACTION_DIM = 8  # 7 robot action dims + progress
 PROGRESS_INDEX = ACTION_DIM - 1
+#: where a locked gap stops along its axis (`MotionEnvelope.end`)
+GapEnd = Literal["farthest", "median"]
 
 
 def open_meta(root: Path) -> LeRobotDatasetMetadata:

@@ -9,9 +9,6 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 Axis = Literal["dx", "dy", "dz", "drx", "dry", "drz"]
 AXES: tuple[Axis, ...] = ("dx", "dy", "dz", "drx", "dry", "drz")
-#: where a learned gap primitive stops along its axis: as far as its farthest training episode
-#: went, or at its episodes' median net travel (`insight.policy.data.MotionEnvelope`)
-GapEnd = Literal["farthest", "median"]
 
 #: The reserved plan step every robot runs with its own homing routine (`RobotEnv.home()`): always
 #: offered to the planner, never a skill gap, never sent to the policy and never trained on.
