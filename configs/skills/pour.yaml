@@ -34,8 +34,9 @@ completion_check:
 # falling (checking it too, 734ada6: 12 of 20 forward tilts left out, 17/25 end-to-end).
 checked_gaps: ["tilt bottle back"]
 # `median_gaps` (beyond the paper): the learned tilts stop at their accepted trials' median turn
-# (forward 122 deg at e6d5761: 20 accepted, 105-145) instead of the farthest (145): the scripted
-# pour at 143 deg drops beans short of the bowl from 0.5 cm past the side of the bowl, where a
-# learned carry often ends, and 120 deg pours from 1.5 cm either side (scripts/probe_pour_window.py).
-# e6d5761's pour checkpoint (25 held-out seeds, fallible `sim`): farthest 21/25, median 22/25.
+# (forward 122 deg at e6d5761: 20 accepted, 105-145) instead of the farthest (145). Scripted, a
+# 143 deg tilt poured on 8 of 10 seeds from the side of the bowl and 7 of 10 from 0.5 cm past it
+# (beans fall short), 120 deg on 10 of 10 from 1.5 cm short to 1.5 cm past
+# (scripts/probe_pour_window.py); a learned carry ends 0.5-1 cm off. e6d5761's pour checkpoint
+# (fallible `sim`): farthest 21/25 and 47/50 on fresh seeds, median 22/25 and 48/50.
 median_gaps: ["tilt bottle"]

@@ -55,9 +55,10 @@ class MotionEnvelope:
     `end` says where a run of the primitive stops along its axis: "farthest", where the farthest
     episode got; "median", at the median episode's net travel. The accepted magnitudes of a gap
     are all ones that worked in their own trial's scene; the farthest is the most extreme of
-    them (where a pour accepted 105-145 deg forward tilts, 145 drops beans short of the bowl from
-    a hand 0.5 cm or more past the side of the bowl; 120 pours from 1.5 cm either side of it:
-    scripts/probe_pour_window.py), the median the most typical, and robust to a false accept. It
+    them (a pour accepted 105-145 deg forward tilts; scripted, 143 deg poured on 8 of 10 seeds
+    from the side of the bowl and 7 of 10 from 0.5 cm past it, where beans fell short, 120 deg on
+    10 of 10 from 1.5 cm short of it to 1.5 cm past: scripts/probe_pour_window.py), the median the
+    most typical, and robust to a false accept. It
     suits gaps whose magnitude belongs to the object (a thread's turn, a pour's tilt) rather than
     to the scene (a drawer's opening), where learned progress must end the run anyway."""
 
