@@ -32,6 +32,7 @@ from insight.acquisition.skill import load_skill
 from insight.policy.runner import load_policy
 from insight.policy.training import resolve_checkpoint
 from insight.schemas import HOME_STEP
+from insight.sim.tasks.predicates import bodies_in
 from insight.sim.tasks.registry import load_task_spec, make_env
 from insight.storage import open_store
 from insight.vlm import load_vlm_preset, make_vlm
@@ -62,25 +63,28 @@ def _beans(env) -> tuple[int, int, int, np.ndarray]:
     """How many beans lie in the bowl (the pour's success test, per bean), inside the bottle
     (within its radius and height in its own frame), and elsewhere, and where the others lie
     relative to the bowl (their mean xy; nan when none)."""
-    bowl = env.site_pos("bowl")
+    where = {k: v for k, v in env.task.success["fraction_in"].items() if k != "min_fraction"}
+    in_bowl = bodies_in(env, **where)
+    bowl = env.site_pos(where["site"])
     pos, quat = env.body_pose("bottle")
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, quat)
     rot = rot.reshape(3, 3)
     names = [env.model.body(i).name for i in range(env.model.nbody)]
-    bowl_n = bottle_n = 0
-    others = []
-    for name in (n for n in names if n.startswith("bottle_bean")):
+    bottle_n, others = 0, []
+    for name, inside in zip(
+        (n for n in names if n.startswith(where["prefix"])), in_bowl, strict=True
+    ):
+        if inside:
+            continue
         p = env.body_pose(name)[0]
         local = rot.T @ (p - pos)
-        if np.linalg.norm(p[:2] - bowl[:2]) <= 0.07 and p[2] <= 0.045:
-            bowl_n += 1
-        elif np.linalg.norm(local[:2]) <= 0.034 and 0.0 <= local[2] <= 0.1:
+        if np.linalg.norm(local[:2]) <= 0.034 and 0.0 <= local[2] <= 0.1:
             bottle_n += 1
         else:
             others.append(p[:2] - bowl[:2])
-    where = np.mean(others, axis=0) if others else np.full(2, np.nan)
-    return bowl_n, bottle_n, len(others), where
+    mean = np.mean(others, axis=0) if others else np.full(2, np.nan)
+    return sum(in_bowl), bottle_n, len(others), mean
 
 
 def main() -> None:

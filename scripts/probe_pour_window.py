@@ -17,10 +17,10 @@ import math
 import tempfile
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from insight.sim.scripted import run_oracle
+from insight.sim.tasks.predicates import bodies_in
 from insight.sim.tasks.registry import make_env, task_path
 
 
@@ -36,12 +36,9 @@ def _variant(offset: float, tilt_deg: float) -> dict:
 
 
 def _beans_in_bowl(env) -> int:
-    bowl = env.site_pos("bowl")
-    names = [env.model.body(i).name for i in range(env.model.nbody)]
-    return sum(
-        bool(np.linalg.norm(p[:2] - bowl[:2]) <= 0.07 and p[2] <= 0.045)
-        for p in (env.body_pose(n)[0] for n in names if n.startswith("bottle_bean"))
-    )
+    """Beans the pour's success test counts as in the bowl."""
+    where = {k: v for k, v in env.task.success["fraction_in"].items() if k != "min_fraction"}
+    return sum(bodies_in(env, **where))
 
 
 def main() -> None:

@@ -58,9 +58,9 @@ class MotionEnvelope:
     them (a pour accepted 105-145 deg forward tilts; scripted, 143 deg poured on 8 of 10 seeds
     from the side of the bowl and 7 of 10 from 0.5 cm past it, where beans fell short, 120 deg on
     10 of 10 from 1.5 cm short of it to 1.5 cm past: scripts/probe_pour_window.py), the median the
-    most typical, and robust to a false accept. It
-    suits gaps whose magnitude belongs to the object (a thread's turn, a pour's tilt) rather than
-    to the scene (a drawer's opening), where learned progress must end the run anyway."""
+    most typical, and robust to a false accept. It suits gaps whose magnitude belongs to the
+    object (a thread's turn, a pour's tilt) rather than to the scene (a drawer's opening), where
+    learned progress must end the run anyway."""
 
     axes: tuple[int, ...]
     low: tuple[float, ...]  # (6,)

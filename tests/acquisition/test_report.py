@@ -58,6 +58,14 @@ def test_funnel_plot_ends_with_the_task_score(tmp_path, monkeypatch):
     assert drawn == {"1. move gripper to the block": 25.0, "task success (end state)": 75.0}
 
 
+def _summary(**fields):
+    """A flywheel summary of 20 accepted trials; `fields` set the rest."""
+    from insight.acquisition.report import FlywheelSummary
+
+    base = dict(accepted=20, acquired_episodes=20, vlm_calls=0, vlm_cache_hits=0, wall_s=1.0)
+    return FlywheelSummary(**{**base, **fields})
+
+
 def test_spread_gives_each_draw_then_mean_range_and_pooled_retention():
     from insight.acquisition.evaluate import EvalReport
     from insight.acquisition.report import FlywheelSummary, spread
@@ -68,15 +76,10 @@ def test_spread_gives_each_draw_then_mean_range_and_pooled_retention():
             EvalReport(task=t, seeds=list(range(15)), episodes=15, successes=n)
             for t, n in (("top", top), ("side", side))
         ]
-        return FlywheelSummary(
+        return _summary(
             skill="twist",
             trials=33,
-            accepted=20,
-            acquired_episodes=20,
             acquired_primitives=["twist open the cap"],
-            vlm_calls=0,
-            vlm_cache_hits=0,
-            wall_s=1.0,
             evaluation=ev,
             retention=kept,
         )
@@ -96,18 +99,9 @@ def test_spread_gives_each_draw_then_mean_range_and_pooled_retention():
 
 
 def test_the_report_says_how_acquired_gaps_ran_when_not_the_default_lock():
-    from insight.acquisition.report import FlywheelSummary, markdown
+    from insight.acquisition.report import markdown
 
-    base = FlywheelSummary(
-        skill="pour",
-        trials=30,
-        accepted=20,
-        acquired_episodes=20,
-        acquired_primitives=["tilt bottle forward to pour"],
-        vlm_calls=0,
-        vlm_cache_hits=0,
-        wall_s=1.0,
-    )
+    base = _summary(skill="pour", trials=30, acquired_primitives=["tilt bottle forward to pour"])
     assert base.gap_lock_text == ""
     median = base.model_copy(update={"median_gaps": ["tilt bottle"]})
     assert "'tilt bottle' end at their median travel" in markdown(median, {})

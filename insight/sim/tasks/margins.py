@@ -102,12 +102,7 @@ def joint_below(env, joint: str, value: float) -> float:
 def fraction_in(
     env, prefix: str, site: str, radius: float, max_z: float, min_fraction: float = 0.6
 ) -> float:
-    c = env.site_pos(site)
-    inside = [
-        np.linalg.norm(env.body_pose(b)[0][:2] - c[:2]) <= radius
-        and env.body_pose(b)[0][2] <= max_z
-        for b in P._bodies(env, prefix)
-    ]
+    inside = P.bodies_in(env, prefix, site, radius, max_z)
     return (float(np.mean(inside)) - min_fraction) / FRACTION
 
 

@@ -143,18 +143,25 @@ def _bodies(env, prefix: str) -> list[str]:
     return found
 
 
+def bodies_in(env, prefix: str, site: str, radius: float, max_z: float) -> list[bool]:
+    """Per body named `prefix*`: whether it lies within `radius` (xy) of a site and below
+    `max_z` (a bean in the bowl)."""
+    c = env.site_pos(site)
+    return [
+        bool(
+            np.linalg.norm(env.body_pose(b)[0][:2] - c[:2]) <= radius
+            and env.body_pose(b)[0][2] <= max_z
+        )
+        for b in _bodies(env, prefix)
+    ]
+
+
 def fraction_in(
     env, prefix: str, site: str, radius: float, max_z: float, min_fraction: float = 0.6
 ) -> bool:
     """At least `min_fraction` of the bodies named `prefix*` lie within `radius` (xy) of a site
     and below `max_z` (e.g. beans in the bowl)."""
-    c = env.site_pos(site)
-    inside = [
-        np.linalg.norm(env.body_pose(b)[0][:2] - c[:2]) <= radius
-        and env.body_pose(b)[0][2] <= max_z
-        for b in _bodies(env, prefix)
-    ]
-    return float(np.mean(inside)) >= min_fraction
+    return float(np.mean(bodies_in(env, prefix, site, radius, max_z))) >= min_fraction
 
 
 def fraction_off(
