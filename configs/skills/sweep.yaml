@@ -10,7 +10,11 @@ eval_episodes: 5
 # sweep's start, and without lowering episodes from the panel the retrained "lower gripper" drifted
 # sideways in the bin (scoop retention 10/15 and 9/15 on the earlier, 0.6-friction panel, from 15/15
 # before; with this 15/15 there, 12/15 on the current panel); the VLM-checked lowerings of the
-# accepted trials are kept as episodes of that label
+# accepted trials are kept as episodes of that label. The approach to the panel is out of the
+# scoop demos' distribution too (the paper checks such "move to" steps): from the scoop base
+# rebuilt at 43219bc, learned progress hovered at 0.8-0.9 above the panel and the hand drifted, the
+# approach's done check passing on 13 of 25 (14/25 end-to-end); checking it as well, in evaluation
+# only on that run's checkpoint, 21/25 on fresh seeds 950000-950024 (15/25 without)
 completion_check:
-  labels: ["lower gripper"]
+  labels: ["move gripper above the rocks", "lower gripper"]
   keeps_checked: true
