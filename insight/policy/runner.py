@@ -155,11 +155,9 @@ def run_primitive(
 
     Ends on predicted progress >= `progress_threshold` (before running that step's action, which
     the policy places past the primitive's end); end-effector translation below
-    `stall_speed` [m/step], rotation below `stall_rot` [rad/step] and a gripper at rest (less
-    than `gripper_rest` of change a step) for `stall_steps` consecutive steps (a rotation in
-    place is motion: turning a held block upright moves no position; fingers creeping 2-3e-3 a
-    step under a command hovering near open are not: an approach held still above the panel
-    with its fingers creeping so ran to its step limit, closing them by 0.3);
+    `stall_speed` [m/step], rotation below `stall_rot` [rad/step] and an unchanged gripper for
+    `stall_steps` consecutive steps (a rotation in place is motion: turning a held block upright
+    moves no position);
     a gripper that moved more than `gripper_travel` (of its 0-1 closure) since the start and then
     changed less than `gripper_rest` a step for `stall_steps` steps, whatever the arm does (a
     close or an open is over once the fingers rest: a gripper primitive's ~10-frame episodes
@@ -199,14 +197,15 @@ def run_primitive(
                 kept.append(obs)
             moved = np.linalg.norm(states[-1][:3] - states[-2][:3])
             turned = np.linalg.norm(local_delta(states[-2][3:6], states[-1][3:6]))
-            resting = abs(states[-1][6] - states[-2][6]) < gripper_rest
-            still = still + 1 if moved < stall_speed and turned < stall_rot and resting else 0
+            gripper_still = abs(states[-1][6] - states[-2][6]) < 1e-3
+            still = still + 1 if moved < stall_speed and turned < stall_rot and gripper_still else 0
             if still >= stall_steps:
                 ended = "stall"
                 break
             travelled = gripper_travel is not None and (
                 abs(states[-1][6] - states[0][6]) > gripper_travel
             )
+            resting = abs(states[-1][6] - states[-2][6]) < gripper_rest
             rested = rested + 1 if travelled and resting else 0
             if rested >= stall_steps:
                 ended = "gripper_settled"

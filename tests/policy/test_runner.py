@@ -57,34 +57,6 @@ def test_a_close_ends_once_the_fingers_rest_though_the_arm_drifts():
         env.close()
 
 
-class _Creeping(_Constant):
-    """Holds the arm still while its gripper command creeps shut `rate` a step."""
-
-    def __init__(self, rate: float) -> None:
-        super().__init__(np.zeros(7))
-        self.rate = rate
-
-    def act(self, obs, label):
-        self.action[6] = min(1.0, self.action[6] + self.rate)
-        return self.action, 0.0
-
-
-def test_a_still_arm_whose_fingers_creep_is_a_stall():
-    """A learned approach held still above the panel, its fingers creeping 2-3e-3 a step, ran
-    to its step limit (the stall wanted the gripper unchanged) and shut the fingers by 0.3."""
-    env = make_env("flip", width=32, height=32)
-    try:
-        env.reset(0)
-        creep = run_primitive(_Creeping(2.5e-3), env, "move gripper above", max_steps=60)
-        assert creep.outcome.ended_by == "stall" and creep.outcome.steps < 30
-        assert creep.states[-1][6] < 0.1  # ended before the creep closed the fingers
-        env.reset(0)  # fingers closing faster than the rest threshold are motion
-        closing = run_primitive(_Creeping(1e-2), env, "close", max_steps=40, gripper_travel=None)
-        assert closing.outcome.ended_by == "step_limit" and closing.states[-1][6] > 0.3
-    finally:
-        env.close()
-
-
 class _SaysDone(_Constant):
     """A policy whose progress head reads "done" from the first step (an OOD approach)."""
 
