@@ -14,7 +14,8 @@ eval_episodes: 5
 # scoop demos' distribution too (the paper checks such "move to" steps): from the scoop base
 # rebuilt at 43219bc, learned progress hovered at 0.8-0.9 above the panel and the hand drifted, the
 # approach's done check passing on 13 of 25 (14/25 end-to-end); checking it as well, in evaluation
-# only on that run's checkpoint, 21/25 on fresh seeds 950000-950024 (15/25 without)
+# only on that run's checkpoint, 21/25 on fresh seeds 950000-950024 (15/25 without); the flywheel
+# with it from the same base, 23/25
 completion_check:
   labels: ["move gripper above the rocks", "lower gripper"]
   keeps_checked: true
