@@ -163,7 +163,10 @@ def run_primitive(
     close or an open is over once the fingers rest: a gripper primitive's ~10-frame episodes
     train progress to at most ~0.9, short of the threshold, and a learned open whose command
     hovers near 0.1 creeps the fingers past the stall's 1e-3 while the arm drifts, to the step
-    limit; a gripping hand's fingers shift by a few hundredths at most; None: off);
+    limit; a gripping hand's fingers shift by a few hundredths at most; None: off; never inside
+    an acquired gap's `envelope`, a single-axis arm motion whose fingers move only when contact
+    squeezed them before it: a drawer push that began with fingers pressed half shut on the
+    handle ended once they had sprung open, short of closing the drawer);
     `completion_check(label, obs)` returning True (e.g. a VLM voter); or `max_steps`. With
     `confirm_progress`, learned progress at the threshold ends the primitive only if
     `confirm_progress(obs)` agrees; otherwise that step runs and the primitive goes on (an OOD
@@ -202,8 +205,10 @@ def run_primitive(
             if still >= stall_steps:
                 ended = "stall"
                 break
-            travelled = gripper_travel is not None and (
-                abs(states[-1][6] - states[0][6]) > gripper_travel
+            travelled = (
+                gripper_travel is not None
+                and envelope is None
+                and abs(states[-1][6] - states[0][6]) > gripper_travel
             )
             resting = abs(states[-1][6] - states[-2][6]) < gripper_rest
             rested = rested + 1 if travelled and resting else 0

@@ -121,3 +121,22 @@ def test_an_acquired_gap_ends_where_its_training_episodes_ended():
         assert free.outcome.ended_by != "travel_limit" and free.outcome.steps > 3
     finally:
         env.close()
+
+
+def test_fingers_springing_open_do_not_end_an_acquired_gap():
+    """A drawer push that began with the fingers squeezed half shut ended, by the gripper rest
+    rule, once they had sprung open, short of closing the drawer; a gap ends by its own end."""
+    env = make_env("flip", width=32, height=32)
+    try:
+        push = _Constant([0.0, 0.0, 0.0, 0.0, 0.0, 0.01, 0.0])  # turns on, fingers commanded open
+        reach = MotionEnvelope(axes=(5,), low=(0.0,) * 6, high=(0, 0, 0, 0, 0, 0.3))
+        ends = []
+        for envelope in (reach, None):
+            env.reset(0)
+            run_primitive(_Constant([0.0] * 6 + [1.0]), env, "close gripper", max_steps=30)
+            assert env.gripper_state() > 0.9
+            ends.append(run_primitive(push, env, "push", max_steps=40, envelope=envelope).outcome)
+        assert ends[0].ended_by == "travel_limit" and ends[0].steps == 30
+        assert ends[1].ended_by == "gripper_settled"  # a known primitive: the rule applies
+    finally:
+        env.close()
