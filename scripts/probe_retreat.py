@@ -1,0 +1,61 @@
+"""Which seeds' retreat home undoes a task the plan had done, and the gripper then (diagnosis
+of drawer_close trials "failed only on the retreat home").
+
+    .venv/bin/python scripts/probe_retreat.py --store S --checkpoint drawer_close-policy@v1 \
+        --task drawer_close --seeds 900000 900025
+
+From `reset(seed)` and home, the task's plan runs on the policy (learned termination, acquired
+gaps inside their envelopes, no VLM); then `env.home()`. Prints each seed whose task predicate
+held before the retreat and not after it, with the gripper's state and command as it began.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from insight.schemas import HOME_STEP
+from insight.sim.tasks.registry import load_task_config, make_env
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--store", required=True)
+    ap.add_argument("--checkpoint", required=True)
+    ap.add_argument("--task", default="drawer_close")
+    ap.add_argument(
+        "--seeds", type=int, nargs=2, default=(900000, 900025), metavar=("FIRST", "END")
+    )
+    a = ap.parse_args()
+
+    from insight.acquisition.runtime import PolicyRunner, gap_envelopes
+    from insight.policy.runner import load_policy
+    from insight.policy.training import resolve_checkpoint
+    from insight.storage import open_store
+
+    ck = resolve_checkpoint(open_store(a.store), a.checkpoint).parent
+    policy = load_policy(ck)
+    runner = PolicyRunner(policy, envelopes=gap_envelopes(str(ck), a.store))
+    size = policy.image_size or 64
+    env = make_env(a.task, width=size, height=size)
+    labels = [step.label for step in load_task_config(a.task).plan]
+    undone = 0
+    for seed in range(*a.seeds):
+        env.reset(seed)
+        obs = env.home()
+        for label in labels:  # a "return to home" step is the robot's routine, as in trials
+            obs = env.home() if label == HOME_STEP else runner(env, label, obs, None)[1]
+        done, state, command = env.is_success(), env.gripper_state(), env.gripper_command
+        env.home()
+        if done and not env.is_success():
+            undone += 1
+            print(
+                f"seed {seed}: done before the retreat, undone by it | gripper state "
+                f"{state:.2f}, command {command:.2f} as it began",
+                flush=True,
+            )
+    print(f"{undone} of {a.seeds[1] - a.seeds[0]} undone by the retreat home")
+    env.close()
+
+
+if __name__ == "__main__":
+    main()
