@@ -6,12 +6,15 @@ of drawer_close trials "failed only on the retreat home").
 
 From `reset(seed)` and home, the task's plan runs on the policy (learned termination, acquired
 gaps inside their envelopes, no VLM); then `env.home()`. Prints each seed whose task predicate
-held before the retreat and not after it, with the gripper's state and command as it began.
+held before the retreat and not after it: the hand's height where it first failed, and the
+gripper's state and command and the hand's position as the retreat began.
 """
 
 from __future__ import annotations
 
 import argparse
+
+import numpy as np
 
 from insight.schemas import HOME_STEP
 from insight.sim.tasks.registry import load_task_config, make_env
@@ -45,12 +48,22 @@ def main() -> None:
         for label in labels:  # a "return to home" step is the robot's routine, as in trials
             obs = env.home() if label == HOME_STEP else runner(env, label, obs, None)[1]
         done, state, command = env.is_success(), env.gripper_state(), env.gripper_command
-        env.home()
+        start = env.tcp_pose()[0]
+        lost: list[float] = []  # the hand's height at the first retreat step the task failed
+
+        def act(action, lost=lost):
+            result = env.step(action)
+            if not lost and not env.is_success():
+                lost.append(float(env.tcp_pose()[0][2]))
+            return result
+
+        env.home(act=act)
         if done and not env.is_success():
             undone += 1
             print(
-                f"seed {seed}: done before the retreat, undone by it | gripper state "
-                f"{state:.2f}, command {command:.2f} as it began",
+                f"seed {seed}: done before the retreat, undone by it (hand at z {lost[0]:.3f}) | "
+                f"as it began: gripper state {state:.2f}, command {command:.2f}, hand at "
+                f"{np.round(start, 3).tolist()}",
                 flush=True,
             )
     print(f"{undone} of {a.seeds[1] - a.seeds[0]} undone by the retreat home")
