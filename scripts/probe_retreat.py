@@ -40,7 +40,8 @@ def main() -> None:
     runner = PolicyRunner(policy, envelopes=gap_envelopes(str(ck), a.store))
     size = policy.image_size or 64
     env = make_env(a.task, width=size, height=size)
-    labels = [step.label for step in load_task_config(a.task).plan]
+    task = load_task_config(a.task)
+    labels = [step.label for step in task.plan]
     undone = 0
     for seed in range(*a.seeds):
         env.reset(seed)
@@ -57,7 +58,7 @@ def main() -> None:
                 lost.append(float(env.tcp_pose()[0][2]))
             return result
 
-        env.home(act=act)
+        env.home(act=act, release=task.release_at_home)  # as trials retreat
         if done and not env.is_success():
             undone += 1
             print(
