@@ -17,6 +17,7 @@ import time
 from collections import defaultdict
 from pathlib import Path
 
+from insight.acquisition.runtime import PolicyRunner
 from insight.acquisition.task_plan import run_task_plan
 from insight.ingest.sources import episode_sources
 from insight.policy.runner import load_policy
@@ -84,10 +85,11 @@ def main() -> None:
         )
         train_s = time.perf_counter() - t0
     policy = load_policy(ckpt, n_action_steps=args.n_action_steps)
+    known_runner = PolicyRunner(policy, max_steps=args.max_steps)  # pick_place has no gaps
     done, ends = defaultdict(int), defaultdict(lambda: defaultdict(int))
     successes = 0
     for seed in seeds:
-        res = run_task_plan(policy, "pick_place", seed=seed, max_steps=args.max_steps)
+        res = run_task_plan(known_runner, "pick_place", seed=seed)
         ok = bool(res.truth_success) and res.error is None
         successes += ok
         for p in res.primitives:

@@ -28,6 +28,7 @@ def main() -> None:
     ap.add_argument("--store", required=True)
     ap.add_argument("--checkpoint", required=True)
     ap.add_argument("--task", default="twist")
+    ap.add_argument("--skill", help="skill preset whose gap settings apply (default: --task)")
     ap.add_argument("--no-gripper-rest", action="store_true")
     ap.add_argument(
         "--seeds", type=int, nargs=2, default=(900000, 900006), metavar=("FIRST", "END")
@@ -35,19 +36,15 @@ def main() -> None:
     a = ap.parse_args()
 
     import insight.policy.runner as runner_mod
-    from insight.acquisition.runtime import PolicyRunner, gap_envelopes
-    from insight.policy.runner import load_policy
-    from insight.policy.training import resolve_checkpoint
-    from insight.storage import open_store
+    from insight.acquisition.runtime import checkpoint_runner
+    from insight.acquisition.skill import load_skill
 
     if a.no_gripper_rest:  # the runner's call site passes no gripper_travel: default it off
         runner_mod.run_primitive = partial(runner_mod.run_primitive, gripper_travel=None)
-    ck = resolve_checkpoint(open_store(a.store), a.checkpoint).parent
-    policy = load_policy(ck)
     rolls: list = []
-    envelopes = gap_envelopes(str(ck), a.store)
-    runner = PolicyRunner(policy, envelopes=envelopes, on_rollout=rolls.append)
-    size = policy.image_size or 64
+    skill = load_skill(a.skill or a.task)  # acquired gaps run as its trials run them
+    runner = checkpoint_runner(a.store, a.checkpoint, skill, on_rollout=rolls.append)
+    size = runner.policy.image_size or 64
     env = make_env(a.task, width=size, height=size)
     labels = [step.label for step in load_task_config(a.task).plan]
     for seed in range(*a.seeds):

@@ -5,9 +5,9 @@ of drawer_close trials "failed only on the retreat home").
         --task drawer_close --seeds 900000 900025
 
 From `reset(seed)` and home, the task's plan runs on the policy (learned termination, acquired
-gaps inside their envelopes, no VLM); then `env.home()`. Prints each seed whose task predicate
-held before the retreat and not after it: the hand's height where it first failed, and the
-gripper's state and command and the hand's position as the retreat began.
+gaps as the `--skill` preset's trials run them, no VLM); then `env.home()`. Prints each seed
+whose task predicate held before the retreat and not after it: the hand's height where it first
+failed, and the gripper's state and command and the hand's position as the retreat began.
 """
 
 from __future__ import annotations
@@ -25,20 +25,17 @@ def main() -> None:
     ap.add_argument("--store", required=True)
     ap.add_argument("--checkpoint", required=True)
     ap.add_argument("--task", default="drawer_close")
+    ap.add_argument("--skill", help="skill preset whose gap settings apply (default: --task)")
     ap.add_argument(
         "--seeds", type=int, nargs=2, default=(900000, 900025), metavar=("FIRST", "END")
     )
     a = ap.parse_args()
 
-    from insight.acquisition.runtime import PolicyRunner, gap_envelopes
-    from insight.policy.runner import load_policy
-    from insight.policy.training import resolve_checkpoint
-    from insight.storage import open_store
+    from insight.acquisition.runtime import checkpoint_runner
+    from insight.acquisition.skill import load_skill
 
-    ck = resolve_checkpoint(open_store(a.store), a.checkpoint).parent
-    policy = load_policy(ck)
-    runner = PolicyRunner(policy, envelopes=gap_envelopes(str(ck), a.store))
-    size = policy.image_size or 64
+    runner = checkpoint_runner(a.store, a.checkpoint, load_skill(a.skill or a.task))
+    size = runner.policy.image_size or 64
     env = make_env(a.task, width=size, height=size)
     task = load_task_config(a.task)
     labels = [step.label for step in task.plan]

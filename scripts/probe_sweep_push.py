@@ -15,11 +15,9 @@ import argparse
 
 import numpy as np
 
-from insight.acquisition.runtime import PolicyRunner
-from insight.policy.runner import load_policy
-from insight.policy.training import resolve_checkpoint
+from insight.acquisition.runtime import checkpoint_runner
+from insight.acquisition.skill import load_skill
 from insight.sim.tasks.registry import make_env
-from insight.storage import open_store
 
 STEP_M = 0.01
 
@@ -34,9 +32,9 @@ def main() -> None:
     ap.add_argument("--push", type=float, default=0.14, help="m along y")
     a = ap.parse_args()
 
-    policy = load_policy(resolve_checkpoint(open_store(a.store), a.checkpoint).parent)
-    size = policy.image_size or 64
-    env, runner = make_env("sweep", width=size, height=size), PolicyRunner(policy)
+    runner = checkpoint_runner(a.store, a.checkpoint, load_skill("sweep"))
+    size = runner.policy.image_size or 64
+    env = make_env("sweep", width=size, height=size)
     names = (env.model.body(i).name for i in range(env.model.nbody))
     rocks = [n for n in names if n.startswith("panel_debris")]
     for sign in (1, -1):

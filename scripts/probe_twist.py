@@ -135,18 +135,13 @@ def main() -> None:
     if a.scripted:
         env, runner = make_env(a.task, cameras=()), None
     else:
-        from insight.acquisition.runtime import PolicyRunner, skill_envelopes
+        from insight.acquisition.runtime import checkpoint_runner
         from insight.acquisition.skill import load_skill
-        from insight.policy.runner import load_policy
-        from insight.policy.training import resolve_checkpoint
-        from insight.storage import open_store
 
-        ck = resolve_checkpoint(open_store(a.store), a.checkpoint).parent
-        policy = load_policy(ck)
-        size = policy.image_size or 64
-        envelopes = skill_envelopes(load_skill(a.task), str(ck), a.store) if a.axis_locked else {}
+        skill = load_skill(a.task, axis_locked=a.axis_locked)
+        runner = checkpoint_runner(a.store, a.checkpoint, skill)
+        size = runner.policy.image_size or 64
         env = make_env(a.task, width=size, height=size)
-        runner = PolicyRunner(policy, envelopes=envelopes)
     thread = env.model.joint("bottle_thread").qposadr[0]
     unlocked = 0
     for seed in range(*a.seeds):

@@ -196,6 +196,21 @@ def skill_envelopes(
     }
 
 
+def checkpoint_runner(
+    store_root: str, checkpoint: str, skill: SkillConfig | None = None, **opts: Any
+) -> PolicyRunner:
+    """A runner for a checkpoint (NAME[@vN] in the store, or a directory) whose acquired gaps run
+    as `skill`'s trials run them (`skill_envelopes`); without a skill, each on its axis within its
+    farthest accepted travel, a skill's defaults. `opts` go to `PolicyRunner`. For `insight
+    run-plan` and the probe scripts, so that they run a policy as trials and evaluation do."""
+    from insight.policy.training import resolve_checkpoint
+    from insight.storage import open_store
+
+    ck = str(resolve_checkpoint(open_store(store_root), checkpoint).parent)
+    envelopes = skill_envelopes(skill, ck, store_root) if skill else gap_envelopes(ck, store_root)
+    return PolicyRunner(_policy(ck), envelopes=envelopes, **opts)
+
+
 def runtime(
     skill: SkillConfig,
     task: str,

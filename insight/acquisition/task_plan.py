@@ -1,12 +1,15 @@
 """Run a sim task's scripted plan with a trained policy, through the trial executor.
 
 The same executor as trials and evaluation (`run_trial` with a given plan, no gaps, no oracle),
-so `insight run-plan` and the pick-and-place benchmark measure exactly what the flywheel does;
-optionally recorded to a rerun file (cameras, end-effector, predicted progress, boundaries).
+acquired gaps inside their envelopes as a skill runs them, so `insight run-plan` and the
+pick-and-place benchmark measure what the flywheel does short of its VLM (no completion checks:
+learned termination alone); optionally recorded to a rerun file (cameras, end-effector,
+predicted progress, boundaries).
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from insight.acquisition.runtime import PolicyRunner
@@ -15,26 +18,27 @@ from insight.schemas import HOME_STEP, Plan
 
 
 def run_task_plan(
-    policy,
+    known: PolicyRunner,
     task: str,
     *,
     seed: int = 0,
-    max_steps: int = 200,
     record: Path | None = None,
     robot: str = "sim",
 ) -> TrialResult:
-    """Reset `task`'s scene at `seed`, run every plan label on `policy`, return home; scored by the
-    sim. `robot`: a sim `robot.type` (`sim` = `sim-gripper`, or `sim-panda`)."""
+    """Reset `task`'s scene at `seed`, run every plan label on `known`, return home; scored by the
+    sim. `known` runs acquired gaps within its envelopes as trials do (`checkpoint_runner`).
+    `robot`: a sim `robot.type` (`sim` = `sim-gripper`, or `sim-panda`)."""
     from insight.robots.config import sim_robot
     from insight.sim.tasks.registry import load_task_spec, make_env
 
     kind = sim_robot(robot)
     spec = load_task_spec(task)
-    size = policy.image_size or 64
+    size = known.policy.image_size or 64
     env = make_env(task, width=size, height=size, robot=kind)
     rec = _Recorder(record) if record else None
     try:
-        known = PolicyRunner(policy, max_steps=max_steps, on_rollout=rec.rollout if rec else None)
+        if rec:
+            known = replace(known, on_rollout=rec.rollout)
         labels = spec.labels()  # a HOME_STEP among them is the robot's routine, not the policy's
         result = run_trial(
             env,

@@ -110,18 +110,26 @@ def run_plan(
             help="Sim robot.type: sim (= sim-gripper), sim-panda or sim-xarm7 (the arms)."
         ),
     ] = "sim",
+    skill: Annotated[
+        str | None,
+        typer.Option(
+            help="Run acquired gaps as this skill preset's trials do (its median_gaps, "
+            "axis_locked); default: each on its axis within its farthest accepted travel."
+        ),
+    ] = None,
     store: StoreOpt = None,
 ) -> None:
     """Execute a task's primitive plan with a trained policy on the sim; print per-primitive
     outcomes."""
     # heavy: torch, LeRobot and MuJoCo (several s), not for `insight --help`
+    from insight.acquisition.runtime import checkpoint_runner
+    from insight.acquisition.skill import load_skill
     from insight.acquisition.task_plan import run_task_plan
-    from insight.policy.runner import load_policy
-    from insight.policy.training import resolve_checkpoint
 
     st = get_store(store)
-    policy = load_policy(resolve_checkpoint(st, checkpoint).parent)
-    result = run_task_plan(policy, task, seed=seed, max_steps=max_steps, record=record, robot=robot)
+    cfg = load_skill(skill) if skill else None
+    known = checkpoint_runner(str(st.root), checkpoint, cfg, max_steps=max_steps)
+    result = run_task_plan(known, task, seed=seed, record=record, robot=robot)
     for o in result.primitives:  # a home step or a gap has no learned progress
         prog = "-" if o.final_progress is None else f"{o.final_progress:.2f}"
         typer.echo(

@@ -196,6 +196,31 @@ def test_run_plan_in_sim_with_recording(trained, tmp_path, tmp_store):
     assert rrd.stat().st_size > 1000
 
 
+def test_run_plan_runs_acquired_gaps_inside_their_envelopes(trained, store):
+    """`insight run-plan` runs a checkpoint as trials do: its runner carries the envelopes of the
+    gaps in its training data (the tiny dataset's single-axis moves), and `run_task_plan` keeps
+    each label inside its runner's envelope (locked to drx with no travel, the reach stays put;
+    unlocked, the same policy moves the hand)."""
+    from insight.acquisition.runtime import PolicyRunner, checkpoint_runner
+    from insight.acquisition.task_plan import run_task_plan
+    from insight.policy.data import MotionEnvelope
+
+    assert set(checkpoint_runner(str(store.root), str(trained)).envelopes) == set(LABELS)
+    label = "move gripper to the block"
+
+    def travel(envelopes) -> float:
+        rolls = []
+        runner = PolicyRunner(
+            load_policy(trained), max_steps=8, envelopes=envelopes, on_rollout=rolls.append
+        )
+        run_task_plan(runner, "pick_place", seed=0)
+        states = next(r.states for r in rolls if r.outcome.label == label)
+        return float(np.linalg.norm(states[:, :3] - states[0, :3], axis=1).max())
+
+    still = MotionEnvelope((3,), (0.0,) * 6, (0.0,) * 6)
+    assert travel({label: still}) < 1e-3 < 5e-3 < travel({})
+
+
 def test_run_plan_on_the_arm_and_an_unknown_robot(trained, tmp_store):
     from typer.testing import CliRunner
 
