@@ -1,7 +1,8 @@
 """Where a pour policy leaves the bottle after each primitive, seed by seed (diagnosis).
 
     .venv/bin/python scripts/probe_pour_tilt.py --store S --checkpoint pour-policy@v1 \
-        [--seeds 900000 900025] [--vlm sim] [--no-travel-limit] [--median-gaps [PREFIX ...]]
+        [--seeds 900000 900025] [--vlm sim] [--no-travel-limit] [--median-gaps [PREFIX ...]] \
+        [--hold STEPS]
 
 Evaluates the checkpoint on `pour` as the flywheel does (the VLM plans, checked against the demo
 grammar; the side approaches end under the preset's confirming completion check; acquired gaps
@@ -12,7 +13,8 @@ hand's frame, deg) against the rotation the policy asked for; how far the bottle
 hand since the grasp closed (slip); the bottle's and the hand's position relative to the bowl;
 where the beans are (in the bowl as the success predicate counts them, still inside the bottle,
 elsewhere, and where those lie); whether the sim's done check holds; then each episode's outcome
-(sim ground truth).
+(sim ground truth). `--hold` holds the bottle still after the forward tilt (its line shows the
+beans before the hold).
 """
 
 from __future__ import annotations
@@ -27,10 +29,8 @@ import numpy as np
 
 from insight.acquisition.evaluate import evaluate
 from insight.acquisition.plan_grammar import demo_grammar
-from insight.acquisition.runtime import PolicyRunner, completion_checks, skill_envelopes
+from insight.acquisition.runtime import checkpoint_runner, completion_checks
 from insight.acquisition.skill import load_skill
-from insight.policy.runner import load_policy
-from insight.policy.training import resolve_checkpoint
 from insight.schemas import HOME_STEP
 from insight.sim.tasks.predicates import bodies_in
 from insight.sim.tasks.registry import load_task_spec, make_env
@@ -106,16 +106,21 @@ def main() -> None:
         metavar="PREFIX",
         help="gaps ending at their median travel (default: the pour preset's; none: farthest)",
     )
+    ap.add_argument(
+        "--hold",
+        type=int,
+        default=0,
+        metavar="STEPS",
+        help="hold still this long after the forward tilt, the grip kept (as the gap controller "
+        "settles 3 steps after each trial's motion)",
+    )
     a = ap.parse_args()
 
-    store = open_store(a.store)
-    ck = resolve_checkpoint(store, a.checkpoint).parent
-    policy = load_policy(ck)
-    size = policy.image_size or 64
     skill = load_skill("pour", median_gaps=a.median_gaps)
-    envelopes = skill_envelopes(skill, str(ck), a.store)
+    runner = checkpoint_runner(a.store, a.checkpoint, skill, max_steps=120)
     if a.no_travel_limit:
-        envelopes = {label: e.unbounded() for label, e in envelopes.items()}
+        runner.envelopes = {label: e.unbounded() for label, e in runner.envelopes.items()}
+    size = runner.policy.image_size or 64
     env = make_env("pour", width=size, height=size)
     vlm = make_vlm(load_vlm_preset(a.vlm), store=Path(tempfile.mkdtemp()), grounding=env)
     label = [""]
@@ -123,13 +128,18 @@ def main() -> None:
     grasped: list[np.ndarray] = []  # the bottle's orientation in the hand once it closed
     step_hand: list[np.ndarray] = []  # the hand's orientation when the primitive began
 
-    class Runner(PolicyRunner):
-        def __call__(self, env_, step, obs, check):
-            label[0] = step
-            if not start_hand:
-                start_hand.append(env.tcp_pose()[1])
-            step_hand[:] = [env.tcp_pose()[1]]
-            return super().__call__(env_, step, obs, check)
+    def known(env_, step, obs, check):
+        label[0] = step
+        if not start_hand:
+            start_hand.append(env.tcp_pose()[1])
+        step_hand[:] = [env.tcp_pose()[1]]
+        outcome, obs = runner(env_, step, obs, check)
+        if step.startswith("tilt bottle forward") and a.hold:
+            hold = np.zeros(7, np.float32)
+            hold[6] = env.gripper_command
+            for _ in range(a.hold):
+                obs = env.step(hold).observation
+        return outcome, obs
 
     def show(rollout) -> None:
         (x, y, z), bottle = env.body_pose("bottle")
@@ -162,6 +172,8 @@ def main() -> None:
             flush=True,
         )
 
+    runner.on_rollout = show
+
     def episode_end(r) -> None:
         print(f"seed {r.seed}: {'ok' if r.truth_success else 'FAILED'}")
         start_hand.clear()
@@ -170,13 +182,13 @@ def main() -> None:
     report = evaluate(
         env,
         vlm,
-        Runner(policy, max_steps=120, on_rollout=show, envelopes=envelopes),
+        known,
         task="pour",
         instruction=load_task_spec("pour").instruction,
-        vocabulary=set(policy.vocabulary) - {HOME_STEP},
+        vocabulary=set(runner.policy.vocabulary) - {HOME_STEP},
         seeds=list(range(*a.seeds)),
         completion_check_for=completion_checks(vlm, skill.completion_check),
-        plan_grammar=demo_grammar(store, a.checkpoint),
+        plan_grammar=demo_grammar(open_store(a.store), a.checkpoint),
         on_episode=episode_end,
     )
     print(f"{report.successes}/{report.episodes}")

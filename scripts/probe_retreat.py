@@ -7,7 +7,8 @@ of drawer_close trials "failed only on the retreat home").
 From `reset(seed)` and home, the task's plan runs on the policy (learned termination, acquired
 gaps as the `--skill` preset's trials run them, no VLM); then `env.home()`. Prints each seed
 whose task predicate held before the retreat and not after it: the hand's height where it first
-failed, and the gripper's state and command and the hand's position as the retreat began.
+failed, and the gripper's state and command, the hand's position and how far each finger stood
+past its joint range as the retreat began.
 """
 
 from __future__ import annotations
@@ -18,6 +19,19 @@ import numpy as np
 
 from insight.schemas import HOME_STEP
 from insight.sim.tasks.registry import load_task_config, make_env
+
+
+def _past_range_cm(env) -> list[float]:
+    """How far (cm) each finger's slide joint stands past its range: contact can force the soft
+    joint limit (a finger caught inside a drawer the push shut on it)."""
+    m, d = env.model, env.data
+    out = []
+    for name in ("finger_l", "finger_r"):
+        j = m.joint(name)
+        lo, hi = m.jnt_range[j.id]
+        q = float(d.qpos[j.qposadr[0]])
+        out.append(round(100 * max(0.0, q - float(hi), float(lo) - q), 1))
+    return out
 
 
 def main() -> None:
@@ -39,14 +53,14 @@ def main() -> None:
     env = make_env(a.task, width=size, height=size)
     task = load_task_config(a.task)
     labels = [step.label for step in task.plan]
-    undone = 0
+    undone = stretched = 0
     for seed in range(*a.seeds):
         env.reset(seed)
         obs = env.home()
         for label in labels:  # a "return to home" step is the robot's routine, as in trials
             obs = env.home() if label == HOME_STEP else runner(env, label, obs, None)[1]
         done, state, command = env.is_success(), env.gripper_state(), env.gripper_command
-        start = env.tcp_pose()[0]
+        start, past = env.tcp_pose()[0], _past_range_cm(env)
         lost: list[float] = []  # the hand's height at the first retreat step the task failed
 
         def act(action, lost=lost):
@@ -55,16 +69,19 @@ def main() -> None:
                 lost.append(float(env.tcp_pose()[0][2]))
             return result
 
+        stretched += max(past) > 0.5
         env.home(act=act, release=task.release_at_home)  # as trials retreat
         if done and not env.is_success():
             undone += 1
             print(
                 f"seed {seed}: done before the retreat, undone by it (hand at z {lost[0]:.3f}) | "
                 f"as it began: gripper state {state:.2f}, command {command:.2f}, hand at "
-                f"{np.round(start, 3).tolist()}",
+                f"{np.round(start, 3).tolist()}, fingers past their joint range by {past} cm",
                 flush=True,
             )
-    print(f"{undone} of {a.seeds[1] - a.seeds[0]} undone by the retreat home")
+    n = a.seeds[1] - a.seeds[0]
+    print(f"{undone} of {n} undone by the retreat home")
+    print(f"{stretched} of {n} began it with a finger over 0.5 cm past its joint range")
     env.close()
 
 
