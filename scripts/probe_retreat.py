@@ -8,7 +8,8 @@ From `reset(seed)` and home, the task's plan runs on the policy (learned termina
 gaps as the `--skill` preset's trials run them, no VLM); then `env.home()`. Prints each seed
 whose task predicate held before the retreat and not after it: the hand's height where it first
 failed, and the gripper's state and command, the hand's position and how far each finger stood
-past its joint range as the retreat began.
+past its joint range as the retreat began; each seed whose rise was held back; then how many
+ended with the task done.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import argparse
 
 import numpy as np
 
+from insight.robots.base import HomeBlocked
 from insight.schemas import HOME_STEP
 from insight.sim.tasks.registry import load_task_config, make_env
 
@@ -43,6 +45,14 @@ def main() -> None:
     ap.add_argument(
         "--seeds", type=int, nargs=2, default=(900000, 900025), metavar=("FIRST", "END")
     )
+    ap.add_argument(
+        "--finger-limit-solref",
+        type=float,
+        nargs=2,
+        metavar=("TIMECONST", "DAMPRATIO"),
+        help="stiffer finger joint limits than MuJoCo's default 0.02 1 (an experiment: the "
+        "policy was trained with the default)",
+    )
     a = ap.parse_args()
 
     from insight.acquisition.runtime import checkpoint_runner
@@ -50,10 +60,11 @@ def main() -> None:
 
     runner = checkpoint_runner(a.store, a.checkpoint, load_skill(a.skill or a.task))
     size = runner.policy.image_size or 64
-    env = make_env(a.task, width=size, height=size)
+    solref = tuple(a.finger_limit_solref) if a.finger_limit_solref else None
+    env = make_env(a.task, width=size, height=size, finger_limit_solref=solref)
     task = load_task_config(a.task)
     labels = [step.label for step in task.plan]
-    undone = stretched = 0
+    undone = stretched = blocked = succeeded = 0
     for seed in range(*a.seeds):
         env.reset(seed)
         obs = env.home()
@@ -70,7 +81,13 @@ def main() -> None:
             return result
 
         stretched += max(past) > 0.5
-        env.home(act=act, release=task.release_at_home)  # as trials retreat
+        try:
+            env.home(act=act, release=task.release_at_home)  # as trials retreat
+        except HomeBlocked as e:  # a trial would end here, as an error
+            blocked += 1
+            print(f"seed {seed}: {e} (task done before it: {done}; fingers past range {past} cm)")
+            continue
+        succeeded += env.is_success()
         if done and not env.is_success():
             undone += 1
             print(
@@ -80,8 +97,9 @@ def main() -> None:
                 flush=True,
             )
     n = a.seeds[1] - a.seeds[0]
-    print(f"{undone} of {n} undone by the retreat home")
+    print(f"{succeeded} of {n} done after the retreat, {undone} undone by it")
     print(f"{stretched} of {n} began it with a finger over 0.5 cm past its joint range")
+    print(f"{blocked} of {n} held back on the rise (HomeBlocked: the trial would end in error)")
     env.close()
 
 

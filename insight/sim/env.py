@@ -57,7 +57,13 @@ class SimEnv:
         cameras: tuple[str, ...] = CAMERAS,
         limits: SafetyLimits | None = DEFAULT_LIMITS,
         control_hz: float = 20.0,
+        finger_limit_solref: tuple[float, float] | None = None,
     ) -> None:
+        """`finger_limit_solref` (time constant, damping ratio) stiffens the fingers' joint
+        limits: MuJoCo's default (0.02, 1), as soft as the hand's weld to its target, lets a hand
+        pressed on a cabinet spread its fingers centimetres past their range. An experiment's
+        setting (`scripts/probe_retreat.py --finger-limit-solref`); every base was built with
+        the default."""
         if limits is None:
             raise ValueError(
                 "safety limits are mandatory in SimEnv; widen the box instead of disabling it"
@@ -75,6 +81,9 @@ class SimEnv:
             name: BUILDERS[o.builder](name, **o.params) for name, o in task.objects.items()
         }
         self.model = self._make_model()
+        if finger_limit_solref is not None:
+            for name in ("finger_l", "finger_r"):
+                self.model.jnt_solref[self.model.joint(name).id] = finger_limit_solref
         self.data = mujoco.MjData(self.model)
         self._bind_robot()
         self._renderer: mujoco.Renderer | None = None

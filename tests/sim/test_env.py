@@ -174,3 +174,26 @@ def test_observation_has_two_cameras_and_no_privileged_state():
     for img in obs.images.values():
         assert img.shape == (24, 32, 3) and img.dtype == np.uint8 and img.std() > 1
     e.close()
+
+
+def test_a_stiffer_finger_limit_holds_a_finger_pushed_past_its_range():
+    """MuJoCo's default joint limit (as soft as the hand's weld) yields centimetres to a hard
+    push; `finger_limit_solref` stiffens the fingers' limits (the drawer push spread them 1-5 cm
+    past their 4 cm range)."""
+    import mujoco
+
+    from insight.sim.scene import FINGER_TRAVEL
+
+    def past_range(**opts) -> float:
+        env = make_env("pick_place", width=32, height=32, cameras=(), **opts)
+        m, d = env.model, env.data
+        dof = m.joint("finger_l").dofadr[0]
+        for _ in range(400):  # 0.8 s of a 300 N push opening the finger, the actuator at open
+            d.qfrc_applied[dof] = 300.0
+            mujoco.mj_step(m, d)
+        past = float(d.qpos[m.joint("finger_l").qposadr[0]]) - FINGER_TRAVEL
+        env.close()
+        return past
+
+    soft, stiff = past_range(), past_range(finger_limit_solref=(0.002, 1.0))
+    assert soft > 0.005 and stiff < soft / 5

@@ -94,7 +94,7 @@ def make_env(
     floating gripper (`robot="gripper"`), the Panda arm (`robot="panda"`, a `PandaEnv`) or the
     xArm7 arm (`robot="xarm7"`, an `XArm7Env`).
 
-    opts go to SimEnv: width, height, cameras, limits, control_hz.
+    opts go to SimEnv: width, height, cameras, limits, control_hz, finger_limit_solref.
     """
     if task_name is not None and task is not None and str(task_name) != str(task):
         raise ValueError(f"make_env got two tasks: {task_name!r} and task={task!r}")
