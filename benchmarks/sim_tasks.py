@@ -1,7 +1,7 @@
 """Scripted success over many seeds: base demos (target >= 95%) and acquisition oracles (>= 90%).
 
 .venv/bin/python benchmarks/sim_tasks.py [--seeds 50] [--tasks flip drawer_close]
-    [--robot gripper|panda|xarm7]
+    [--robot gripper|panda|xarm7] [--finger-limit-solref 0.002 1]
 """
 
 from __future__ import annotations
@@ -21,14 +21,22 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=50)
     ap.add_argument("--tasks", nargs="*", default=None)
     ap.add_argument("--robot", default="gripper", choices=SIM_ROBOTS)
+    ap.add_argument(
+        "--finger-limit-solref",
+        type=float,
+        nargs=2,
+        metavar=("TIMECONST", "DAMPRATIO"),
+        help="stiffer finger joint limits than MuJoCo's default 0.02 1 (`SimEnv`)",
+    )
     args = ap.parse_args()
-    print(f"robot: {args.robot}")
+    solref = tuple(args.finger_limit_solref) if args.finger_limit_solref else None
+    print(f"robot: {args.robot}, finger limit solref: {solref or 'default'}")
     print(
         f"{'task':<24}{'kind':<13}{'scripted':<9}{'success':>12}{'target':>8}{'s/ep':>7}"
         "  failed seeds"
     )
     for name in args.tasks or list_tasks():
-        env = make_env(name, cameras=(), robot=args.robot)
+        env = make_env(name, cameras=(), robot=args.robot, finger_limit_solref=solref)
         t0 = time.perf_counter()
         failed = [s for s in range(args.seeds) if not run_scripted(env, s).success]
         dt = (time.perf_counter() - t0) / args.seeds
