@@ -197,3 +197,19 @@ def test_a_stiffer_finger_limit_holds_a_finger_pushed_past_its_range():
 
     soft, stiff = past_range(), past_range(finger_limit_solref=(0.002, 1.0))
     assert soft > 0.005 and stiff < soft / 5
+
+
+def test_the_stiff_fingers_robot_preset_reaches_the_env_its_skill_runs_on():
+    from insight.acquisition.skill import load_skill
+    from insight.robot_factory import make_robot
+
+    skill = load_skill("drawer_close-stiff-fingers")
+    env = make_robot(skill.robot, task=skill.task)
+    m = env.model
+    assert [m.jnt_solref[m.joint(n).id].tolist() for n in ("finger_l", "finger_r")] == [
+        [0.002, 1.0]
+    ] * 2
+    assert make_robot("sim", task="drawer_close").model.jnt_solref[
+        m.joint("finger_l").id
+    ].tolist() == [0.02, 1.0]  # MuJoCo's default, what every base was built with
+    env.close()
