@@ -62,8 +62,8 @@ class SimEnv:
         """`finger_limit_solref` (time constant, damping ratio) stiffens the fingers' joint
         limits: MuJoCo's default (0.02, 1), as soft as the hand's weld to its target, lets a hand
         pressed on a cabinet spread its fingers centimetres past their range. An experiment's
-        setting (`scripts/probe_retreat.py --finger-limit-solref`); every base was built with
-        the default."""
+        setting (robot preset `sim-stiff-fingers`, `scripts/probe_retreat.py
+        --finger-limit-solref`); every base was built with the default."""
         if limits is None:
             raise ValueError(
                 "safety limits are mandatory in SimEnv; widen the box instead of disabling it"
