@@ -209,7 +209,10 @@ def test_the_stiff_fingers_robot_preset_reaches_the_env_its_skill_runs_on():
     assert [m.jnt_solref[m.joint(n).id].tolist() for n in ("finger_l", "finger_r")] == [
         [0.002, 1.0]
     ] * 2
-    assert make_robot("sim", task="drawer_close").model.jnt_solref[
-        m.joint("finger_l").id
-    ].tolist() == [0.02, 1.0]  # MuJoCo's default, what every base was built with
+    default = make_robot("sim", task="drawer_close")
+    assert default.model.jnt_solref[m.joint("finger_l").id].tolist() == [
+        0.02,
+        1.0,
+    ]  # MuJoCo's default, what every base was built with
     env.close()
+    default.close()
