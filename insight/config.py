@@ -72,12 +72,41 @@ def preset_path(kind: str, name: str, what: str | None = None) -> Path:
 
 
 def load_preset(kind: str, name: str) -> dict[str, Any]:
-    """Load preset `name` of `kind` from the search path, or a YAML file path."""
-    if str(name).endswith((".yaml", ".yml")):
+    """Load preset `name` of `kind` from the search path, or a YAML file path.
+
+    `extends: <preset of the same kind>` starts from that preset: its keys, with this file's
+    replacing them (mappings merged key by key), so a variant states only what it changes. A
+    `name` is never inherited: a variant without its own would pass for its parent (a skill's
+    datasets and checkpoints are named after it)."""
+    return _load_preset(kind, str(name), ())
+
+
+def _load_preset(kind: str, name: str, seen: tuple[str, ...]) -> dict[str, Any]:
+    if name in seen:
+        chain = " -> ".join((*seen, name))
+        raise PresetError(f"{kind} preset {seen[0]!r}: `extends` cycle {chain}")
+    if name.endswith((".yaml", ".yml")):
         if not Path(name).is_file():
             raise PresetError(f"{kind} preset file not found: {name}")
-        return load_yaml(Path(name))
-    return load_yaml(preset_path(kind, name))
+        data = load_yaml(Path(name))
+    else:
+        data = load_yaml(preset_path(kind, name))
+    parent = data.pop("extends", None)
+    if parent is None:
+        return data
+    base = _load_preset(kind, str(parent), (*seen, name))
+    base.pop("name", None)
+    return merged(base, data)
+
+
+def merged(base: Any, change: Any) -> Any:
+    """`change` over `base`: mappings merged key by key (recursively), anything else replaced."""
+    if not isinstance(base, dict) or not isinstance(change, dict):
+        return change
+    out = dict(base)
+    for k, v in change.items():
+        out[k] = merged(out.get(k), v)
+    return out
 
 
 def load_yaml(path: Path) -> dict[str, Any]:

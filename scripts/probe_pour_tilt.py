@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/probe_pour_tilt.py --store S --checkpoint pour-policy@v1 \
         [--seeds 900000 900025] [--vlm sim] [--no-travel-limit] [--median-gaps [PREFIX ...]] \
-        [--hold STEPS]
+        [--hold STEPS] [--controller-tilts]
 
 Evaluates the checkpoint on `pour` as the flywheel does (the VLM plans, checked against the demo
 grammar; the side approaches end under the preset's confirming completion check; acquired gaps
@@ -14,7 +14,9 @@ hand since the grasp closed (slip); the bottle's and the hand's position relativ
 where the beans are (in the bowl as the success predicate counts them, still inside the bottle,
 elsewhere, and where those lie); whether the sim's done check holds; then each episode's outcome
 (sim ground truth). `--hold` holds the bottle still after the forward tilt (its line shows the
-beans before the hold).
+beans before the hold). `--controller-tilts` runs both tilts as a trial's controller would run
+the true proposal (sim ground truth) from wherever the learned steps left the bottle, so a
+failure can be put on the learned tilt or on the state before it.
 """
 
 from __future__ import annotations
@@ -23,15 +25,18 @@ import argparse
 import math
 import tempfile
 from pathlib import Path
+from types import SimpleNamespace
 
 import mujoco
 import numpy as np
 
+from insight.acquisition.controller import execute_gap
 from insight.acquisition.evaluate import evaluate
 from insight.acquisition.plan_grammar import demo_grammar
 from insight.acquisition.runtime import checkpoint_runner, completion_checks
 from insight.acquisition.skill import load_skill
-from insight.schemas import HOME_STEP
+from insight.acquisition.trial import KnownOutcome
+from insight.schemas import HOME_STEP, GapProposal
 from insight.sim.tasks.predicates import bodies_in
 from insight.sim.tasks.registry import load_task_spec, make_env
 from insight.storage import open_store
@@ -114,6 +119,11 @@ def main() -> None:
         help="hold still this long after the forward tilt, the grip kept (as the gap controller "
         "settles 3 steps after each trial's motion)",
     )
+    ap.add_argument(
+        "--controller-tilts",
+        action="store_true",
+        help="both tilts as the controller runs the true proposal (sim ground truth)",
+    )
     a = ap.parse_args()
 
     skill = load_skill("pour", median_gaps=a.median_gaps)
@@ -133,6 +143,15 @@ def main() -> None:
         if not start_hand:
             start_hand.append(env.tcp_pose()[1])
         step_hand[:] = [env.tcp_pose()[1]]
+        if a.controller_tilts and step.startswith("tilt bottle"):
+            truth = env.gap_motion(step)
+            proposal = GapProposal(
+                axis=truth.axis, signed_magnitude_deg=math.degrees(truth.magnitude)
+            )
+            episode, gap, obs = execute_gap(env_, step, proposal, obs, limits=env.limits)
+            ended = SimpleNamespace(ended_by="controller", steps=gap.steps)
+            show(SimpleNamespace(outcome=ended, actions=np.asarray(episode.actions)))
+            return KnownOutcome(ended_by="controller", steps=gap.steps), obs
         outcome, obs = runner(env_, step, obs, check)
         if step.startswith("tilt bottle forward") and a.hold:
             hold = np.zeros(7, np.float32)

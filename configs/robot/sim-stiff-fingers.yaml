@@ -3,8 +3,5 @@
 # fingers centimetres past their 4 cm range (README, the tenth 2026-12-25 session). An experiment's
 # robot: every base was built with the default, and scripted demos record with the default whatever
 # the preset (demo recording takes only the robot type and camera size).
-type: sim
-control_hz: 20
-width: 64
-height: 64
+extends: sim
 finger_limit_solref: [0.002, 1.0]

@@ -3,9 +3,9 @@ budget."""
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from insight.config import load_preset
+from insight.config import PresetError, first_error, load_preset
 from insight.vlm.config import CompletionConfig
 
 
@@ -101,7 +101,10 @@ def load_skill(name: str, *, keeps_checked: bool | None = None, **overrides) -> 
             **data.get("completion_check", {}),
             "keeps_checked": keeps_checked,
         }
-    cfg = SkillConfig.model_validate(data)
+    try:
+        cfg = SkillConfig.model_validate(data)
+    except ValidationError as e:
+        raise PresetError(f"skill preset {name!r}: {first_error(e, 'skill')}") from None
     for field in ("checked_gaps", "median_gaps"):  # a misspelt prefix would silently do nothing
         if prefixes := getattr(cfg, field):
             from insight.sim.tasks.registry import load_task_spec

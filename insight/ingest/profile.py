@@ -13,7 +13,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from insight.config import first_error, load_preset, load_yaml
+from insight.config import first_error, load_preset
 
 #: where a sample's time comes from: the MCAP log/publish time, or a stamp field in the message
 #: "log_time" | "publish_time" | field path to {sec,nanosec} / {seconds,nanos} / {sec,nsec} / ns int
@@ -162,9 +162,7 @@ def load_profile(name_or_path: str | Path) -> Profile:
     """A preset name (`ingest/<name>.yaml` on the config search path) or a path to a YAML
     profile."""
     p = Path(name_or_path)
-    data = (
-        load_yaml(p) if p.suffix in (".yaml", ".yml") else load_preset("ingest", str(name_or_path))
-    )
+    data = load_preset("ingest", str(name_or_path))
     data.setdefault("name", p.stem)
     try:
         return Profile.model_validate(data)

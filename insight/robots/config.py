@@ -65,5 +65,5 @@ def load_robot_config(name_or_path: str | Path) -> dict[str, Any]:
     if p.suffix in (".yaml", ".yml") or p.is_file():
         if not p.is_file():
             raise FileNotFoundError(f"robot config {p} does not exist")
-        return load_yaml(p)
+        return load_preset("robot", str(p)) if p.suffix in (".yaml", ".yml") else load_yaml(p)
     return load_preset("robot", str(name_or_path))

@@ -153,25 +153,8 @@ class VLMConfig(_Section):
 
 
 def load_vlm_preset(name: str) -> VLMConfig:
-    """A configs/vlm preset by name or path; `extends: <preset>` starts from another preset."""
+    """A configs/vlm preset by name or path (`extends: <preset>` starts from another preset)."""
     try:
-        return VLMConfig.coerce(_preset_data(name, ()))
+        return VLMConfig.coerce(load_preset("vlm", name))
     except ValidationError as e:
         raise PresetError(f"vlm preset {name!r}: {first_error(e, 'vlm')}") from None
-
-
-def _preset_data(name: str, seen: tuple[str, ...]) -> dict[str, Any]:
-    if name in seen:
-        raise ValueError(f"vlm preset {name!r}: `extends` cycle {' -> '.join((*seen, name))}")
-    data = dict(load_preset("vlm", name))
-    parent = data.pop("extends", None)
-    if parent is None:
-        return data
-    return _merge(_preset_data(str(parent), (*seen, name)), data)
-
-
-def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    out = dict(base)
-    for k, v in over.items():
-        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
-    return out

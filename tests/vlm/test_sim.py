@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from insight.config import CONFIG_ROOT, load_yaml
+from insight.config import CONFIG_ROOT, load_preset, load_yaml
 from insight.schemas import HOME_STEP, GapAttempt, GapMotion, GapProposal, PrimitiveSpec, TaskSpec
 from insight.vlm import VLMError, make_vlm
 
@@ -108,7 +108,7 @@ def test_every_acquisition_task_gets_its_gaps(skill_file):
     registry = pytest.importorskip(
         "insight.sim.tasks.registry", reason="sim task registry not written yet"
     )
-    skill = load_yaml(skill_file)
+    skill = load_preset("skills", str(skill_file))
     names = [skill["task"], *skill.get("base_tasks", [])]
     missing = [n for n in names if not (CONFIG_ROOT / "tasks" / f"{n}.yaml").is_file()]
     if missing:

@@ -23,7 +23,7 @@ from pydantic import (
     model_validator,
 )
 
-from insight.config import PresetError, first_error, load_yaml
+from insight.config import PresetError, first_error, load_yaml, merged
 from insight.robots.safety import SafetyLimits
 from insight.schemas import HOME_STEP, GripperEvent, MotionTag, PrimitiveSpec, TaskSpec
 from insight.sim.objects import BUILDERS
@@ -245,7 +245,7 @@ def _with_variant(data: dict, variant: RobotVariant, where: str) -> dict:
     for name, obj_change in variant.objects.items():
         if name not in objects:
             raise PresetError(f"{where}.objects: the task has no object {name!r}")
-        objects[name] = _merged(objects[name], obj_change)
+        objects[name] = merged(objects[name], obj_change)
     out["objects"] = objects
     plan = list(out.get("plan") or [])
     for label, step_change in variant.plan.items():
@@ -253,15 +253,6 @@ def _with_variant(data: dict, variant: RobotVariant, where: str) -> dict:
         if not hits:
             raise PresetError(f"{where}.plan: the task has no step {label!r}")
         for i in hits:
-            plan[i] = _merged(plan[i], step_change)
+            plan[i] = merged(plan[i], step_change)
     out["plan"] = plan
-    return out
-
-
-def _merged(base: Any, change: Any) -> Any:
-    if not isinstance(base, dict) or not isinstance(change, dict):
-        return change
-    out = dict(base)
-    for k, v in change.items():
-        out[k] = _merged(out.get(k), v)
     return out
