@@ -11,8 +11,9 @@ median) and prints, after every primitive, how it ended; the bottle's tilt from 
 the hand turned since the episode began; its turn during the primitive (a rotation vector in the
 hand's frame, deg) against the rotation the policy asked for; how far the bottle turned in the
 hand since the grasp closed (slip); the bottle's and the hand's position relative to the bowl;
-where the beans are (in the bowl as the success predicate counts them, still inside the bottle,
-elsewhere, and where those lie); whether the sim's done check holds; then each episode's outcome
+the lowest point of the mouth's rim (x from the bowl's centre, height); where the beans are (in
+the bowl as the success predicate counts them, still inside the bottle, elsewhere, and where
+those lie); whether the sim's done check holds; then each episode's outcome
 (sim ground truth). `--hold` holds the bottle still after the forward tilt (its line shows the
 beans before the hold). `--controller-tilts` runs both tilts as a trial's controller would run
 the true proposal (sim ground truth) from wherever the learned steps left the bottle, so a
@@ -90,6 +91,17 @@ def _beans(env) -> tuple[int, int, int, np.ndarray]:
             others.append(p[:2] - bowl[:2])
     mean = np.mean(others, axis=0) if others else np.full(2, np.nan)
     return sum(in_bowl), bottle_n, len(others), mean
+
+
+def _lip(env, radius: float = 0.03, height: float = 0.1) -> np.ndarray:
+    """The lowest point of the bottle's mouth rim (world), where the beans leave a tilted bottle."""
+    pos, quat = env.body_pose("bottle")
+    rot = np.zeros(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    phi = np.linspace(0.0, 2.0 * math.pi, 72, endpoint=False)
+    rim = np.stack([radius * np.cos(phi), radius * np.sin(phi), np.full_like(phi, height)], 1)
+    world = pos + rim @ rot.reshape(3, 3).T
+    return world[int(np.argmin(world[:, 2]))]
 
 
 def main() -> None:
@@ -177,6 +189,7 @@ def main() -> None:
         out = rollout.outcome
         in_bowl, in_bottle, other, where = _beans(env)
         tcp = env.tcp_pose()[0]
+        lip = _lip(env) - np.array([bx, by, 0.0])
         print(
             f"  {label[0][:30]:30s} {out.ended_by:16s} {out.steps:3d} steps | tilt "
             f"{math.degrees(math.acos(up)):6.1f} deg, hand {turned:6.1f} "
@@ -185,6 +198,7 @@ def main() -> None:
             f"slip {slip:5.1f} | bottle - bowl "
             f"({100 * (x - bx):6.1f}, {100 * (y - by):5.1f}) cm, z {100 * z:5.1f} cm, hand "
             f"({100 * (tcp[0] - bx):6.1f}, {100 * (tcp[1] - by):5.1f}, {100 * tcp[2]:5.1f}) cm | "
+            f"lip ({100 * lip[0]:5.1f}, {100 * lip[2]:4.1f}) cm | "
             f"beans {in_bowl:2d} bowl {in_bottle:2d} bottle {other:2d} else at "
             f"({100 * where[0]:5.1f}, {100 * where[1]:5.1f}) cm | done "
             f"{env.is_primitive_done(label[0])}",

@@ -39,8 +39,8 @@ plan:
   - label: lower gripper
     dominant_axis: z
     direction: -1
-    done: {tcp_below: {z: 0.062}}
-    script: {lower_to: {z: 0.058}}
+    done: {object_below: {object: bottle, height: 0.007}}  # set down, whatever the grasp height
+    script: {lower_to: {z: 0.043}}
   - label: open gripper
     gripper_event: open
     done: {gripper_open: {}}
@@ -48,9 +48,13 @@ plan:
 robots:
   # a level hand pointing +x this near the base runs the Panda's joints 4 and 6 into their limits:
   # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x).
-  # Its fingers then open towards the bowl: set down 3 mm higher, the +x one clears the bowl's
-  # rim (at 5.8 cm it caught on it in 1 of 50 seeds and held the bottle)
+  # Its fingers then open towards the bowl, so it grasps the bottle higher up (the side grasp of
+  # before the twelfth session; at the gripper's 0.4 the +x finger caught on the bowl's rim on 8
+  # of 10 seeds), and sets it down 3 mm higher: the +x finger then clears the rim (at 5.8 cm it
+  # caught on it in 1 of 50 seeds and held the bottle)
   panda: &arm
+    objects:
+      bottle: {params: {side_grip: 0.55}}
     plan:
       move gripper to the side of the bottle:
         script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}

@@ -53,8 +53,8 @@ plan:
   - label: lower gripper
     dominant_axis: z
     direction: -1
-    done: {tcp_below: {z: 0.062}}
-    script: {lower_to: {z: 0.058}}
+    done: {object_below: {object: bottle, height: 0.007}}  # set down, whatever the grasp height
+    script: {lower_to: {z: 0.043}}
   - label: open gripper
     gripper_event: open
     done: {gripper_open: {}}
@@ -64,10 +64,14 @@ robots:
   # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x)
   # and the tilts are a roll about the approach axis (drz, now world y), which swings the mouth
   # towards +x, over the bowl, as dry does for the gripper's grasp
+  # (it grasps the bottle higher up, as in bottle_pick_place_side.yaml)
   panda: &arm
+    objects:
+      bottle: {params: {side_grip: 0.55}}
     plan:
       move gripper to the side of the bottle:
         script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
       tilt bottle forward to pour: {gap: {tilt_toward: {about: drz}}}
       tilt bottle back upright: {gap: {rotate_upright: {about: drz}}}
+      lower gripper: {script: {lower_to: {z: 0.058}}}
   xarm7: *arm  # the same base position, the same reach problem

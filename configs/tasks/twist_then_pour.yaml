@@ -84,8 +84,10 @@ plan:
   - label: lower gripper
     dominant_axis: z
     direction: -1
-    done: {tcp_below: {z: 0.062}}
-    script: {lower_to: {z: 0.058}}
+    # set down, whatever the grasp height: where the cap was dropped, so it may rest on the cap
+    # (scripted: 1.7-1.8 cm up on 3 of 3 seeds)
+    done: {object_below: {object: bottle, height: 0.025}}
+    script: {lower_to: {z: 0.043}}
   - label: open gripper
     gripper_event: open
     done: {gripper_open: {}}
@@ -95,7 +97,8 @@ robots:
   # on the arm the side grasp comes in from -y, the hand pointing +y (fingers closing along x)
   # and the tilts are a roll about the approach axis (drz, now world y), which swings the mouth
   # towards +x, over the bowl, as dry does for the gripper's grasp
-  # the Panda grips the cap at its centre (see bottle_pick_place_top.yaml)
+  # (it grasps the bottle higher up, as in bottle_pick_place_side.yaml); the Panda grips the cap
+  # at its centre (see bottle_pick_place_top.yaml)
   panda:
     <<: &arm
       plan:
@@ -103,6 +106,10 @@ robots:
           script: {reach: {approach: [0, -0.08, 0.02], yaw: 1.5708}}
         tilt bottle forward to pour: {gap: {tilt_toward: {about: drz}}}
         tilt bottle back upright: {gap: {rotate_upright: {about: drz}}}
+        lower gripper: {script: {lower_to: {z: 0.058}}}
     objects:
-      bottle: {params: {cap_grip_z: 0.0}}
-  xarm7: *arm  # the same base position, the same reach problem
+      bottle: {params: {cap_grip_z: 0.0, side_grip: 0.55}}
+  xarm7:  # the same base position, the same reach problem
+    <<: *arm
+    objects:
+      bottle: {params: {side_grip: 0.55}}

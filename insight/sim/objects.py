@@ -179,6 +179,14 @@ def _beans(
 # bottle turns with the cap); the learned approach ended 4-9 mm below the centre on the 7 of 25
 # twist-then-pour seeds whose twist failed, a finger touching the bottle.
 CAP_GRIP_Z = 0.008
+# Where a side grasp holds the bottle, as a fraction of its height: low, so the mouth stands 6 cm
+# above the tool centre point and a pitch about the fingertips' line swings it over the bowl from
+# its side (the pour). From 0.55 (the mouth 4.5 cm above) a learned carry ending 1 cm farther out
+# than the scripted one, or a grasp 6 mm behind the bottle's axis, put the mouth's lip 11 cm from
+# the bowl's centre at the end of the tilt (radius 6.5): the beans fell on the rim, on 3 of 25
+# held-out seeds (twelfth session, scripts/probe_pour_tilt.py); at 0.4 the lip ends 1.1-1.3 cm
+# nearer the bowl for the same hand (scripted oracle, 6 seeds at each carry end).
+SIDE_GRIP = 0.4
 
 
 def bottle(
@@ -190,6 +198,7 @@ def bottle(
     unlock_angle: float = 1.5,
     mass: float = 0.5,
     cap_grip_z: float = CAP_GRIP_Z,
+    side_grip: float = SIDE_GRIP,
 ) -> ObjectPart:
     """An open-mouthed bottle (a jar) with an optional screw cap and beans inside.
 
@@ -205,7 +214,7 @@ def bottle(
 <body name="{name}" pos="0 0 0">
   <freejoint name="{name}_free"/>
   <site name="{name}" size="0.004" rgba="0 0 0 0"/>
-  <site name="{name}_side" pos="0 0 {height * 0.55}" size="0.004" rgba="0 0 0 0"/>
+  <site name="{name}_side" pos="0 0 {height * side_grip}" size="0.004" rgba="0 0 0 0"/>
   <!-- condim 4: torsional friction on the table, so a twist of the cap does not spin the
        bottle about its one contact point -->
   <geom name="{name}_base" type="cylinder" size="{radius + wall} {wall}" pos="0 0 {wall}" \
