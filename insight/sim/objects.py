@@ -181,11 +181,11 @@ def _beans(
 CAP_GRIP_Z = 0.008
 # Where a side grasp holds the bottle, as a fraction of its height: low, so the mouth stands 6 cm
 # above the tool centre point and a pitch about the fingertips' line swings it over the bowl from
-# its side (the pour). From 0.55 (the mouth 4.5 cm above) a learned carry ending 1 cm farther out
-# than the scripted one, or a grasp 6 mm behind the bottle's axis, put the mouth's lip 11 cm from
-# the bowl's centre at the end of the tilt (radius 6.5): the beans fell on the rim, on 3 of 25
-# held-out seeds (twelfth session, scripts/probe_pour_tilt.py); at 0.4 the lip ends 1.1-1.3 cm
-# nearer the bowl for the same hand (scripted oracle, 6 seeds at each carry end).
+# its side (the pour). At 0.55 (the mouth 4.5 cm above), a learned carry ending 1 cm farther out
+# than the side of the bowl after a grasp 6 mm behind the bottle's axis left the mouth's lip 11 cm
+# from the bowl's centre at the end of the tilt (rim 6.5 cm): the beans fell on the rim, on 3 of
+# 25 held-out seeds (README, the eleventh 2026-12-25 session). At 0.4 the lip ends 1.1-1.3 cm
+# nearer the bowl from the same hand (scripted oracle, 6 seeds at each of three carry ends).
 SIDE_GRIP = 0.4
 
 
