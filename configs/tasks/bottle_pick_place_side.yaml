@@ -51,8 +51,7 @@ robots:
   # Its fingers then open towards the bowl, so it grasps the bottle higher up, at 0.55 of its
   # height (the gripper's grasp until the eleventh 2026-12-25 session; at the gripper's 0.4, 8 of
   # 10 scripted demos failed, the +x finger touching the bowl on 4 of 4 probed), and sets it down
-  # 3 mm higher:
-  # the +x finger then clears the rim (at 5.8 cm it caught on it in 1 of 50 seeds and held it)
+  # 3 mm higher: the +x finger then clears the rim (at 5.8 cm it caught on it in 1 of 50 seeds)
   panda: &arm
     objects:
       bottle: {params: {side_grip: 0.55}}
