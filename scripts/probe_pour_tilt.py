@@ -93,7 +93,7 @@ def _beans(env) -> tuple[int, int, int, np.ndarray]:
     return sum(in_bowl), bottle_n, len(others), mean
 
 
-def _lip(env, radius: float = 0.03, height: float = 0.1) -> np.ndarray:
+def mouth_lip(env, radius: float = 0.03, height: float = 0.1) -> np.ndarray:
     """The lowest point of the bottle's mouth rim (world), where the beans leave a tilted bottle."""
     pos, quat = env.body_pose("bottle")
     rot = np.zeros(9)
@@ -189,7 +189,7 @@ def main() -> None:
         out = rollout.outcome
         in_bowl, in_bottle, other, where = _beans(env)
         tcp = env.tcp_pose()[0]
-        lip = _lip(env) - np.array([bx, by, 0.0])
+        lip = mouth_lip(env) - np.array([bx, by, 0.0])
         print(
             f"  {label[0][:30]:30s} {out.ended_by:16s} {out.steps:3d} steps | tilt "
             f"{math.degrees(math.acos(up)):6.1f} deg, hand {turned:6.1f} "

@@ -184,8 +184,9 @@ CAP_GRIP_Z = 0.008
 # its side (the pour). At 0.55 (the mouth 4.5 cm above), a learned carry ending 1 cm farther out
 # than the side of the bowl after a grasp 6 mm behind the bottle's axis left the mouth's lip 11 cm
 # from the bowl's centre at the end of the tilt (rim 6.5 cm): the beans fell on the rim, on 3 of
-# 25 held-out seeds (README, the eleventh 2026-12-25 session). At 0.4 the lip ends 1.1-1.3 cm
-# nearer the bowl from the same hand (scripted oracle, 6 seeds at each of three carry ends).
+# 25 held-out seeds (README, the eleventh 2026-12-25 session). At 0.4 the lip ends 1.1-1.4 cm
+# nearer the bowl from the same hand (scripted oracle, 6 seeds at each of three carry ends:
+# scripts/probe_pour_window.py --offsets -0.115 -0.125 -0.13 --tilts 120 [--side-grip 0.55]).
 SIDE_GRIP = 0.4
 
 
