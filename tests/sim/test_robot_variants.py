@@ -87,3 +87,16 @@ def test_on_the_arm_the_flip_blocks_peg_points_along_y():
         peg = rotations.quat_to_mat(env.body_pose("block")[1])[:, 2]
         assert abs(peg[1]) > math.cos(math.radians(36)), f"seed {seed}"
     env.close()
+
+
+@pytest.mark.parametrize("task", ["bottle_pick_place_side", "pour", "twist_then_pour"])
+def test_the_arms_keep_the_higher_side_grasp_the_gripper_takes_it_low(task):
+    """The gripper's side grasp sits at `SIDE_GRIP` of the bottle's height (its tilted mouth then
+    reaches over the bowl); the arms' fingers open towards the bowl, so their variants keep 0.55."""
+    from insight.sim.objects import SIDE_GRIP
+
+    heights = {}
+    for robot in ("gripper", "panda", "xarm7"):
+        cfg = load_task_config(task, None if robot == "gripper" else robot)
+        heights[robot] = cfg.objects["bottle"].params.get("side_grip", SIDE_GRIP)
+    assert heights == {"gripper": SIDE_GRIP, "panda": 0.55, "xarm7": 0.55} and SIDE_GRIP < 0.55
