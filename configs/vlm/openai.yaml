@@ -8,6 +8,6 @@ timeout_s: 120
 temperature: 0.0
 json_mode: true
 image_format: jpeg
-retry: {max_retries: 4, backoff_s: 1.0, max_backoff_s: 30}
+retry: {max_retries: 4, backoff_s: 1.0, max_backoff_s: 30, max_repairs: 2}
 bounds: {max_translation_m: 0.3, max_rotation_deg: 270}
 completion: {consecutive: 2, check_every: 5, warmup_steps: 10}

@@ -86,7 +86,7 @@ def checked_plan(
 ) -> tuple[Plan, int]:
     """(plan, plans asked): `first` if the demos show all its transitions, else the first plan
     the VLM gives twice when asked again (`ask(context)`), else the one with the fewest unseen
-    transitions. A re-ask that fails (a reply rejected after its repair turn) is skipped."""
+    transitions. A re-ask that fails (a reply rejected after its repair turns) is skipped."""
     if grammar is None or not (bad := grammar.unseen(first.primitive_sequence)):
         return first, 1
     plans, asks = [first], 1

@@ -202,7 +202,7 @@ def run_trial(
     try:
         if (
             plan is None
-        ):  # a plan the VLM cannot give even after its repair turn fails this trial only
+        ):  # a plan the VLM cannot give even after its repair turns fails this trial only
             t = time.perf_counter()
             plan, result.plan_asks = checked_plan(
                 vlm.plan(instruction, sorted(vocabulary), _images(obs)),

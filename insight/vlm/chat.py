@@ -21,7 +21,7 @@ from insight.schemas import HOME_STEP
 from insight.vlm.base import ROLES, VLM, Answer, Request
 from insight.vlm.cache import ResponseCache, cache_key
 from insight.vlm.config import VLMConfig
-from insight.vlm.errors import VLMError, VLMUnavailable
+from insight.vlm.errors import VLMError, VLMUnavailable, after_repairs
 from insight.vlm.images import EncodedImage
 from insight.vlm.prompting import Prompt, load_prompt
 from insight.vlm.secrets import redact
@@ -130,15 +130,16 @@ class ChatVLM(VLM):
 
         turns = [Turn("user", text, images)]
         ans = Answer(result=None, prompt=prompt.id)  # type: ignore[arg-type]
-        for repair in (False, True):
+        repairs = self.config.retry.max_repairs
+        for attempt in range(repairs + 1):
             comp = self._send_with_retry(req.role, prompt.system, turns, ans)
             try:
                 result = check_reply(parse_reply(comp.text, model), req.fields, self.config.bounds)
                 break
             except ReplyRejected as e:
-                if repair:
+                if attempt == repairs:
                     raise VLMError(
-                        req.role, f"invalid reply after one repair attempt: {e}"
+                        req.role, f"invalid reply after {after_repairs(repairs)}: {e}"
                     ) from None
                 log.info("VLM %s: reply rejected (%s); asking for a repair", req.role, e)
                 turns += [Turn("assistant", comp.text), Turn("user", REPAIR.format(reason=e))]

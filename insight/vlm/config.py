@@ -16,9 +16,13 @@ class _Section(BaseModel):
 
 
 class RetryConfig(_Section):
-    """Backoff for transient failures (429, 5xx, timeouts, dropped connections)."""
+    """Backoff for transient failures (429, 5xx, timeouts, dropped connections), and how often a
+    reply the checks reject is asked again with the reason (a repair turn)."""
 
     max_retries: int = Field(default=4, ge=0)
+    # a reply is re-asked up to this many times; one was too few for a planner that rewords a step
+    # (the fallible sim's plans failed twice in a row in about 1 evaluation episode of 100)
+    max_repairs: int = Field(default=2, ge=0)
     backoff_s: float = Field(default=1.0, ge=0.0)
     max_backoff_s: float = Field(default=30.0, ge=0.0)
 

@@ -13,5 +13,10 @@ class VLMError(RuntimeError):
         super().__init__(f"VLM {role}: {reason}")
 
 
+def after_repairs(n: int) -> str:
+    """How a rejected reply's re-asks are named in errors ("after 2 repair attempts")."""
+    return {0: "no repair attempt", 1: "one repair attempt"}.get(n, f"{n} repair attempts")
+
+
 class VLMUnavailable(VLMError, TransientError):
     """Retries on 429/5xx/timeouts were exhausted; a Prefect task may retry it later."""

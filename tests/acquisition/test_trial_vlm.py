@@ -234,5 +234,5 @@ def test_a_plan_the_vlm_cannot_give_fails_the_trial_not_the_flywheel(env):
         vocabulary=set(load_task_spec("pick_place").labels()),
         seed=0,
     ).result
-    assert r.plan is None and not r.accepted and "after one repair attempt" in r.error
+    assert r.plan is None and not r.accepted and "repair attempts" in r.error
     assert r.failure_cause().startswith("error: VLMError")

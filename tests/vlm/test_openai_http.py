@@ -100,14 +100,30 @@ def test_invalid_json_then_valid_is_repaired(server):
     assert "not valid JSON" in repair[-1]["content"]
 
 
-def test_schema_violation_twice_is_a_clear_error(server):
+@pytest.mark.parametrize("repairs", [1, 2])
+def test_schema_violation_on_every_repair_is_a_clear_error(server, repairs):
     bad = dict(GAP, axis="dw")
-    server.push(json.dumps(bad), json.dumps(bad), json.dumps(GAP))
+    server.push(*[json.dumps(bad)] * (repairs + 1), json.dumps(GAP))
+    vlm = _vlm(server, retry={"max_retries": 2, "backoff_s": 0.01, "max_repairs": repairs})
     with pytest.raises(VLMError) as e:
-        _vlm(server).propose_gap("tilt", {"scene": b"\x89PNG-scene", "wrist": b"\x89PNG-wrist"})
+        vlm.propose_gap("tilt", {"scene": b"\x89PNG-scene", "wrist": b"\x89PNG-wrist"})
     assert e.value.role == "propose_gap"
     assert "schema violation" in e.value.reason and "axis" in e.value.reason
-    assert server.count == 2  # exactly one repair, then give up
+    assert f"after {'one repair attempt' if repairs == 1 else '2 repair attempts'}" in str(e.value)
+    assert server.count == repairs + 1  # exactly max_repairs re-asks, then give up
+
+
+def test_a_reply_rejected_twice_is_repaired_on_the_second_repair_turn(server):
+    bad = dict(GAP, axis="dw")
+    server.push(json.dumps(bad), json.dumps(bad), json.dumps(GAP))
+    gap = _vlm(server).propose_gap("tilt", {"scene": b"\x89PNG-scene", "wrist": b"\x89PNG-wrist"})
+    assert gap.axis == "dry" and server.count == 3  # the default: two repair turns
+    assert [m["role"] for m in server.seen[2].body["messages"]][-4:] == [
+        "assistant",
+        "user",
+        "assistant",
+        "user",
+    ]
 
 
 @pytest.mark.parametrize(
@@ -123,7 +139,7 @@ def test_schema_violation_twice_is_a_clear_error(server):
     ],
 )
 def test_gap_proposals_outside_the_rules_are_rejected(server, images, reply, reason):
-    server.push(json.dumps(reply), json.dumps(reply))
+    server.push(*[json.dumps(reply)] * 3)
     with pytest.raises(VLMError, match=reason):
         _vlm(server).propose_gap("tilt", images)
 

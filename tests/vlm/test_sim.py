@@ -338,7 +338,7 @@ def test_plan_errors_are_mapped_back_or_re_asked_never_a_known_step_as_a_gap():
             try:
                 plans.append(vlm.plan(POUR.instruction, vocab, [_frame(i)]))
             except VLMError as e:
-                assert "after one repair attempt" in str(e)
+                assert "after 2 repair attempts" in str(e)
                 failures += 1
         for plan in plans:
             assert set(plan.skill_gaps) <= set(gaps), (rates, plan.skill_gaps)
@@ -348,15 +348,31 @@ def test_plan_errors_are_mapped_back_or_re_asked_never_a_known_step_as_a_gap():
                 all(len(p.primitive_sequence) == len(POUR.plan) - 1 for p in plans)
                 and failures == 0
             )
-        elif (
-            "plan_merge_rate" in rates
-        ):  # rejected and re-asked: about half the repairs are merged again
-            assert 0.3 * 200 < len(plans) and failures > 0.1 * 200
+        elif "plan_merge_rate" in rates:
+            # rejected and re-asked twice, each re-ask merged again half the time: 1 in 8 fail
+            assert 0.05 * 200 < failures < 0.25 * 200
             assert all(p.primitive_sequence == POUR.labels() for p in plans)
         else:
             # half are cosmetic (mapped back, also when listed as a gap), half synonyms (re-asked)
             assert len(plans) > 0.6 * 200 and failures > 0
             assert all(len(p.primitive_sequence) == len(POUR.plan) for p in plans)
+
+
+def test_max_repairs_sets_how_often_a_rejected_plan_is_asked_again():
+    vocab = BASE.labels()
+    for repairs, lo, hi in ((0, 0.4, 0.6), (1, 0.15, 0.35)):
+        vlm = make_vlm(
+            {"type": "sim", "sim": {"plan_merge_rate": 0.5}, "retry": {"max_repairs": repairs}},
+            task_lookup=SPECS.get,
+        )
+        failures = 0
+        for i in range(200):
+            try:
+                vlm.plan(POUR.instruction, vocab, [_frame(i)])
+            except VLMError as e:
+                assert "no repair attempt" in str(e) if repairs == 0 else "one repair" in str(e)
+                failures += 1
+        assert lo * 200 < failures < hi * 200, (repairs, failures)
 
 
 def test_plan_error_rates_match_configuration():

@@ -39,7 +39,7 @@ from insight.schemas import (
 from insight.schemas.vlm import BoundaryRefinement, FrameAlignment
 from insight.vlm.base import VLM, Answer, Request
 from insight.vlm.config import VLMConfig
-from insight.vlm.errors import VLMError
+from insight.vlm.errors import VLMError, after_repairs
 from insight.vlm.registry import register_backend
 from insight.vlm.validation import ReplyRejected, check_reply
 
@@ -116,13 +116,16 @@ class SimVLM(VLM):
             time.sleep(self.config.sim.latency_s)
         rng = random.Random(f"{self.config.sim.seed}|{req.fingerprint()}")
         answer = getattr(self, f"_{req.role}")
-        for attempt in (1, 2):  # a rejected reply is asked again once, as the chat backends do
+        repairs = self.config.retry.max_repairs
+        for attempt in range(1, repairs + 2):  # a rejected reply is asked again, as in chat
             result = answer(req.fields, rng)
             try:
                 return Answer(check_reply(result, req.fields, self.config.bounds), attempts=attempt)
             except ReplyRejected as e:
                 reason = e
-        raise VLMError(req.role, f"grounded answer rejected after one repair attempt: {reason}")
+        raise VLMError(
+            req.role, f"grounded answer rejected after {after_repairs(repairs)}: {reason}"
+        )
 
     # ---------------------------------------------------------------- grounding
     def _env(self, role: str) -> GroundingSource:
