@@ -31,8 +31,11 @@ PAPER = {"twist": (20, 23), "pour": (20, 31), "drawer_close": (70, 82)}
 SEED_STRIDE = 1000  # trial seeds per draw: disjoint from the next draw's and from evaluation's
 
 
-def draw_presets(skill: str, draw: int, root: Path) -> Path:
-    """A skill preset that differs from `skill` only in its VLM's seed and its trial seeds."""
+def draw_presets(skill: str, draw: int, root: Path) -> str:
+    """A skill preset that differs from `skill` only in its VLM's seed and its trial seeds; draw 0
+    is `skill` itself, so its trials are the flywheel's (and come from its cache)."""
+    if draw == 0:
+        return skill
     cfg = load_skill(skill)
     vlm = root / f"vlm-{draw}.yaml"
     vlm.write_text(yaml.safe_dump({"extends": cfg.vlm, "sim": {"seed": draw}}))
@@ -47,7 +50,7 @@ def draw_presets(skill: str, draw: int, root: Path) -> Path:
             }
         )
     )
-    return path
+    return str(path)
 
 
 def main() -> None:
@@ -67,7 +70,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="insight-draws-") as tmp:
         for k in range(args.draws):
             m = acquire(
-                skill=str(draw_presets(args.skill, k, Path(tmp))),
+                skill=draw_presets(args.skill, k, Path(tmp)),
                 checkpoint=args.checkpoint,
                 base=args.base,
                 max_trials=args.max_trials,
