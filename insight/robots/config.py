@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from insight.config import load_preset, load_yaml
+from insight.config import load_preset
 
 # sim: the floating mocap gripper (what shipped checkpoints and the README figures used), also
 # named sim-gripper; sim-panda: the Franka Panda arm in the same scene (insight/sim/panda_env.py);
@@ -60,10 +60,6 @@ def camera_size(cfg: Mapping[str, Any]) -> tuple[int, int]:
 
 
 def load_robot_config(name_or_path: str | Path) -> dict[str, Any]:
-    """A preset name (`configs/robot/<name>.yaml`) or a path to a YAML file."""
-    p = Path(name_or_path)
-    if p.suffix in (".yaml", ".yml") or p.is_file():
-        if not p.is_file():
-            raise FileNotFoundError(f"robot config {p} does not exist")
-        return load_preset("robot", str(p)) if p.suffix in (".yaml", ".yml") else load_yaml(p)
+    """A preset name (`configs/robot/<name>.yaml`) or a path to a YAML file (`extends:` either
+    way; a missing file or unknown name is a PresetError naming it)."""
     return load_preset("robot", str(name_or_path))
