@@ -2,7 +2,7 @@
 
 Backends only implement `_send` (one HTTP request) and classify failures as transient (retried
 with backoff) or permanent (reported at once). A reply that is not valid JSON, breaks the
-schema or fails a request check gets exactly one repair turn that quotes the problem.
+schema or fails a request check gets up to `retry.max_repairs` repair turns that quote the problem.
 """
 
 from __future__ import annotations
