@@ -45,6 +45,8 @@ class EvalReport(BaseModel):
     seeds: list[int]
     successes: int
     episodes: int
+    # the seeds whose episode did not count as a success (by `judged_by`): which scenes to replay
+    failed_seeds: list[int] = Field(default_factory=list)
     funnel: list[FunnelStep] = Field(default_factory=list)
     errors: list[str] = Field(default_factory=list)
     completion_checked: list[str] = Field(
@@ -153,21 +155,23 @@ def evaluate(
         results.append(r)
         if on_episode:
             on_episode(r)
-    ok = [r for r in results if r.error is None]
-    oracle = sum(bool(r.verdict and r.verdict.completed) for r in ok)
     grounded = isinstance(env, GroundingSource)
     twin = not grounded and world_of(env) is not None
+    oracle_said = [r.error is None and bool(r.verdict and r.verdict.completed) for r in results]
+    truth = [r.error is None and bool(r.truth_success) for r in results]
+    scored = truth if grounded else oracle_said
     return EvalReport(
         task=task,
         seeds=list(seeds),
         episodes=len(results),
-        successes=sum(bool(r.truth_success) for r in ok) if grounded else oracle,
+        successes=sum(scored),
+        failed_seeds=[seed for seed, ok in zip(seeds, scored, strict=True) if not ok],
         judged_by=TRUTH if grounded else (ORACLE_OPERATOR if operator is not None else ORACLE),
-        oracle_successes=oracle,
+        oracle_successes=sum(oracle_said),
         funnel=funnel(results) if grounded else [],
         errors=sorted({r.error for r in results if r.error}),
         undone_by_home=sum(bool(r.truth_before_home) and not r.truth_success for r in results)
         if grounded
         else 0,
-        twin_truth_successes=sum(bool(r.truth_success) for r in ok) if twin else None,
+        twin_truth_successes=sum(truth) if twin else None,
     )

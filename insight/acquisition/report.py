@@ -123,6 +123,11 @@ def pct(x: float | None) -> str:
     return "-" if x is None else f"{100 * x:.0f}%"
 
 
+def failed_text(e: EvalReport) -> str:
+    """The seeds that failed, so a reader can replay their scenes (`insight run-plan --seed S`)."""
+    return f"; failed seeds {', '.join(map(str, e.failed_seeds))}" if e.failed_seeds else ""
+
+
 def spread(runs: list[tuple[str, FlywheelSummary]]) -> list[str]:
     """Lines comparing runs that differ in one draw (the training seed, the checkpoint): each
     run's end-to-end and retention, then their mean and range. One run's 25 episodes cannot tell
@@ -309,7 +314,7 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
             f"| end-to-end success ({e.task}, {e.episodes} held-out seeds from "
             f"{e.seeds[0] if e.seeds else '-'}"
             f"{checked}; judged by {e.judged_by}) | {100 * e.success_rate:.0f}% "
-            f"({e.successes}/{e.episodes}{oracle}; {e.interval_text()}) |"
+            f"({e.successes}/{e.episodes}{oracle}; {e.interval_text()}){failed_text(e)} |"
         )
         if e.undone_by_home:
             lines.append(
@@ -319,7 +324,8 @@ def markdown(summary: FlywheelSummary, plots: dict[str, str]) -> str:
     for r in s.retention:
         lines.append(
             f"| retention ({r.task}, {r.episodes} seeds; judged by {r.judged_by}) | "
-            f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes}; {r.interval_text()}) |"
+            f"{100 * r.success_rate:.0f}% ({r.successes}/{r.episodes}; {r.interval_text()})"
+            f"{failed_text(r)} |"
         )
     if s.evaluation and s.evaluation.funnel:
         lines += [

@@ -144,6 +144,55 @@ def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatc
         env.close()
 
 
+def test_report_names_the_seeds_that_failed(tmp_path):
+    """Of two seeds, the one whose drawer the known steps left open is named as failed."""
+    import mujoco
+
+    from insight.acquisition.report import FlywheelSummary, markdown
+
+    env = make_env("drawer_close", width=32, height=32)
+    try:
+        vlm = make_vlm(load_vlm_preset("sim_exact"), store=tmp_path, grounding=env)
+        slide = env.model.joint("cabinet_slide").qposadr[0]
+        pushes = []
+
+        def known(env, label, obs, check):  # shuts the drawer on the first episode only
+            if label == PUSH:
+                pushes.append(1)
+                if len(pushes) == 1:
+                    env.data.qpos[slide] = 0.0
+                    env.data.qvel[:] = 0.0
+                    mujoco.mj_forward(env.model, env.data)
+            return KnownOutcome(ended_by="progress", steps=1), env.observe()
+
+        report = evaluate(
+            env,
+            vlm,
+            known,
+            task="drawer_close",
+            instruction="close the drawer",
+            vocabulary={APPROACH, PUSH},
+            seeds=[3, 4],
+        )
+        assert (report.successes, report.failed_seeds) == (1, [4])
+        summary = FlywheelSummary(
+            skill="drawer_close",
+            trials=1,
+            accepted=1,
+            acquired_episodes=1,
+            acquired_primitives=[],
+            vlm_calls=0,
+            vlm_cache_hits=0,
+            wall_s=1.0,
+            evaluation=report,
+            retention=[report.model_copy(update={"task": "drawer_open"})],
+        )
+        text = markdown(summary, {})
+        assert text.count("; failed seeds 4 |") == 2  # end-to-end and retention rows
+    finally:
+        env.close()
+
+
 def test_success_rate_interval_is_wilsons():
     def report(k: int, n: int) -> EvalReport:
         return EvalReport(task="pour", seeds=list(range(n)), successes=k, episodes=n)
