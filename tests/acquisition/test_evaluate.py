@@ -14,6 +14,24 @@ from insight.vlm import load_vlm_preset, make_vlm
 APPROACH, PUSH = "move gripper to the drawer handle", "push the drawer closed"
 
 
+def _summary(evaluation: EvalReport, **fields):
+    """A one-trial drawer_close flywheel summary around `evaluation`; `fields` set the rest."""
+    from insight.acquisition.report import FlywheelSummary
+
+    base = dict(skill="drawer_close", trials=1, accepted=1, acquired_episodes=1)
+    base |= dict(acquired_primitives=[], vlm_calls=0, vlm_cache_hits=0, wall_s=1.0)
+    return FlywheelSummary(**base, evaluation=evaluation, **fields)
+
+
+def _set_slide(env, slide: int, q: float) -> None:
+    """Put the drawer at `q` (0: shut), at rest."""
+    import mujoco
+
+    env.data.qpos[slide] = q
+    env.data.qvel[:] = 0.0
+    mujoco.mj_forward(env.model, env.data)
+
+
 def test_evaluation_ends_the_approach_by_the_completion_check(tmp_path):
     env = make_env("drawer_close", width=32, height=32)
     try:
@@ -62,23 +80,13 @@ def test_evaluation_ends_the_approach_by_the_completion_check(tmp_path):
 
 
 def test_report_says_which_primitives_a_completion_check_could_end():
-    from insight.acquisition.report import FlywheelSummary, markdown
+    from insight.acquisition.report import markdown
 
     def summary(checked):
         ev = EvalReport(
             task="drawer_close", seeds=[0], successes=1, episodes=1, completion_checked=checked
         )
-        return FlywheelSummary(
-            skill="drawer_close",
-            trials=1,
-            accepted=1,
-            acquired_episodes=1,
-            acquired_primitives=[],
-            vlm_calls=0,
-            vlm_cache_hits=0,
-            wall_s=1.0,
-            evaluation=ev,
-        )
+        return _summary(ev)
 
     assert "VLM completion check on: move gripper to" in markdown(summary(["move gripper to"]), {})
     assert "completion check" not in markdown(summary([]), {})
@@ -86,23 +94,16 @@ def test_report_says_which_primitives_a_completion_check_could_end():
 
 def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatch):
     """A drawer shut by the plan and dragged open again on the way home fails, and says so."""
-    import mujoco
-
-    from insight.acquisition.report import FlywheelSummary, markdown
+    from insight.acquisition.report import markdown
 
     env = make_env("drawer_close", width=32, height=32)
     try:
         vlm = make_vlm(load_vlm_preset("sim_exact"), store=tmp_path, grounding=env)
         slide = env.model.joint("cabinet_slide").qposadr[0]
 
-        def set_slide(q):
-            env.data.qpos[slide] = q
-            env.data.qvel[:] = 0.0
-            mujoco.mj_forward(env.model, env.data)
-
         def known(env, label, obs, check):
             if label == PUSH:
-                set_slide(0.0)
+                _set_slide(env, slide, 0.0)
             return KnownOutcome(ended_by="progress", steps=1), env.observe()
 
         home, calls = env.home, []
@@ -113,7 +114,7 @@ def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatc
             out = home(*a, **k)
             calls.append(1)
             if len(calls) == 2:
-                set_slide(0.08)
+                _set_slide(env, slide, 0.08)
                 out = env.observe()
             return out
 
@@ -128,17 +129,7 @@ def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatc
             seeds=[0],
         )
         assert report.successes == 0 and report.undone_by_home == 1
-        summary = FlywheelSummary(
-            skill="drawer_close",
-            trials=1,
-            accepted=1,
-            acquired_episodes=1,
-            acquired_primitives=[],
-            vlm_calls=0,
-            vlm_cache_hits=0,
-            wall_s=1.0,
-            evaluation=report,
-        )
+        summary = _summary(report)
         assert "undone by the retreat home (sim truth) | 1 |" in markdown(summary, {})
     finally:
         env.close()
@@ -146,9 +137,7 @@ def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatc
 
 def test_report_names_the_seeds_that_failed(tmp_path):
     """Of two seeds, the one whose drawer the known steps left open is named as failed."""
-    import mujoco
-
-    from insight.acquisition.report import FlywheelSummary, markdown
+    from insight.acquisition.report import markdown
 
     env = make_env("drawer_close", width=32, height=32)
     try:
@@ -160,9 +149,7 @@ def test_report_names_the_seeds_that_failed(tmp_path):
             if label == PUSH:
                 pushes.append(1)
                 if len(pushes) == 1:
-                    env.data.qpos[slide] = 0.0
-                    env.data.qvel[:] = 0.0
-                    mujoco.mj_forward(env.model, env.data)
+                    _set_slide(env, slide, 0.0)
             return KnownOutcome(ended_by="progress", steps=1), env.observe()
 
         report = evaluate(
@@ -175,18 +162,7 @@ def test_report_names_the_seeds_that_failed(tmp_path):
             seeds=[3, 4],
         )
         assert (report.successes, report.failed_seeds) == (1, [4])
-        summary = FlywheelSummary(
-            skill="drawer_close",
-            trials=1,
-            accepted=1,
-            acquired_episodes=1,
-            acquired_primitives=[],
-            vlm_calls=0,
-            vlm_cache_hits=0,
-            wall_s=1.0,
-            evaluation=report,
-            retention=[report.model_copy(update={"task": "drawer_open"})],
-        )
+        summary = _summary(report, retention=[report.model_copy(update={"task": "drawer_open"})])
         text = markdown(summary, {})
         assert text.count("; failed seeds 4 |") == 2  # end-to-end and retention rows
     finally:
