@@ -9,7 +9,6 @@ error naming the deployment or command that builds it.
 from __future__ import annotations
 
 import json
-import tempfile
 from pathlib import Path
 
 from prefect import flow, get_run_logger, task
@@ -161,7 +160,9 @@ def bootstrap(
         demos: Scripted demos recorded per base task.
         train_steps: Training steps of the base policy.
         store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
-        workdir: Directory for the recorded MCAP demos (default: a new temporary one).
+        workdir: Directory for the recorded MCAP demos (default: the store's
+            `recordings/<skill>/`, where the demo dataset's lineage points; a fixed folder also
+            keeps the record task's cache key fixed, so a retried bootstrap does not re-record).
     """
     from insight.flows.ingest import ingest
     from insight.flows.segment import segment
@@ -176,11 +177,11 @@ def bootstrap(
             f"not on demos: {how_to_build(cfg)}"
         )
     robot, width, height = demo_robot(cfg)
-    work = Path(workdir or tempfile.mkdtemp(prefix="insight-bootstrap-"))
+    work = Path(workdir) if workdir else st.layout.recordings / cfg.name
     record = record_task.with_options(**task_options(st.root))
-    dirs = []
+    files: list[str] = []
     for base_task in cfg.base_tasks:  # e.g. top and side bottle grasps: one demo set each
-        rec = record(
+        args: dict = dict(
             task_name=base_task,
             episodes=demos,
             out=str(work / f"{base_task}-mcap"),
@@ -190,6 +191,9 @@ def bootstrap(
             width=width,
             height=height,
         )
+        rec = record(**args)
+        if not all(Path(f).is_file() for f in rec.files):  # cached, but its files were removed
+            rec = record.with_options(refresh_cache=True)(**args)
         log.info(
             "recorded %d %s demos on %s (%d scripted failures dropped) in %s",
             rec.kept,
@@ -198,9 +202,9 @@ def bootstrap(
             rec.failed,
             rec.out,
         )
-        dirs.append(rec.out)
+        files += rec.files  # not the folder: it may hold a larger earlier recording's files
     demo_set = cfg.base_dataset_name.removesuffix("-primitives") + "-demos"
-    ingest(dirs, demo_set, store=str(st.root))
+    ingest(files, demo_set, store=str(st.root))
     prims = segment(demo_set, cfg.base_dataset_name, store=str(st.root))
     ckpt = train_flow(prims, steps=train_steps, out=cfg.base_checkpoint_name, store=str(st.root))
     return BaseManifest(dataset=prims, checkpoint=ckpt)

@@ -88,7 +88,7 @@ def demo(
         from_scratch: Build the base here (record -> ingest -> segment -> train) instead of
             importing the shipped one (always so for a skill the project ships no base for).
         store: Store root or s3:// URL (default: $INSIGHT_HOME or .insight/store).
-        workdir: Directory for the recorded MCAP demos (default: a new temporary one).
+        workdir: Directory for the recorded MCAP demos (default: the store's `recordings/<skill>/`).
         size: DemoSize fields (demos, train_steps, max_trials, ...) overriding the preset sizes.
     """
     st = open_store(store, flow_run_id=current_flow_run_id())

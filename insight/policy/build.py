@@ -8,6 +8,7 @@ import json
 import shutil
 from pathlib import Path
 
+import draccus
 from lerobot.configs import PolicyFeature, PreTrainedConfig
 from lerobot.policies import PreTrainedPolicy
 from lerobot.policies.factory import get_policy_class, make_policy_config
@@ -20,6 +21,7 @@ from insight.policy.presets import PolicyPreset
 PRETRAINED_DIR = "pretrained_model"
 BACKBONE_DIR = "backbone"  # the local VLM config/tokenizer a checkpoint was built with
 ADAPTER_CONFIG = "adapter_config.json"
+CONFIG_FILE = "config.json"
 
 
 def policy_config(
@@ -77,7 +79,7 @@ def build_policy(preset: PolicyPreset, cfg: PreTrainedConfig) -> PreTrainedPolic
 def load_checkpoint_policy(model_dir: Path, *, trainable: bool, device: str | None = None):
     """Load a saved policy (full weights or a LoRA adapter on its base) from `model_dir`."""
     model_dir = Path(model_dir)
-    cfg = PreTrainedConfig.from_pretrained(model_dir)
+    cfg = load_config(model_dir)
     _relocate_backbone(cfg, model_dir)
     if device:
         cfg.device = device
@@ -96,6 +98,24 @@ def load_checkpoint_policy(model_dir: Path, *, trainable: bool, device: str | No
     return policy, cfg
 
 
+def load_config(model_dir: Path) -> PreTrainedConfig:
+    """A saved policy's config, decoded from its `config.json` here: lerobot's
+    `PreTrainedConfig.from_pretrained` passes it through a temporary file it never removes (one
+    `/tmp/tmp*.json` left per load)."""
+    path = Path(model_dir) / CONFIG_FILE
+    try:
+        raw = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path} not found: {model_dir} holds no saved policy") from None
+    kind = raw.pop("type", None) if isinstance(raw, dict) else None
+    if kind not in PreTrainedConfig.get_known_choices():
+        raise ValueError(
+            f"{path}: field 'type' is {kind!r}, expected a policy type, one of "
+            f"{sorted(PreTrainedConfig.get_known_choices())}"
+        )
+    return draccus.decode(PreTrainedConfig.get_choice_class(kind), raw)
+
+
 def _relocate_backbone(cfg: PreTrainedConfig, model_dir: Path) -> None:
     """Point a checkpoint's tiny backbone at the copy stored beside it (the cache may be gone)."""
     local = model_dir / BACKBONE_DIR
@@ -106,7 +126,7 @@ def _relocate_backbone(cfg: PreTrainedConfig, model_dir: Path) -> None:
 def save_backbone(cfg: PreTrainedConfig, model_dir: Path) -> None:
     """Copy a locally built backbone into the checkpoint so it loads anywhere."""
     src = Path(getattr(cfg, "vlm_model_name", "") or "")
-    if src.is_dir() and (src / "config.json").is_file():
+    if src.is_dir() and (src / CONFIG_FILE).is_file():
         shutil.copytree(src, Path(model_dir) / BACKBONE_DIR, dirs_exist_ok=True)
 
 

@@ -129,7 +129,7 @@ def load_policy(
     `n_action_steps` overrides the checkpoint's (actions run per predicted chunk)."""
     path = Path(checkpoint)
     model = path / build.PRETRAINED_DIR if (path / build.PRETRAINED_DIR).is_dir() else path
-    if not (model / "config.json").is_file():
+    if not (model / build.CONFIG_FILE).is_file():
         raise FileNotFoundError(f"no policy checkpoint (config.json) under {path}")
     return LoadedPolicy(model, device, n_action_steps)
 

@@ -351,7 +351,7 @@ def resolve_checkpoint(store: Store, ckpt: str | Path) -> Path:
     if not path.exists():
         path = store.path(store.require(str(ckpt), "checkpoint").ref)
     model = path / build.PRETRAINED_DIR if (path / build.PRETRAINED_DIR).is_dir() else path
-    if not (model / "config.json").is_file():
+    if not (model / build.CONFIG_FILE).is_file():
         raise FileNotFoundError(f"no policy checkpoint (config.json) under {path}")
     return model
 

@@ -8,6 +8,7 @@ prefect-results/          Prefect's persisted task results (small JSON manifests
 runs/                     training run directories (resumable checkpoints)
 cache/ingest, cache/backbones   decode cache, built backbones
 acquisition/              trial buffers of the flywheel
+recordings/<skill>/       scripted MCAP demos a bootstrap recorded (its datasets' sources)
 segmentation/             cached segmentation work
 vlm-cache/, vlm-ledger/   VLM response cache, per-flow-run call ledgers
 """
@@ -67,6 +68,10 @@ class StoreLayout:
     @property
     def acquisition(self) -> Path:
         return self.root / "acquisition"
+
+    @property
+    def recordings(self) -> Path:
+        return self.root / "recordings"
 
     @property
     def segmentation(self) -> Path:
