@@ -6,7 +6,7 @@
                                   [--vlm sim|sim_exact|sim_doubled] [--no-oracle] [--failure-aware]
                                   [--no-axis-locked]
                                   [--eval-seeds FIRST] [--curve 25,50,100,150,250]
-                                  [--train-seeds 0,1,2]
+                                  [--train-seeds 0,1,2] [--retrain-lr LR]
 
 Prints, next to the paper's figures: the VLM preset, trials, acquired primitives, acquisition
 yield, the oracle's precision and recall against sim truth, end-to-end success over held-out seeds
@@ -70,6 +70,12 @@ def main() -> None:
     ap.add_argument("--max-trials", type=int, default=250)
     ap.add_argument("--target", type=int, default=120, help="accepted trials to stop at")
     ap.add_argument("--retrain-steps", type=int, default=3000)
+    ap.add_argument(
+        "--retrain-lr",
+        type=float,
+        default=None,
+        help="peak learning rate of the retrain (default: the skill's, else the policy's own)",
+    )
     ap.add_argument("--eval", type=int, default=25)
     ap.add_argument("--retention", type=int, default=10)
     ap.add_argument("--store", default=os.environ.get("INSIGHT_HOME"))
@@ -142,11 +148,12 @@ def main() -> None:
         eval_seed_offset=a.eval_seeds,
         keeps_checked=a.keeps_checked,
         axis_locked=a.axis_locked,
+        retrain_lr=a.retrain_lr,
     )
     if not a.base and any(v is not None for v in variant.values()):
         ap.error(
-            "--vlm, --no-oracle, --failure-aware, --keeps-checked, --axis-locked and --eval-seeds "
-            "need --base and --checkpoint"
+            "--vlm, --no-oracle, --failure-aware, --keeps-checked, --axis-locked, --eval-seeds "
+            "and --retrain-lr need --base and --checkpoint"
         )
     size = demo_flows.DemoSize(
         demos=a.demos,

@@ -54,6 +54,9 @@ class SkillConfig(BaseModel):
     train_preset: str = "cpu-small"
     retrain_steps: int = 2000
     train_seed: int | None = Field(default=None, ge=0)  # the retrain's (None: the preset's)
+    # peak learning rate of the retrain from the previous policy (None: the policy's own, as
+    # when it was trained from scratch)
+    retrain_lr: float | None = Field(default=None, gt=0)
     vlm: str = (
         "sim"  # configs/vlm preset (sim = the fallible offline VLM; sim_exact = its upper bound)
     )

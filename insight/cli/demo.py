@@ -87,6 +87,9 @@ def flywheel(
     max_trials: int = typer.Option(None, help="Override the preset's trial budget."),
     target_successes: int = typer.Option(None, help="Stop after this many accepted trials."),
     retrain_steps: int = typer.Option(None, help="Training steps after the merge."),
+    retrain_lr: float = typer.Option(
+        None, help="Peak learning rate of the retrain (default: the skill's, else the policy's)."
+    ),
     eval_episodes: int = typer.Option(None, help="Held-out evaluation episodes."),
     retention_episodes: int = typer.Option(
         None, help="Episodes per base task for the retention check."
@@ -160,6 +163,7 @@ def flywheel(
             keeps_checked=keeps_checked,
             axis_locked=axis_locked,
             train_seed=train_seed,
+            retrain_lr=retrain_lr,
         )
     show_summary(summary, st.root)
 

@@ -109,6 +109,7 @@ def flywheel(
     keeps_checked: bool | None = None,
     axis_locked: bool | None = None,
     train_seed: int | None = None,
+    retrain_lr: float | None = None,
 ) -> FlywheelSummary:
     """Acquire the skill's gaps, merge, retrain and evaluate; publish a report.
 
@@ -134,6 +135,8 @@ def flywheel(
             went (default: the preset's, on).
         train_seed: Seed of the retrain (default: the train preset's). Trials do not depend
             on it: a run at another seed reuses them and trains and evaluates anew.
+        retrain_lr: Peak learning rate of the retrain (default: the preset's, else the
+            policy's own); like `train_seed`, finished trials are reused.
     """
     t0 = time.perf_counter() - earlier_attempts_s()  # wall time over every attempt of this run
     st = open_store(store, flow_run_id=current_flow_run_id())
@@ -151,6 +154,7 @@ def flywheel(
         keeps_checked=keeps_checked,
         axis_locked=axis_locked,
         train_seed=train_seed,
+        retrain_lr=retrain_lr,
     )
     ck, _ = require_base(st, cfg, checkpoint, base)
     if crashed := crash_orphaned_task_runs():  # left Running by an earlier, killed attempt
@@ -230,6 +234,7 @@ def flywheel(
                 store_root=str(st.root),
                 version=cache_version(),
                 seed=cfg.train_seed,
+                lr=cfg.retrain_lr,
             ).checkpoint
     common["checkpoint"] = ck  # the retrained policy from here on
     evaluation = ev(task_name=cfg.task, episodes=cfg.eval_episodes, **common)

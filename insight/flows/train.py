@@ -40,8 +40,9 @@ def train_task(
     store_root: str,
     version: str,
     seed: int | None = None,
+    lr: float | None = None,
 ) -> TrainManifest:
-    """Train and publish (`version` only keys the cache; `seed`: None is the preset's)."""
+    """Train and publish (`version` only keys the cache; `seed`, `lr`: None is the preset's)."""
     from insight.policy.training import train
 
     st = open_store(store_root, flow_run_id=current_flow_run_id())
@@ -55,6 +56,7 @@ def train_task(
         store=st,
         on_step=_log_progress,
         seed=seed,
+        lr=lr,
     )
     rec = st.lineage(f"{path.parent.name}@{path.name}")
     publish_lineage_artifact(rec)

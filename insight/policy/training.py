@@ -108,6 +108,7 @@ def prepare(
     out: str | None = None,
     store: Store | None = None,
     seed: int | None = None,
+    lr: float | None = None,
 ) -> Session:
     """Build the policy, processors, optimizer and data loader of a run (see `train`)."""
     store = store or open_store()
@@ -124,6 +125,7 @@ def prepare(
             "preset": preset,
             "steps": steps,
             "init": str(init_dir),
+            **({"lr": lr} if lr is not None else {}),
         }
     )
     run_dir = store.layout.runs / f"{out}-{run_key}"
@@ -151,7 +153,7 @@ def prepare(
     pre, post = make_pre_post_processors(cfg, dataset_stats=stats)
     data = ProgressChunks(root, int(getattr(cfg, "chunk_size", 1)), preset.train.image_size)
 
-    tcfg = _pipeline_config(preset, cfg, root, run_dir, steps)
+    tcfg = _pipeline_config(preset, cfg, root, run_dir, steps, lr)
     optimizer, scheduler = make_optimizer_and_scheduler(tcfg, policy)
     step = 0
     if resuming:
@@ -218,6 +220,7 @@ def train(
     store: Store | None = None,
     on_step: StepHook | None = None,
     seed: int | None = None,
+    lr: float | None = None,
 ) -> Path:
     """Train `preset` on a segmented dataset (`NAME@vN` in the store, or a dataset dir).
 
@@ -225,7 +228,10 @@ def train(
     presets) instead of the preset's init; `resume` continues this run's last checkpoint.
     `on_step(StepStatus)` is called after every update. `seed` replaces the preset's training
     seed (initialisation, sampling order, augmentation): the spread over seeds is how much of a
-    figure is the data and how much the draw. Returns the published checkpoint dir.
+    figure is the data and how much the draw. `lr` replaces the peak learning rate of the
+    policy's optimizer and schedule for this run only (its saved config keeps its own): a
+    retrain from a checkpoint may take smaller steps than training from scratch. Returns the
+    published checkpoint dir.
     """
     store = store or open_store()
     s = prepare(
@@ -237,6 +243,7 @@ def train(
         out=out,
         store=store,
         seed=seed,
+        lr=lr,
     )
     batches = cycle(s.loader)
     s.policy.train()
@@ -275,6 +282,7 @@ def train(
             "preset": s.preset.name,
             "steps": s.step,
             "seed": s.preset.train.seed,
+            **({"lr": lr} if lr is not None else {}),
             "final_loss": loss_value,
             "step_s": step_s,
             "dataset": [str(p) for p in s.parents] or str(s.root),
@@ -306,9 +314,15 @@ def _save(run_dir, tcfg, step, steps, policy, optimizer, scheduler, pre, post, c
 
 
 def _pipeline_config(
-    preset: PolicyPreset, cfg, root: Path, run_dir: Path, steps: int
+    preset: PolicyPreset, cfg, root: Path, run_dir: Path, steps: int, lr: float | None = None
 ) -> TrainPipelineConfig:
-    """LeRobot's train config for this run (optimizer/scheduler from the policy's own presets)."""
+    """LeRobot's train config for this run (optimizer/scheduler from the policy's own presets,
+    their peak learning rate `lr` where given)."""
+    optimizer, scheduler = cfg.get_optimizer_preset(), cfg.get_scheduler_preset()
+    if lr is not None:
+        optimizer = dataclasses.replace(optimizer, lr=lr)
+        if hasattr(scheduler, "peak_lr"):
+            scheduler = dataclasses.replace(scheduler, peak_lr=lr)
     peft = None
     if preset.peft:
         known = {f.name for f in dataclasses.fields(PeftConfig)}
@@ -322,8 +336,8 @@ def _pipeline_config(
         seed=preset.train.seed,
         num_workers=0,
         save_freq=preset.train.save_freq,
-        optimizer=cfg.get_optimizer_preset(),
-        scheduler=cfg.get_scheduler_preset(),
+        optimizer=optimizer,
+        scheduler=scheduler,
         peft=peft,
     )
 

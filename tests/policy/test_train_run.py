@@ -136,6 +136,26 @@ def test_a_training_seed_replaces_the_presets_and_is_recorded(tiny_dataset, stor
     assert store.lineage("seed-7").extra["seed"] == 7
 
 
+def test_a_retrain_learning_rate_is_this_runs_only(tiny_dataset, store):
+    """`lr=` (a skill's `retrain_lr`) sets the optimizer's and the schedule's peak for one run;
+    the checkpoint's saved config keeps the policy's own, so a retrain from it starts there."""
+    from insight.policy.training import prepare
+
+    first = train(tiny_dataset, "cpu-small", steps=2, store=store, out="lr-base", lr=1e-4)
+    own = load_policy_preset("cpu-small").policy["optimizer_lr"]
+    saved = json.loads((first / "pretrained_model" / "config.json").read_text())
+    assert saved["optimizer_lr"] == own != 1e-4
+    assert store.lineage("lr-base").extra["lr"] == 1e-4
+    s = prepare(tiny_dataset, "cpu-small", steps=400, init_from="lr-base", store=store, lr=3e-4)
+    assert (s.tcfg.optimizer.lr, s.tcfg.scheduler.peak_lr) == (3e-4, 3e-4)
+    for _ in range(s.tcfg.scheduler.num_warmup_steps // 8 + 1):  # past the auto-scaled warmup
+        s.optimizer.step()
+        s.scheduler.step()
+    assert s.optimizer.param_groups[0]["lr"] == pytest.approx(3e-4, rel=0.02)
+    plain = prepare(tiny_dataset, "cpu-small", steps=400, init_from="lr-base", store=store)
+    assert plain.tcfg.optimizer.lr == own and plain.run_dir != s.run_dir
+
+
 def test_lora_retrain_from_checkpoint(tiny_dataset, store):
     """LoRA on a local SmolVLA base (a cpu-smolvla checkpoint), then --init-from the adapter."""
     base = train(tiny_dataset, "cpu-smolvla", steps=2, store=store, out="smolvla-base")
