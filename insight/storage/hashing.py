@@ -53,6 +53,33 @@ def code_version() -> str:
         return f"insight-{__version__}"
 
 
+#: what the pipeline's steps run (relative to the project root): the package, its presets, the
+#: policy plugin, the shipped bases and the dependency pins
+SOURCE_PATHS = ("insight", "configs", "plugins", "assets", "pyproject.toml", "requirements.lock")
+
+
+@lru_cache(maxsize=1)
+def source_version() -> str:
+    """Digest of the files in SOURCE_PATHS (bytecode and build metadata left out). Unlike the git
+    sha, a commit that touches only docs, tests, benchmarks or scripts leaves it, and with it
+    every cached step, as it was."""
+    h = hashlib.sha256()
+    for name in SOURCE_PATHS:
+        top = PROJECT_ROOT / name
+        files = [top] if top.is_file() else sorted(top.rglob("*")) if top.is_dir() else []
+        for p in files:
+            rel = p.relative_to(PROJECT_ROOT)
+            if (
+                not p.is_file()
+                or p.suffix == ".pyc"
+                or any(part == "__pycache__" or part.endswith(".egg-info") for part in rel.parts)
+            ):
+                continue
+            h.update(rel.as_posix().encode() + b"\0" + file_sha256(p).encode() + b"\n")
+    return f"src:{h.hexdigest()[:16]}"
+
+
 def cache_version(*configs: Any) -> str:
-    """A cache-key input that changes with the code and the configs a step depends on."""
-    return f"{code_version()}|{'|'.join(config_hash(c) for c in configs)}"
+    """A cache-key input that changes with the code and the configs a step depends on (the
+    source digest, not the git sha that lineage records as `code_version`)."""
+    return f"{source_version()}|{'|'.join(config_hash(c) for c in configs)}"
