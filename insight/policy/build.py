@@ -41,7 +41,12 @@ def policy_config(
     if "image_resolution" in fields:
         fields["image_resolution"] = tuple(fields["image_resolution"])
     if preset.pretrained:
-        base = PreTrainedConfig.from_pretrained(preset.pretrained)
+        local = Path(preset.pretrained)  # a saved policy here, else a hub id (GPU presets)
+        base = (
+            load_config(local)
+            if local.is_dir()
+            else PreTrainedConfig.from_pretrained(preset.pretrained)
+        )
         cfg = base.__class__(**{**_fields_of(base), **fields})
         cfg.pretrained_path = preset.pretrained
     else:
