@@ -103,6 +103,15 @@ def load_checkpoint_policy(model_dir: Path, *, trainable: bool, device: str | No
     return policy, cfg
 
 
+def saved_model_dir(path: Path) -> Path:
+    """The folder holding a saved policy's `config.json`: a checkpoint's `pretrained_model/`,
+    or `path` itself."""
+    model = path / PRETRAINED_DIR if (path / PRETRAINED_DIR).is_dir() else path
+    if not (model / CONFIG_FILE).is_file():
+        raise FileNotFoundError(f"no policy checkpoint ({CONFIG_FILE}) under {path}")
+    return model
+
+
 def load_config(model_dir: Path) -> PreTrainedConfig:
     """A saved policy's config, decoded from its `config.json` here: lerobot's
     `PreTrainedConfig.from_pretrained` passes it through a temporary file it never removes (one

@@ -127,11 +127,7 @@ def load_policy(
 ) -> LoadedPolicy:
     """Load a published checkpoint dir (or its `pretrained_model` dir) for execution;
     `n_action_steps` overrides the checkpoint's (actions run per predicted chunk)."""
-    path = Path(checkpoint)
-    model = path / build.PRETRAINED_DIR if (path / build.PRETRAINED_DIR).is_dir() else path
-    if not (model / build.CONFIG_FILE).is_file():
-        raise FileNotFoundError(f"no policy checkpoint (config.json) under {path}")
-    return LoadedPolicy(model, device, n_action_steps)
+    return LoadedPolicy(build.saved_model_dir(Path(checkpoint)), device, n_action_steps)
 
 
 def run_primitive(

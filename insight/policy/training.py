@@ -364,10 +364,7 @@ def resolve_checkpoint(store: Store, ckpt: str | Path) -> Path:
     path = Path(ckpt)
     if not path.exists():
         path = store.path(store.require(str(ckpt), "checkpoint").ref)
-    model = path / build.PRETRAINED_DIR if (path / build.PRETRAINED_DIR).is_dir() else path
-    if not (model / build.CONFIG_FILE).is_file():
-        raise FileNotFoundError(f"no policy checkpoint (config.json) under {path}")
-    return model
+    return build.saved_model_dir(path)
 
 
 def _safe_name(text: str) -> str:

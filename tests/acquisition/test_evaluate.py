@@ -23,6 +23,20 @@ def _summary(evaluation: EvalReport, **fields):
     return FlywheelSummary(**base, evaluation=evaluation, **fields)
 
 
+def _evaluate_drawer_close(env, vlm, known, seeds: list[int], **kwargs) -> EvalReport:
+    """`evaluate` on drawer_close with its two known primitives."""
+    return evaluate(
+        env,
+        vlm,
+        known,
+        task="drawer_close",
+        instruction="close the drawer",
+        vocabulary={APPROACH, PUSH},
+        seeds=seeds,
+        **kwargs,
+    )
+
+
 def _set_slide(env, slide: int, q: float) -> None:
     """Put the drawer at `q` (0: shut), at rest."""
     import mujoco
@@ -53,15 +67,8 @@ def test_evaluation_ends_the_approach_by_the_completion_check(tmp_path):
             ended[label] = ("step_limit", 60)
             return KnownOutcome(ended_by="step_limit", steps=60), obs
 
-        report = evaluate(
-            env,
-            vlm,
-            known,
-            task="drawer_close",
-            instruction="close the drawer",
-            vocabulary={APPROACH, PUSH},
-            seeds=[0],
-            completion_check_for=evaluation_checks(cfg, vlm, "drawer_close"),
+        report = _evaluate_drawer_close(
+            env, vlm, known, [0], completion_check_for=evaluation_checks(cfg, vlm, "drawer_close")
         )
         assert report.episodes == 1 and not report.errors
         assert ended[APPROACH][0] == "completion_check" and ended[APPROACH][1] < 60
@@ -119,15 +126,7 @@ def test_a_task_undone_by_the_retreat_home_is_counted_apart(tmp_path, monkeypatc
             return out
 
         monkeypatch.setattr(env, "home", dragging_home)
-        report = evaluate(
-            env,
-            vlm,
-            known,
-            task="drawer_close",
-            instruction="close the drawer",
-            vocabulary={APPROACH, PUSH},
-            seeds=[0],
-        )
+        report = _evaluate_drawer_close(env, vlm, known, [0])
         assert report.successes == 0 and report.undone_by_home == 1
         summary = _summary(report)
         assert "undone by the retreat home (sim truth) | 1 |" in markdown(summary, {})
@@ -152,15 +151,7 @@ def test_report_names_the_seeds_that_failed(tmp_path):
                     _set_slide(env, slide, 0.0)
             return KnownOutcome(ended_by="progress", steps=1), env.observe()
 
-        report = evaluate(
-            env,
-            vlm,
-            known,
-            task="drawer_close",
-            instruction="close the drawer",
-            vocabulary={APPROACH, PUSH},
-            seeds=[3, 4],
-        )
+        report = _evaluate_drawer_close(env, vlm, known, [3, 4])
         assert (report.successes, report.failed_seeds) == (1, [4])
         summary = _summary(report, retention=[report.model_copy(update={"task": "drawer_open"})])
         text = markdown(summary, {})

@@ -10,10 +10,11 @@ import math
 import numpy as np
 import pytest
 import torch
-from lerobot.configs import FeatureType, NormalizationMode, PolicyFeature, PreTrainedConfig
+from lerobot.configs import FeatureType, NormalizationMode, PolicyFeature
 from lerobot.policies.factory import get_policy_class, make_policy_config, make_pre_post_processors
 
 from insight import rotations
+from insight.policy.build import load_config
 from insight.policy.film_cnn.modeling_film_cnn import (
     SpatialSoftmax,
     label_tokens,
@@ -182,7 +183,7 @@ def test_matrix_state_config_reads_the_raw_state_and_round_trips(tmp_path):
     policy = get_policy_class("film_cnn")(cfg)
     assert policy.state.in_features == 10
     policy.save_pretrained(tmp_path / "matrix")
-    loaded = PreTrainedConfig.from_pretrained(tmp_path / "matrix")
+    loaded = load_config(tmp_path / "matrix")  # as checkpoints load
     assert loaded.state_rotation == "matrix"
     assert loaded.normalization_mapping["STATE"] == NormalizationMode.IDENTITY
     # a config saved before the field existed loads as the euler state it was trained on
@@ -192,7 +193,7 @@ def test_matrix_state_config_reads_the_raw_state_and_round_trips(tmp_path):
     raw = json.loads((tmp_path / "old" / "config.json").read_text())
     raw.pop("state_rotation")
     (tmp_path / "old" / "config.json").write_text(json.dumps(raw))
-    old = PreTrainedConfig.from_pretrained(tmp_path / "old")
+    old = load_config(tmp_path / "old")
     assert old.state_rotation == "euler"
     assert old.normalization_mapping["STATE"] == NormalizationMode.MEAN_STD
     with pytest.raises(ValueError, match="state_rotation"):
